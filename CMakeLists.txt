@@ -1,0 +1,44 @@
+cmake_minimum_required(VERSION 3.25)
+project(smoke VERSION 0.1.0 LANGUAGES CXX)
+
+# C++20 without GNU extensions: ISO mode also keeps GCC from contracting a*b+c into FMAs, which
+# the backends rely on to agree with each other bit for bit where their arithmetic is the same.
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(SMOKE_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SMOKE_BUILD_BENCH "Build the benchmarks under bench/" ON)
+
+find_package(Threads REQUIRED)
+find_package(absl CONFIG REQUIRED)
+find_package(Protobuf CONFIG QUIET)
+if(NOT Protobuf_FOUND)
+  find_package(Protobuf REQUIRED)
+endif()
+find_package(gRPC CONFIG REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SPNG REQUIRED IMPORTED_TARGET spng)
+
+# Warnings for our own code; -Werror so that they stay at zero. Generated code is exempt.
+add_library(smoke_warnings INTERFACE)
+target_compile_options(smoke_warnings INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast -Wcast-align
+  -Wunused -Woverloaded-virtual -Wnull-dereference -Wdouble-promotion -Wformat=2
+  -Wimplicit-fallthrough -Werror)
+
+include(CTest)
+
+add_subdirectory(proto)
+add_subdirectory(server)
+add_subdirectory(client)
+if(SMOKE_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+if(SMOKE_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

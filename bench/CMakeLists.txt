@@ -1,0 +1,3 @@
+# Benchmarks: programs that print a table (and write CSV with --csv FILE), not tests.
+find_package(benchmark REQUIRED)
+add_subdirectory(sim)

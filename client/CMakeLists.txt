@@ -1,0 +1,1 @@
+# The thin game client arrives with the client issue; see README.md.

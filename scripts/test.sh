@@ -1,0 +1,7 @@
+#!/usr/bin/env bash
+# The README's test command: installs what is missing, builds everything and runs every test.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build_dir=${SMOKE_BUILD_DIR:-$root/build}
+"$root/scripts/build.sh"
+ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)"

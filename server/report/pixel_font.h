@@ -1,0 +1,23 @@
+// A 3 x 5 pixel font for plot tick labels: the digits, '.', and '-' (enough for numbers, so the
+// plots need no font library). Each font pixel is drawn as a scale x scale block; a glyph
+// advances 4 * scale pixels. Other characters advance without drawing. Thread-safe.
+#ifndef SMOKE_SERVER_REPORT_PIXEL_FONT_H_
+#define SMOKE_SERVER_REPORT_PIXEL_FONT_H_
+
+#include "absl/strings/string_view.h"
+#include "server/report/rgb_image.h"
+
+namespace smoke::report {
+
+inline constexpr int kGlyphWidth = 3;
+inline constexpr int kGlyphHeight = 5;
+
+// Width in pixels of `text` drawn at `scale` (no trailing gap).
+int TextWidth(absl::string_view text, int scale);
+
+// Draws `text` with its top-left corner at (x, y).
+void DrawText(RgbImage* image, int x, int y, absl::string_view text, int scale, Rgb color);
+
+}  // namespace smoke::report
+
+#endif  // SMOKE_SERVER_REPORT_PIXEL_FONT_H_

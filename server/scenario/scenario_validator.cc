@@ -1,0 +1,388 @@
+#include "server/scenario/scenario_validator.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <string>
+
+#include "absl/container/flat_hash_map.h"
+#include "absl/status/statusor.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/string_view.h"
+#include "server/sim/cell_map.h"
+#include "server/sim/model_params.h"
+
+namespace smoke::scenario {
+namespace {
+
+using smoke::sim::CellMap;
+using smoke::sim::CellType;
+using smoke::v1::Vec3;
+
+constexpr std::array<const char*, 3> kAxisNames = {"x", "y", "z"};
+
+double Component(const Vec3& v, int axis) {
+  switch (axis) {
+    case 0:
+      return v.x();
+    case 1:
+      return v.y();
+    default:
+      return v.z();
+  }
+}
+
+template <typename... Parts>
+absl::Status Invalid(const Parts&... parts) {
+  return absl::InvalidArgumentError(absl::StrCat(parts...));
+}
+
+std::string Indexed(absl::string_view field, int index) {
+  return absl::StrCat(field, "[", index, "]");
+}
+
+absl::Status CheckPositive(absl::string_view path, double value) {
+  if (std::isfinite(value) && value > 0.0) return absl::OkStatus();
+  return Invalid(path, ": must be finite and > 0, got ", value);
+}
+
+absl::Status CheckNonNegative(absl::string_view path, double value) {
+  if (std::isfinite(value) && value >= 0.0) return absl::OkStatus();
+  return Invalid(path, ": must be finite and >= 0, got ", value);
+}
+
+absl::Status CheckFinite(absl::string_view path, double value) {
+  if (std::isfinite(value)) return absl::OkStatus();
+  return Invalid(path, ": must be finite, got ", value);
+}
+
+absl::Status CheckFinite(absl::string_view path, const Vec3& v) {
+  for (int axis = 0; axis < 3; ++axis) {
+    if (absl::Status st = CheckFinite(absl::StrCat(path, ".", kAxisNames[axis]), Component(v, axis));
+        !st.ok()) {
+      return st;
+    }
+  }
+  return absl::OkStatus();
+}
+
+// Whole cells along an extent, as CellMap::Build counts them (an extent less than 0.001 cell
+// short of a whole number of cells rounds up to it). In double, so absurd rooms cannot overflow.
+double CellsAlong(double extent_m, double cell_m) {
+  return std::max(1.0, std::floor(extent_m / cell_m + 1e-3));
+}
+
+// Room size, cell size and the grid limit: everything CellMap::Build needs to allocate.
+absl::Status CheckRoomGrid(const smoke::v1::Room& room) {
+  for (int axis = 0; axis < 3; ++axis) {
+    if (absl::Status st = CheckPositive(absl::StrCat("room.size_m.", kAxisNames[axis]),
+                                        Component(room.size_m(), axis));
+        !st.ok()) {
+      return st;
+    }
+  }
+  const double h = room.cell_size_m();
+  if (absl::Status st = CheckPositive("room.cell_size_m", h); !st.ok()) return st;
+  const double smallest =
+      std::min({room.size_m().x(), room.size_m().y(), room.size_m().z()});
+  if (h > smallest) {
+    return Invalid("room.cell_size_m: must not exceed the smallest room dimension (", smallest,
+                   " m), got ", h);
+  }
+  const double n[3] = {CellsAlong(room.size_m().x(), h), CellsAlong(room.size_m().y(), h),
+                       CellsAlong(room.size_m().z(), h)};
+  const double cells = n[0] * n[1] * n[2];
+  if (cells > static_cast<double>(CellMap::kMaxInteriorCells)) {
+    // Print exact integers while they are exact; beyond 2^53 the %g form is honest.
+    auto count = [](double c) {
+      return c < 0x1p53 ? absl::StrCat(static_cast<int64_t>(c)) : absl::StrCat(c);
+    };
+    return Invalid("room.cell_size_m: a grid of ", count(n[0]), " x ", count(n[1]), " x ",
+                   count(n[2]), " = ", count(cells), " cells exceeds the limit of ",
+                   CellMap::kMaxInteriorCells, " cells");
+  }
+  return absl::OkStatus();
+}
+
+absl::Status CheckObstacles(const smoke::v1::Room& room) {
+  for (int o = 0; o < room.obstacles_size(); ++o) {
+    const smoke::v1::Box& box = room.obstacles(o);
+    const std::string path = Indexed("room.obstacles", o);
+    if (absl::Status st = CheckFinite(path + ".min_m", box.min_m()); !st.ok()) return st;
+    if (absl::Status st = CheckFinite(path + ".max_m", box.max_m()); !st.ok()) return st;
+    for (int axis = 0; axis < 3; ++axis) {
+      const char* a = kAxisNames[axis];
+      const double lo = Component(box.min_m(), axis);
+      const double hi = Component(box.max_m(), axis);
+      const double size = Component(room.size_m(), axis);
+      if (!(lo < hi)) {
+        return Invalid(path, ": min_m.", a, " must be < max_m.", a, ", got ", lo, " >= ", hi);
+      }
+      if (lo < 0.0) {
+        return Invalid(path, ".min_m.", a, ": must be >= 0 (inside the room), got ", lo);
+      }
+      if (hi > size) {
+        return Invalid(path, ".max_m.", a, ": must be <= ", size, " (inside the room), got ", hi);
+      }
+    }
+  }
+  return absl::OkStatus();
+}
+
+// The room axes that carry an opening's u and v coordinates (see Opening in scenario.proto).
+struct WallAxes {
+  int u_axis;
+  int v_axis;
+};
+
+bool AxesOf(smoke::v1::Wall wall, WallAxes* axes) {
+  switch (wall) {
+    case smoke::v1::WALL_X_MIN:
+    case smoke::v1::WALL_X_MAX:
+      *axes = {2, 1};
+      return true;
+    case smoke::v1::WALL_Z_MIN:
+    case smoke::v1::WALL_Z_MAX:
+      *axes = {0, 1};
+      return true;
+    case smoke::v1::WALL_FLOOR:
+    case smoke::v1::WALL_CEILING:
+      *axes = {0, 2};
+      return true;
+    default:
+      return false;
+  }
+}
+
+// Whether some cell centre (c + 0.5) h, c in [0, n), lies in [lo, hi]: CellMap's rule.
+bool CoversCentre(double lo, double hi, double h, double n) {
+  const double first = std::max(0.0, std::floor(lo / h - 0.5) - 1.0);
+  // The first centre >= lo is within a few cells of `first`, whatever the rounding.
+  for (double c = first; c < first + 4.0 && c < n; c += 1.0) {
+    const double centre = (c + 0.5) * h;
+    if (centre >= lo && centre <= hi) return true;
+  }
+  return false;
+}
+
+absl::Status CheckOpenings(const smoke::v1::Room& room) {
+  absl::flat_hash_map<absl::string_view, int> first_with_name;
+  const double h = room.cell_size_m();
+  for (int o = 0; o < room.openings_size(); ++o) {
+    const smoke::v1::Opening& op = room.openings(o);
+    const std::string path = Indexed("room.openings", o);
+    if (op.name().empty()) return Invalid(path, ".name: must not be empty");
+    if (auto [it, inserted] = first_with_name.emplace(op.name(), o); !inserted) {
+      return Invalid(path, ".name: duplicate name \"", op.name(), "\" (also room.openings[",
+                     it->second, "])");
+    }
+    if (op.kind() == smoke::v1::OPENING_KIND_UNSPECIFIED) {
+      return Invalid(path, ".kind: must be set (OPENING_KIND_DOOR, _WINDOW or _VENT)");
+    }
+    if (!smoke::v1::OpeningKind_IsValid(op.kind())) {
+      return Invalid(path, ".kind: unknown OpeningKind ", op.kind());
+    }
+    if (op.wall() == smoke::v1::WALL_UNSPECIFIED) {
+      return Invalid(path, ".wall: must be set (WALL_X_MIN ... WALL_CEILING)");
+    }
+    WallAxes axes{};
+    if (!AxesOf(op.wall(), &axes)) return Invalid(path, ".wall: unknown Wall ", op.wall());
+
+    struct Range {
+      const char* name;  // "u" or "v"
+      double lo;
+      double hi;
+      int axis;
+    };
+    const Range ranges[2] = {{"u", op.u_min_m(), op.u_max_m(), axes.u_axis},
+                             {"v", op.v_min_m(), op.v_max_m(), axes.v_axis}};
+    for (const Range& r : ranges) {
+      const std::string min_field = absl::StrCat(r.name, "_min_m");
+      const std::string max_field = absl::StrCat(r.name, "_max_m");
+      if (absl::Status st = CheckFinite(absl::StrCat(path, ".", min_field), r.lo); !st.ok()) {
+        return st;
+      }
+      if (absl::Status st = CheckFinite(absl::StrCat(path, ".", max_field), r.hi); !st.ok()) {
+        return st;
+      }
+      if (!(r.lo < r.hi)) {
+        return Invalid(path, ": ", min_field, " must be < ", max_field, ", got ", r.lo,
+                       " >= ", r.hi);
+      }
+      const double extent = Component(room.size_m(), r.axis);
+      const std::string where =
+          absl::StrCat(" (", r.name, " is the room's ", kAxisNames[r.axis], " on ",
+                       smoke::v1::Wall_Name(op.wall()), ", which spans [0, ", extent, "] m)");
+      if (r.lo < 0.0) return Invalid(path, ".", min_field, ": must be >= 0", where, ", got ", r.lo);
+      if (r.hi > extent) {
+        return Invalid(path, ".", max_field, ": must be <= ", extent, where, ", got ", r.hi);
+      }
+      if (!CoversCentre(r.lo, r.hi, h, CellsAlong(extent, h))) {
+        return Invalid(path, ": covers no cell centre of its wall (", r.name, " range [", r.lo,
+                       ", ", r.hi, "] m; centres lie at (i + 0.5) * ", h, " m)");
+      }
+    }
+  }
+  return absl::OkStatus();
+}
+
+// A fire or probe position: finite, inside the grid's interior, in a free cell.
+absl::Status CheckPointInFreeCell(const std::string& path, const Vec3& p, const CellMap& map) {
+  if (absl::Status st = CheckFinite(path, p); !st.ok()) return st;
+  const int n[3] = {map.nx(), map.ny(), map.nz()};
+  const double h = map.cell_size_m();
+  for (int axis = 0; axis < 3; ++axis) {
+    const double v = Component(p, axis);
+    const double extent = n[axis] * h;
+    if (v >= 0.0 && v < extent) continue;
+    return Invalid(path, ".", kAxisNames[axis], ": outside the room interior [0, ", extent,
+                   ") m, got ", v);
+  }
+  const auto x = static_cast<float>(p.x());
+  const auto y = static_cast<float>(p.y());
+  const auto z = static_cast<float>(p.z());
+  switch (map.TypeAt(x, y, z)) {
+    case CellType::kFree:
+      return absl::OkStatus();
+    case CellType::kSolid: {
+      // Single-precision rounding can carry a point a hair inside the far wall into it.
+      const smoke::sim::CellCoord c = map.CellOf(x, y, z);
+      if (c.i < 0 || c.j < 0 || c.k < 0 || c.i >= n[0] || c.j >= n[1] || c.k >= n[2]) {
+        return Invalid(path, ": in the wall (solid cell)");
+      }
+      return Invalid(path, ": inside obstacle (solid cell)");
+    }
+    case CellType::kOpen:
+      return Invalid(path, ": in an opening (open cell)");
+  }
+  return Invalid(path, ": in a cell of unknown type");
+}
+
+absl::Status CheckFires(const smoke::v1::Scenario& scenario, const CellMap& map) {
+  absl::flat_hash_map<absl::string_view, int> first_with_name;
+  for (int f = 0; f < scenario.fires_size(); ++f) {
+    const smoke::v1::Fire& fire = scenario.fires(f);
+    const std::string path = Indexed("fires", f);
+    if (fire.name().empty()) return Invalid(path, ".name: must not be empty");
+    if (auto [it, inserted] = first_with_name.emplace(fire.name(), f); !inserted) {
+      return Invalid(path, ".name: duplicate name \"", fire.name(), "\" (also fires[", it->second,
+                     "])");
+    }
+    if (absl::Status st = CheckPointInFreeCell(path + ".position_m", fire.position_m(), map);
+        !st.ok()) {
+      return st;
+    }
+    if (absl::Status st = CheckPositive(path + ".area_m2", fire.area_m2()); !st.ok()) return st;
+    if (absl::Status st =
+            CheckNonNegative(path + ".emission_particles_per_s", fire.emission_particles_per_s());
+        !st.ok()) {
+      return st;
+    }
+  }
+  return absl::OkStatus();
+}
+
+template <typename Named>
+bool HasNamed(const google::protobuf::RepeatedPtrField<Named>& items, const std::string& name) {
+  return std::any_of(items.begin(), items.end(),
+                     [&name](const Named& item) { return item.name() == name; });
+}
+
+absl::Status CheckEvents(const smoke::v1::Scenario& scenario) {
+  double previous_time_s = 0.0;
+  for (int e = 0; e < scenario.events_size(); ++e) {
+    const smoke::v1::Event& event = scenario.events(e);
+    const std::string path = Indexed("events", e);
+    if (absl::Status st = CheckNonNegative(path + ".time_s", event.time_s()); !st.ok()) return st;
+    if (e > 0 && event.time_s() < previous_time_s) {
+      return Invalid(path, ".time_s: events must not go back in time (", event.time_s(),
+                     " after ", previous_time_s, ")");
+    }
+    previous_time_s = event.time_s();
+
+    auto check_fire = [&](absl::string_view action, const std::string& fire) {
+      if (HasNamed(scenario.fires(), fire)) return absl::OkStatus();
+      return Invalid(path, ".", action, ".fire: unknown fire \"", fire, "\"");
+    };
+    switch (event.action_case()) {
+      case smoke::v1::Event::kIgniteFire:
+        if (absl::Status st = check_fire("ignite_fire", event.ignite_fire().fire()); !st.ok()) {
+          return st;
+        }
+        break;
+      case smoke::v1::Event::kChangeFire:
+        if (absl::Status st = check_fire("change_fire", event.change_fire().fire()); !st.ok()) {
+          return st;
+        }
+        if (absl::Status st =
+                CheckNonNegative(path + ".change_fire.emission_particles_per_s",
+                                 event.change_fire().emission_particles_per_s());
+            !st.ok()) {
+          return st;
+        }
+        break;
+      case smoke::v1::Event::kExtinguishFire:
+        if (absl::Status st = check_fire("extinguish_fire", event.extinguish_fire().fire());
+            !st.ok()) {
+          return st;
+        }
+        break;
+      case smoke::v1::Event::kSetOpening:
+        if (!HasNamed(scenario.room().openings(), event.set_opening().opening())) {
+          return Invalid(path, ".set_opening.opening: unknown opening \"",
+                         event.set_opening().opening(), "\"");
+        }
+        break;
+      case smoke::v1::Event::ACTION_NOT_SET:
+        return Invalid(path,
+                       ": no action set (ignite_fire, change_fire, extinguish_fire or "
+                       "set_opening)");
+    }
+  }
+  return absl::OkStatus();
+}
+
+absl::Status CheckProbes(const smoke::v1::Scenario& scenario, const CellMap& map) {
+  absl::flat_hash_map<absl::string_view, int> first_with_name;
+  for (int p = 0; p < scenario.probes_size(); ++p) {
+    const smoke::v1::Probe& probe = scenario.probes(p);
+    const std::string path = Indexed("probes", p);
+    if (probe.name().empty()) return Invalid(path, ".name: must not be empty");
+    if (auto [it, inserted] = first_with_name.emplace(probe.name(), p); !inserted) {
+      return Invalid(path, ".name: duplicate name \"", probe.name(), "\" (also probes[",
+                     it->second, "])");
+    }
+    if (absl::Status st = CheckPointInFreeCell(path + ".position_m", probe.position_m(), map);
+        !st.ok()) {
+      return st;
+    }
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::Status ValidateScenario(const smoke::v1::Scenario& scenario) {
+  const smoke::v1::Room& room = scenario.room();
+  if (absl::Status st = CheckRoomGrid(room); !st.ok()) return st;
+  if (absl::Status st = CheckObstacles(room); !st.ok()) return st;
+  if (absl::Status st = CheckOpenings(room); !st.ok()) return st;
+  // The checks above cover CellMap::Build's own; should it still refuse, its message already
+  // carries a "room." field path.
+  absl::StatusOr<CellMap> map = CellMap::Build(room);
+  if (!map.ok()) return map.status();
+
+  if (absl::StatusOr<smoke::sim::ModelParams> params =
+          smoke::sim::ModelParams::FromSettings(scenario.settings());
+      !params.ok()) {
+    return absl::Status(params.status().code(),
+                        absl::StrCat("settings.", params.status().message()));
+  }
+  if (absl::Status st = CheckFires(scenario, *map); !st.ok()) return st;
+  if (absl::Status st = CheckEvents(scenario); !st.ok()) return st;
+  if (absl::Status st = CheckProbes(scenario, *map); !st.ok()) return st;
+  return absl::OkStatus();
+}
+
+}  // namespace smoke::scenario

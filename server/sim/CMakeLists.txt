@@ -1,0 +1,19 @@
+# smoke_sim: the multi-sampling smoke model on the CPU (no gRPC, no GL).
+add_library(smoke_sim STATIC
+  cell_map.cc
+  cpu_solver.cc
+  emitter.cc
+  model_params.cc
+  model_tables.cc
+  reference_solver.cc
+  sample_pattern.cc
+  simulation.cc
+  solver.cc
+  thread_pool.cc
+  vertical_profile.cc
+)
+target_include_directories(smoke_sim PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(smoke_sim
+  PUBLIC smoke_proto absl::status absl::statusor absl::strings absl::synchronization
+         Threads::Threads
+  PRIVATE smoke_warnings)

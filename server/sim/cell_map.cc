@@ -1,0 +1,147 @@
+#include "server/sim/cell_map.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+
+namespace smoke::sim {
+namespace {
+
+absl::Status CheckPositive(absl::string_view field, double value) {
+  if (std::isfinite(value) && value > 0.0) return absl::OkStatus();
+  return absl::InvalidArgumentError(absl::StrCat(field, ": must be finite and > 0, got ", value));
+}
+
+// Number of whole cells along an extent. Extents within 0.1 % of a whole number of cells round
+// to it, so 4.0 m / 0.125 m is 32 cells despite floating-point noise.
+int CellsAlong(double extent_m, double cell_m) {
+  return std::max(1, static_cast<int>(std::floor(extent_m / cell_m + 1e-3)));
+}
+
+}  // namespace
+
+absl::StatusOr<CellMap> CellMap::Build(const smoke::v1::Room& room) {
+  for (auto [field, value] : {std::pair{"room.size_m.x", room.size_m().x()},
+                              std::pair{"room.size_m.y", room.size_m().y()},
+                              std::pair{"room.size_m.z", room.size_m().z()},
+                              std::pair{"room.cell_size_m", room.cell_size_m()}}) {
+    if (absl::Status st = CheckPositive(field, value); !st.ok()) return st;
+  }
+  const double h = room.cell_size_m();
+  const double cells = std::floor(room.size_m().x() / h + 1e-3) *
+                       std::floor(room.size_m().y() / h + 1e-3) *
+                       std::floor(room.size_m().z() / h + 1e-3);
+  if (cells > static_cast<double>(kMaxInteriorCells)) {
+    return absl::InvalidArgumentError(absl::StrCat("room.cell_size_m: a grid of ", cells,
+                                                   " cells exceeds the limit of ",
+                                                   kMaxInteriorCells, " cells"));
+  }
+
+  CellMap map;
+  map.nx_ = CellsAlong(room.size_m().x(), h);
+  map.ny_ = CellsAlong(room.size_m().y(), h);
+  map.nz_ = CellsAlong(room.size_m().z(), h);
+  map.cell_size_m_ = static_cast<float>(h);
+  map.inv_cell_size_ = static_cast<float>(1.0 / h);
+  map.types_.assign(static_cast<size_t>(map.padded_cells()), CellType::kSolid);
+  for (int k = 0; k < map.nz_; ++k) {
+    for (int j = 0; j < map.ny_; ++j) {
+      for (int i = 0; i < map.nx_; ++i) map.types_[map.Index(i, j, k)] = CellType::kFree;
+    }
+  }
+
+  // Obstacles: every interior cell whose centre lies inside the box.
+  auto centre = [h](int c) { return (c + 0.5) * h; };
+  for (const smoke::v1::Box& box : room.obstacles()) {
+    for (int k = 0; k < map.nz_; ++k) {
+      if (centre(k) < box.min_m().z() || centre(k) > box.max_m().z()) continue;
+      for (int j = 0; j < map.ny_; ++j) {
+        if (centre(j) < box.min_m().y() || centre(j) > box.max_m().y()) continue;
+        for (int i = 0; i < map.nx_; ++i) {
+          if (centre(i) < box.min_m().x() || centre(i) > box.max_m().x()) continue;
+          map.types_[map.Index(i, j, k)] = CellType::kSolid;
+        }
+      }
+    }
+  }
+
+  // Openings: the wall cells (every halo layer) whose centre lies inside the rectangle.
+  for (int o = 0; o < room.openings_size(); ++o) {
+    const smoke::v1::Opening& op = room.openings(o);
+    OpeningCells cells_of;
+    cells_of.name = op.name();
+    cells_of.open = op.open();
+    // The wall's normal axis and the interior coordinate of its first halo layer, its outward
+    // direction, and which interior axes carry u and v.
+    int normal_axis = 0, first = 0, outward = 0, u_axis = 0, v_axis = 1;
+    const int n[3] = {map.nx_, map.ny_, map.nz_};
+    switch (op.wall()) {
+      case smoke::v1::WALL_X_MIN: normal_axis = 0; first = -1; outward = -1; u_axis = 2; v_axis = 1; break;
+      case smoke::v1::WALL_X_MAX: normal_axis = 0; first = n[0]; outward = 1; u_axis = 2; v_axis = 1; break;
+      case smoke::v1::WALL_Z_MIN: normal_axis = 2; first = -1; outward = -1; u_axis = 0; v_axis = 1; break;
+      case smoke::v1::WALL_Z_MAX: normal_axis = 2; first = n[2]; outward = 1; u_axis = 0; v_axis = 1; break;
+      case smoke::v1::WALL_FLOOR: normal_axis = 1; first = -1; outward = -1; u_axis = 0; v_axis = 2; break;
+      case smoke::v1::WALL_CEILING: normal_axis = 1; first = n[1]; outward = 1; u_axis = 0; v_axis = 2; break;
+      default:
+        return absl::InvalidArgumentError(
+            absl::StrCat("room.openings[", o, "].wall: must name a wall"));
+    }
+    for (int v = 0; v < n[v_axis]; ++v) {
+      if (centre(v) < op.v_min_m() || centre(v) > op.v_max_m()) continue;
+      for (int u = 0; u < n[u_axis]; ++u) {
+        if (centre(u) < op.u_min_m() || centre(u) > op.u_max_m()) continue;
+        for (int layer = 0; layer < kHalo; ++layer) {
+          int c[3];
+          c[normal_axis] = first + outward * layer;
+          c[u_axis] = u;
+          c[v_axis] = v;
+          cells_of.wall_cells.push_back(map.Index(c[0], c[1], c[2]));
+        }
+      }
+    }
+    if (cells_of.wall_cells.empty()) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "room.openings[", o, "]: the rectangle covers no cell centre of its wall"));
+    }
+    map.ApplyOpening(cells_of);
+    map.openings_.push_back(std::move(cells_of));
+  }
+  return map;
+}
+
+void CellMap::ApplyOpening(const OpeningCells& opening) {
+  for (int64_t index : opening.wall_cells) {
+    types_[static_cast<size_t>(index)] = opening.open ? CellType::kOpen : CellType::kSolid;
+  }
+}
+
+CellCoord CellMap::CoordOf(int64_t index) const {
+  const int64_t k = index / stride_z();
+  const int64_t rest = index - k * stride_z();
+  const int64_t j = rest / stride_y();
+  const int64_t i = rest - j * stride_y();
+  return {static_cast<int>(i) - kHalo, static_cast<int>(j) - kHalo, static_cast<int>(k) - kHalo};
+}
+
+absl::Status CellMap::SetOpening(absl::string_view name, bool open) {
+  for (OpeningCells& opening : openings_) {
+    if (opening.name != name) continue;
+    if (opening.open != open) {
+      opening.open = open;
+      ApplyOpening(opening);
+      ++version_;
+    }
+    return absl::OkStatus();
+  }
+  return absl::NotFoundError(absl::StrCat("no opening named \"", name, "\""));
+}
+
+absl::StatusOr<bool> CellMap::IsOpen(absl::string_view name) const {
+  for (const OpeningCells& opening : openings_) {
+    if (opening.name == name) return opening.open;
+  }
+  return absl::NotFoundError(absl::StrCat("no opening named \"", name, "\""));
+}
+
+}  // namespace smoke::sim

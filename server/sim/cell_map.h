@@ -1,0 +1,120 @@
+// CellMap: the room discretised into cubic cells, each solid (wall, obstacle), open (an open
+// opening to the outside) or free (air the smoke may occupy).
+//
+// Layout. The interior of an nx x ny x nz room is surrounded by a halo of kHalo cells on every
+// side, so that any sample up to kHalo cells away from a free cell reads a valid cell without a
+// bounds check. The first halo layer is the wall: solid, or open where an open opening covers
+// it. The outer halo layers repeat the wall layer outwards, so beyond an open door lies open
+// "outside", beyond a wall more wall. Cells are stored x fastest, then y, then z:
+//   index(i, j, k) = (i + kHalo) + stride_y * (j + kHalo) + stride_z * (k + kHalo)
+// with i, j, k interior coordinates in [-kHalo, n + kHalo). Positions are metres in the room
+// frame (y up, interior [0, size]); cell (i, j, k) spans [i h, (i + 1) h) on x, and so on.
+//
+// Thread-safety: const methods may be called concurrently; SetOpening must not race with them.
+#ifndef SMOKE_SERVER_SIM_CELL_MAP_H_
+#define SMOKE_SERVER_SIM_CELL_MAP_H_
+
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include "absl/strings/string_view.h"
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "smoke/v1/scenario.pb.h"
+
+namespace smoke::sim {
+
+enum class CellType : uint8_t { kFree = 0, kSolid = 1, kOpen = 2 };
+
+// Interior cell coordinates; may lie in the halo (negative or >= n).
+struct CellCoord {
+  int i = 0;
+  int j = 0;
+  int k = 0;
+  friend bool operator==(const CellCoord&, const CellCoord&) = default;
+};
+
+class CellMap {
+ public:
+  // Cells of halo around the interior: the longest sample reaches 3 cells.
+  static constexpr int kHalo = 3;
+  // Largest interior grid accepted (cells); rooms beyond it are rejected at validation.
+  static constexpr int64_t kMaxInteriorCells = int64_t{8} << 20;  // 8,388,608
+
+  // Discretises `room`. Fails with InvalidArgument (field path in the message) when the room's
+  // sizes are not finite and positive, the grid exceeds kMaxInteriorCells, or an opening does not
+  // cover a cell centre on its wall. Other room checks live in the scenario validator.
+  static absl::StatusOr<CellMap> Build(const smoke::v1::Room& room);
+
+  int nx() const { return nx_; }
+  int ny() const { return ny_; }
+  int nz() const { return nz_; }
+  float cell_size_m() const { return cell_size_m_; }
+  int64_t interior_cells() const { return int64_t{nx_} * ny_ * nz_; }
+
+  // Padded storage extents and strides (see Layout above).
+  int padded_x() const { return nx_ + 2 * kHalo; }
+  int padded_y() const { return ny_ + 2 * kHalo; }
+  int padded_z() const { return nz_ + 2 * kHalo; }
+  int64_t stride_y() const { return padded_x(); }
+  int64_t stride_z() const { return int64_t{padded_x()} * padded_y(); }
+  int64_t padded_cells() const { return stride_z() * padded_z(); }
+
+  int64_t Index(int i, int j, int k) const {
+    return (i + kHalo) + stride_y() * (j + kHalo) + stride_z() * (k + kHalo);
+  }
+  int64_t Index(CellCoord c) const { return Index(c.i, c.j, c.k); }
+  CellCoord CoordOf(int64_t index) const;
+
+  // The cell that contains a position: floor(position * (1 / h)) on each axis. Positions outside
+  // the padded grid (and NaN) are clamped to its outer layer, which is never free. Every module
+  // locates particles through this one function, so that they all agree on cell boundaries.
+  CellCoord CellOf(float x_m, float y_m, float z_m) const {
+    return {AxisCell(x_m, nx_), AxisCell(y_m, ny_), AxisCell(z_m, nz_)};
+  }
+  int64_t IndexOf(float x_m, float y_m, float z_m) const { return Index(CellOf(x_m, y_m, z_m)); }
+  // One axis of CellOf, for an axis with n interior cells.
+  int AxisCell(float p_m, int n) const {
+    const float c = std::floor(p_m * inv_cell_size_);
+    if (!(c >= static_cast<float>(-kHalo))) return -kHalo;  // also NaN
+    if (!(c < static_cast<float>(n + kHalo))) return n + kHalo - 1;
+    return static_cast<int>(c);
+  }
+
+  CellType Type(int64_t index) const { return types_[static_cast<size_t>(index)]; }
+  CellType TypeAt(float x_m, float y_m, float z_m) const { return Type(Index(CellOf(x_m, y_m, z_m))); }
+  // Per padded cell, in index order.
+  const std::vector<CellType>& types() const { return types_; }
+
+  // Opens or closes the named opening. NotFound for an unknown name. Bumps version().
+  absl::Status SetOpening(absl::string_view name, bool open);
+  // Whether the named opening is open; NotFound for an unknown name.
+  absl::StatusOr<bool> IsOpen(absl::string_view name) const;
+  // Incremented whenever a cell changes type, so that solvers can refresh derived data.
+  uint64_t version() const { return version_; }
+
+ private:
+  struct OpeningCells {
+    std::string name;
+    bool open = false;
+    std::vector<int64_t> wall_cells;  // indices of the cells in every halo layer it covers
+  };
+
+  CellMap() = default;
+  void ApplyOpening(const OpeningCells& opening);
+
+  int nx_ = 0;
+  int ny_ = 0;
+  int nz_ = 0;
+  float cell_size_m_ = 0.0f;
+  float inv_cell_size_ = 0.0f;
+  std::vector<CellType> types_;
+  std::vector<OpeningCells> openings_;
+  uint64_t version_ = 0;
+};
+
+}  // namespace smoke::sim
+
+#endif  // SMOKE_SERVER_SIM_CELL_MAP_H_

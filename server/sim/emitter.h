@@ -1,0 +1,68 @@
+// Emitter: turns the room's fires into new particles, step by step, deterministically.
+//
+// Each burning fire accrues rate * dt particles per step (the fraction carries over). The k-th
+// particle a fire emits in step s is placed by CounterHash(seed, step, fire, draw): uniform over
+// the square burner of the fire's area, in the bottom half of the cell layer the burner sits
+// on. Because placement is a pure function of (seed, step, fire index, k), every backend, and a
+// room restored from a save, emits exactly the same particles. At the particle budget emission
+// pauses and the particles it would have made are counted as refused.
+//
+// Not thread-safe.
+#ifndef SMOKE_SERVER_SIM_EMITTER_H_
+#define SMOKE_SERVER_SIM_EMITTER_H_
+
+#include <cstdint>
+#include <string>
+#include "absl/strings/string_view.h"
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "server/sim/cell_map.h"
+#include "server/sim/particle_set.h"
+#include "smoke/v1/scenario.pb.h"
+
+namespace smoke::sim {
+
+class Emitter {
+ public:
+  // `fires` must have passed scenario validation (inside the room, on a free cell). `cells` is
+  // borrowed and must outlive the emitter.
+  Emitter(const CellMap& cells, uint64_t seed,
+          const google::protobuf::RepeatedPtrField<smoke::v1::Fire>& fires);
+
+  // Emits the particles of step `step` (dt seconds) into `out` (cleared first), at most
+  // `room_left` of them; ids continue from the last one emitted.
+  void Emit(uint64_t step, double dt_s, int64_t room_left, ParticleSet* out);
+
+  // Fire control by name; NotFound for an unknown fire, InvalidArgument for a negative or
+  // non-finite rate.
+  absl::Status Ignite(absl::string_view fire);
+  absl::Status Extinguish(absl::string_view fire);
+  absl::Status SetRate(absl::string_view fire, double particles_per_s);
+
+  bool any_burning() const;
+  int64_t emitted() const { return emitted_; }
+  int64_t refused() const { return refused_; }
+
+ private:
+  struct Source {
+    std::string name;
+    float x_m, y_m, z_m;  // burner centre, base height
+    float half_side_m;    // half the side of the square burner
+    double rate_per_s;
+    bool burning;
+    double carry = 0.0;  // fractional particles owed
+  };
+  absl::StatusOr<Source*> Find(absl::string_view name);
+
+  const CellMap& cells_;
+  uint64_t seed_;
+  std::vector<Source> sources_;
+  int64_t emitted_ = 0;
+  int64_t refused_ = 0;
+};
+
+}  // namespace smoke::sim
+
+#endif  // SMOKE_SERVER_SIM_EMITTER_H_

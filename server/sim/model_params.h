@@ -1,0 +1,47 @@
+// ModelParams: the model's settings with defaults applied and ranges checked, in the units the
+// solvers use. The single place where SimSettings' defaults and limits are defined.
+#ifndef SMOKE_SERVER_SIM_MODEL_PARAMS_H_
+#define SMOKE_SERVER_SIM_MODEL_PARAMS_H_
+
+#include <cstdint>
+
+#include "absl/status/statusor.h"
+#include "smoke/v1/scenario.pb.h"
+
+namespace smoke::sim {
+
+enum class BiasMode { kMultiply, kBuoyant };
+enum class WallMode { kSaturated, kNoFlux };
+
+struct ModelParams {
+  double dt_s = 0.05;
+  double speed_scale_m_per_s = 0.6;
+  double target_particles_per_cell = 8.0;
+  double sigmoid_steepness = 3.0;
+  int sample_levels = 3;
+  int64_t particle_budget = 1'000'000;
+  uint64_t seed = 1;
+  smoke::v1::Backend backend = smoke::v1::BACKEND_AUTO;
+  double heat_decay_s = 20.0;
+  double thin_cooling_factor = 2.0;
+  double rise_bias = 1.5;
+  double sink_bias = 0.1;
+  BiasMode bias_mode = BiasMode::kBuoyant;
+  double overdense_slope = 1.0;
+  WallMode wall_mode = WallMode::kNoFlux;
+
+  static constexpr int64_t kMaxParticleBudget = 100'000'000;
+  static constexpr double kMaxTargetParticlesPerCell = 1000.0;
+  static constexpr double kMaxSigmoidSteepness = 50.0;
+  static constexpr double kMaxOverdenseSlope = 10.0;
+  // Longest sample vector, in cells: the bound on |a| used for sub-stepping.
+  static constexpr double kMaxSampleLengthCells = 3.4641016151377544;  // |(2, 2, 2)|
+
+  // Applies defaults to unset fields and checks every set one. InvalidArgument names the field
+  // (relative to SimSettings, for example "dt_s: must be finite and > 0, got -1").
+  static absl::StatusOr<ModelParams> FromSettings(const smoke::v1::SimSettings& settings);
+};
+
+}  // namespace smoke::sim
+
+#endif  // SMOKE_SERVER_SIM_MODEL_PARAMS_H_

@@ -1,0 +1,75 @@
+// ModelTables: the lookup tables of the update formula, built once per room from ModelParams.
+//
+// Attraction f(rho), indexed by the integer particle count of a cell:
+//   f(rho) = tanh(k (rho0 - rho) / rho0) / tanh(k)   for rho <= 2 rho0,
+// so f(0) = 1, f(rho0) = 0, f(2 rho0) = -1 exactly, steeper around rho0 for larger k. Beyond
+// 2 rho0 it saturates at -1 (the paper), or with overdense_slope > 0 keeps falling,
+// -1 - slope (rho - 2 rho0) / rho0, down to -2, so dense smoke keeps a gradient (see
+// docs/model.md). Counts past the table's end read its last entry.
+//
+// Solid cells hold the sentinel count kSolidCount. What a sample that lands in one reads is a
+// modelling choice (see docs/model.md for the measurements behind the default):
+//   WallMode::kSaturated: full, f = -1 (the paper). A wall pushes like dense smoke, so the row
+//     under a ceiling stays thin while the layer is below 2 rho0, and packs once it is above.
+//   WallMode::kNoFlux: the last free cell on the sample's way into the wall (c + m s / level,
+//     m = level - 1 .. 0; at worst the particle's own cell): a zero-gradient wall that blocks
+//     smoke without pushing or pulling it, so a layer spreads along a ceiling at its own density.
+//
+// Bias, linear in heat h in [0, 1] for each sample j (up_j, down_j from SamplePattern):
+//   attract_j(h) = 1 + rise h up_j - rise/(1+rise) h down_j + sink (1 - h) down_j
+//   repel_j(h)   = attract_j(h)   (BiasMode::kMultiply: the paper, the bias scales f s whatever
+//                                  the sign of f)
+//                = 1              (BiasMode::kBuoyant: the bias shapes attraction only)
+// Hot particles are drawn up and held back from spreading down, in the ratio 1 + rise either
+// way for vertical samples; cold ones (h -> 0) lean slightly down.
+// and the weight of sample j is f_j * (f_j >= 0 ? attract_j(h) : repel_j(h)). Both are stored
+// as base + h * slope so that solvers may factor the heat out of a per-cell sum.
+#ifndef SMOKE_SERVER_SIM_MODEL_TABLES_H_
+#define SMOKE_SERVER_SIM_MODEL_TABLES_H_
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "server/sim/model_params.h"
+#include "server/sim/sample_pattern.h"
+
+namespace smoke::sim {
+
+struct ModelTables {
+  // The grid value of a solid cell; no free cell can hold that many particles.
+  static constexpr uint32_t kSolidCount = 0xFFFFFFFFu;
+
+  std::vector<float> attraction;  // f by particle count; never empty
+  bool no_flux_walls = true;      // WallMode::kNoFlux
+  std::array<float, kSampleCount> attract_base{};
+  std::array<float, kSampleCount> attract_slope{};
+  std::array<float, kSampleCount> repel_base{};
+  std::array<float, kSampleCount> repel_slope{};
+  int sample_count = kSampleCount;  // samples in use (SampleCountForLevels)
+  float target_density = 8.0f;      // rho0
+
+  static ModelTables Build(const ModelParams& params);
+
+  // f of a free cell holding `count` particles (any count but kSolidCount).
+  float F(uint32_t count) const {
+    return attraction[count < attraction.size() ? count : attraction.size() - 1];
+  }
+  // f of sample j of a particle whose cell has grid value grid[0], for any grid layout:
+  // `at(m)` returns the grid value m steps of the sample's direction away from that cell.
+  template <typename At>
+  float SampleF(int level, const At& at) const {
+    uint32_t count = at(level);
+    if (count != kSolidCount) return F(count);
+    if (!no_flux_walls) return -1.0f;
+    for (int m = level - 1; m > 0; --m) {
+      count = at(m);
+      if (count != kSolidCount) return F(count);
+    }
+    return F(at(0));
+  }
+};
+
+}  // namespace smoke::sim
+
+#endif  // SMOKE_SERVER_SIM_MODEL_TABLES_H_

@@ -1,0 +1,61 @@
+// The per-particle end of the update, shared by the CPU solvers so that they agree on where a
+// particle goes once they agree on its velocity: heat decay and the collision-aware move.
+//
+// Move: the displacement d = a u dt is split into n = ceil(max_axis |d| / h) sub-steps, so no
+// sub-step crosses more than one cell on any axis and a one-cell wall cannot be tunnelled. In
+// each sub-step the axes move in the order x, y, z; a move into a solid cell is cancelled on
+// that axis for the rest of the step (the particle slides along walls and ceilings); a move
+// into an open cell makes the particle leave the room.
+#ifndef SMOKE_SERVER_SIM_PARTICLE_MOTION_H_
+#define SMOKE_SERVER_SIM_PARTICLE_MOTION_H_
+
+#include <algorithm>
+#include <cmath>
+
+#include "server/sim/cell_map.h"
+
+namespace smoke::sim {
+
+// Sub-steps are capped: validated settings need at most 4 (|a| <= 3.47 cells, u dt <= h).
+inline constexpr int kMaxSubSteps = 16;
+
+// Heat decay factor over dt for a particle in a cell holding `count` particles.
+inline float HeatDecay(float dt_over_tau, float thin_factor, float count, float inv_rho0) {
+  const float thin = std::max(0.0f, 1.0f - count * inv_rho0);
+  return std::exp(-dt_over_tau * (1.0f + thin_factor * thin));
+}
+
+enum class MoveResult { kStayed, kExited };
+
+// Moves (x, y, z) by (dx, dy, dz) metres against the cell map. Returns kExited when the particle
+// entered an open cell (its position is then the last free one).
+inline MoveResult MoveParticle(const CellMap& map, float& x, float& y, float& z, float dx,
+                               float dy, float dz) {
+  if (!(std::isfinite(dx) && std::isfinite(dy) && std::isfinite(dz))) return MoveResult::kStayed;
+  const float longest = std::max({std::fabs(dx), std::fabs(dy), std::fabs(dz)});
+  const int n = std::clamp(static_cast<int>(std::ceil(longest / map.cell_size_m())), 1,
+                           kMaxSubSteps);
+  const float inv_n = 1.0f / static_cast<float>(n);
+  float step[3] = {dx * inv_n, dy * inv_n, dz * inv_n};
+  float* pos[3] = {&x, &y, &z};
+  for (int s = 0; s < n; ++s) {
+    for (int axis = 0; axis < 3; ++axis) {
+      if (step[axis] == 0.0f) continue;
+      const float old = *pos[axis];
+      *pos[axis] = old + step[axis];
+      const CellType type = map.Type(map.IndexOf(x, y, z));
+      if (type == CellType::kSolid) {
+        *pos[axis] = old;
+        step[axis] = 0.0f;
+      } else if (type == CellType::kOpen) {
+        *pos[axis] = old;
+        return MoveResult::kExited;
+      }
+    }
+  }
+  return MoveResult::kStayed;
+}
+
+}  // namespace smoke::sim
+
+#endif  // SMOKE_SERVER_SIM_PARTICLE_MOTION_H_

@@ -1,0 +1,132 @@
+#include "server/sim/reference_solver.h"
+
+#include <cmath>
+#include <vector>
+
+#include "server/sim/model_tables.h"
+#include "server/sim/particle_motion.h"
+#include "server/sim/sample_pattern.h"
+
+namespace smoke::sim {
+namespace {
+
+struct Particle {
+  float x, y, z, heat;
+  uint32_t id;
+};
+
+class ReferenceSolver final : public Solver {
+ public:
+  ReferenceSolver(const CellMap& cells, const ModelParams& params)
+      : cells_(cells), params_(params), tables_(ModelTables::Build(params)) {
+    Recount();
+  }
+
+  absl::string_view name() const override { return "reference"; }
+  int64_t alive() const override { return static_cast<int64_t>(particles_.size()); }
+  int64_t exited() const override { return exited_; }
+
+  absl::Status Step(const ParticleSet& births) override {
+    for (size_t i = 0; i < births.size(); ++i) {
+      particles_.push_back({births.x[i], births.y[i], births.z[i], births.heat[i], births.id[i]});
+    }
+    Recount();  // the births join the grid, and any change of the cell map shows
+
+    const auto& pattern = SamplePattern();
+    const float u_dt = static_cast<float>(params_.speed_scale_m_per_s * params_.dt_s);
+    const float dt_over_tau = static_cast<float>(params_.dt_s / params_.heat_decay_s);
+    const float thin = static_cast<float>(params_.thin_cooling_factor);
+    const float inv_rho0 = 1.0f / tables_.target_density;
+    std::vector<Particle> kept;
+    kept.reserve(particles_.size());
+    for (Particle p : particles_) {
+      const CellCoord c = cells_.CellOf(p.x, p.y, p.z);
+      const uint32_t own = grid_[cells_.Index(c)];
+      float num[3] = {0.0f, 0.0f, 0.0f};
+      float den = 0.0f;
+      for (int j = 0; j < tables_.sample_count; ++j) {
+        const SampleVector& s = pattern[j];
+        const float f = tables_.SampleF(s.level, [&](int m) {
+          return grid_[cells_.Index(c.i + m * s.dx / s.level, c.j + m * s.dy / s.level,
+                                    c.k + m * s.dz / s.level)];
+        });
+        const float bias = f >= 0.0f ? tables_.attract_base[j] + p.heat * tables_.attract_slope[j]
+                                     : tables_.repel_base[j] + p.heat * tables_.repel_slope[j];
+        const float w = f * bias;
+        num[0] += static_cast<float>(s.dx) * w;
+        num[1] += static_cast<float>(s.dy) * w;
+        num[2] += static_cast<float>(s.dz) * w;
+        den += std::fabs(f);
+      }
+      const float inv_den = den > 0.0f ? 1.0f / den : 0.0f;
+      p.heat *= HeatDecay(dt_over_tau, thin, static_cast<float>(own), inv_rho0);
+      if (MoveParticle(cells_, p.x, p.y, p.z, num[0] * inv_den * u_dt, num[1] * inv_den * u_dt,
+                       num[2] * inv_den * u_dt) == MoveResult::kExited) {
+        ++exited_;
+        continue;
+      }
+      kept.push_back(p);
+    }
+    particles_.swap(kept);
+    Recount();
+    return absl::OkStatus();
+  }
+
+  absl::Status ReadDensity(std::vector<uint32_t>* counts) const override {
+    counts->clear();
+    counts->reserve(static_cast<size_t>(cells_.interior_cells()));
+    for (int k = 0; k < cells_.nz(); ++k) {
+      for (int j = 0; j < cells_.ny(); ++j) {
+        for (int i = 0; i < cells_.nx(); ++i) {
+          const int64_t index = cells_.Index(i, j, k);
+          counts->push_back(cells_.Type(index) == CellType::kFree ? grid_[index] : 0);
+        }
+      }
+    }
+    return absl::OkStatus();
+  }
+
+  absl::Status ReadParticles(ParticleSet* out) const override {
+    out->clear();
+    out->reserve(particles_.size());
+    for (const Particle& p : particles_) out->push_back(p.x, p.y, p.z, p.heat, p.id);
+    return absl::OkStatus();
+  }
+
+  absl::Status SetParticles(const ParticleSet& particles) override {
+    if (absl::Status st = CheckParticles(cells_, particles); !st.ok()) return st;
+    particles_.clear();
+    for (size_t i = 0; i < particles.size(); ++i) {
+      particles_.push_back({particles.x[i], particles.y[i], particles.z[i], particles.heat[i],
+                            particles.id[i]});
+    }
+    exited_ = 0;
+    Recount();
+    return absl::OkStatus();
+  }
+
+ private:
+  // Clears the whole grid to what the cells read when empty, then counts every particle.
+  void Recount() {
+    grid_.assign(static_cast<size_t>(cells_.padded_cells()), 0);
+    for (int64_t i = 0; i < cells_.padded_cells(); ++i) {
+      if (cells_.Type(i) == CellType::kSolid) grid_[static_cast<size_t>(i)] = ModelTables::kSolidCount;
+    }
+    for (const Particle& p : particles_) ++grid_[cells_.IndexOf(p.x, p.y, p.z)];
+  }
+
+  const CellMap& cells_;
+  const ModelParams params_;
+  const ModelTables tables_;
+  std::vector<Particle> particles_;
+  std::vector<uint32_t> grid_;
+  int64_t exited_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<Solver> CreateReferenceSolver(const CellMap& cells, const ModelParams& params) {
+  return std::make_unique<ReferenceSolver>(cells, params);
+}
+
+}  // namespace smoke::sim

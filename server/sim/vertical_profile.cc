@@ -1,0 +1,42 @@
+#include "server/sim/vertical_profile.h"
+
+namespace smoke::sim {
+
+std::vector<double> VerticalProfile(const CellMap& cells, const std::vector<uint32_t>& counts) {
+  std::vector<double> sum(static_cast<size_t>(cells.ny()), 0.0);
+  std::vector<int64_t> free_cells(static_cast<size_t>(cells.ny()), 0);
+  size_t n = 0;
+  for (int k = 0; k < cells.nz(); ++k) {
+    for (int j = 0; j < cells.ny(); ++j) {
+      for (int i = 0; i < cells.nx(); ++i, ++n) {
+        if (cells.Type(cells.Index(i, j, k)) != CellType::kFree) continue;
+        sum[static_cast<size_t>(j)] += counts[n];
+        ++free_cells[static_cast<size_t>(j)];
+      }
+    }
+  }
+  for (size_t j = 0; j < sum.size(); ++j) {
+    if (free_cells[j] > 0) sum[j] /= static_cast<double>(free_cells[j]);
+  }
+  return sum;
+}
+
+double LayerHeight(const std::vector<double>& profile, double cell_size_m, double threshold) {
+  const double height = cell_size_m * static_cast<double>(profile.size());
+  // Skip the thin layers right under the ceiling; no layer at the threshold: no smoke layer.
+  int j = static_cast<int>(profile.size()) - 1;
+  while (j >= 0 && profile[static_cast<size_t>(j)] < threshold) --j;
+  if (j < 0) return height;
+  for (; j > 0; --j) {
+    const double above = profile[static_cast<size_t>(j)];
+    const double below = profile[static_cast<size_t>(j - 1)];
+    if (below < threshold) {
+      // Linear between the centres of layers j - 1 and j.
+      const double t = (above - threshold) / (above - below);
+      return cell_size_m * (static_cast<double>(j) + 0.5 - t);
+    }
+  }
+  return 0.0;
+}
+
+}  // namespace smoke::sim

@@ -1,0 +1,100 @@
+#include "server/sim/cell_map.h"
+
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "tests/sim/sim_test_util.h"
+#include "tests/support/status_matchers.h"
+
+namespace smoke::sim {
+namespace {
+
+using ::smoke::testing::AddOpening;
+using ::smoke::testing::IsOk;
+using ::smoke::testing::MakeRoom;
+using ::smoke::testing::StatusIs;
+
+TEST(CellMapTest, InteriorIsFreeAndEveryHaloCellSolid) {
+  SMOKE_ASSERT_OK_AND_ASSIGN(CellMap map, CellMap::Build(MakeRoom(4.0, 3.0, 4.0, 0.125)));
+  EXPECT_EQ(map.nx(), 32);
+  EXPECT_EQ(map.ny(), 24);
+  EXPECT_EQ(map.nz(), 32);
+  int64_t free_cells = 0;
+  for (int64_t i = 0; i < map.padded_cells(); ++i) {
+    const CellCoord c = map.CoordOf(i);
+    const bool inside = c.i >= 0 && c.i < 32 && c.j >= 0 && c.j < 24 && c.k >= 0 && c.k < 32;
+    EXPECT_EQ(map.Type(i), inside ? CellType::kFree : CellType::kSolid) << i;
+    free_cells += inside;
+  }
+  EXPECT_EQ(free_cells, map.interior_cells());
+}
+
+TEST(CellMapTest, CellOfFloorsAndClampsOutsidePositions) {
+  SMOKE_ASSERT_OK_AND_ASSIGN(CellMap map, CellMap::Build(MakeRoom(1.0, 1.0, 1.0, 0.25)));
+  EXPECT_EQ(map.CellOf(0.0f, 0.26f, 0.99f), (CellCoord{0, 1, 3}));
+  EXPECT_EQ(map.CellOf(-0.1f, 1.0f, 0.5f), (CellCoord{-1, 4, 2}));
+  EXPECT_EQ(map.CellOf(-100.0f, 100.0f, 0.5f), (CellCoord{-3, 6, 2}));
+  EXPECT_EQ(map.TypeAt(NAN, 0.5f, 0.5f), CellType::kSolid);
+  EXPECT_EQ(map.CoordOf(map.Index(2, 1, 3)), (CellCoord{2, 1, 3}));
+}
+
+TEST(CellMapTest, ObstacleCellsAreSolid) {
+  smoke::v1::Room room = MakeRoom(2.0, 2.0, 2.0, 0.5);
+  smoke::v1::Box* table = room.add_obstacles();
+  table->mutable_min_m()->set_x(0.0);
+  table->mutable_min_m()->set_y(0.0);
+  table->mutable_min_m()->set_z(0.0);
+  table->mutable_max_m()->set_x(1.0);
+  table->mutable_max_m()->set_y(0.5);
+  table->mutable_max_m()->set_z(1.0);
+  SMOKE_ASSERT_OK_AND_ASSIGN(CellMap map, CellMap::Build(room));
+  EXPECT_EQ(map.TypeAt(0.3f, 0.2f, 0.3f), CellType::kSolid);
+  EXPECT_EQ(map.TypeAt(0.7f, 0.2f, 0.7f), CellType::kSolid);
+  EXPECT_EQ(map.TypeAt(1.2f, 0.2f, 0.3f), CellType::kFree);
+  EXPECT_EQ(map.TypeAt(0.3f, 0.7f, 0.3f), CellType::kFree);
+}
+
+TEST(CellMapTest, OpenDoorCarvesThroughEveryHaloLayerAndCloses) {
+  smoke::v1::Room room = MakeRoom(4.0, 3.0, 4.0, 0.125);
+  // 0.875 m wide, 2 m high, centred on z = 2 in the x = 4 wall.
+  AddOpening(&room, "door", smoke::v1::WALL_X_MAX, 1.5625, 2.4375, 0.0, 2.0, true);
+  SMOKE_ASSERT_OK_AND_ASSIGN(CellMap map, CellMap::Build(room));
+  for (int layer = 0; layer < CellMap::kHalo; ++layer) {
+    EXPECT_EQ(map.Type(map.Index(32 + layer, 0, 16)), CellType::kOpen);
+    EXPECT_EQ(map.Type(map.Index(32 + layer, 15, 13)), CellType::kOpen);
+    EXPECT_EQ(map.Type(map.Index(32 + layer, 16, 16)), CellType::kSolid);  // above the door
+    EXPECT_EQ(map.Type(map.Index(32 + layer, 5, 11)), CellType::kSolid);   // beside it
+  }
+  EXPECT_EQ(map.Type(map.Index(-1, 0, 16)), CellType::kSolid);  // the other wall
+  const uint64_t version = map.version();
+  ASSERT_THAT(map.SetOpening("door", false), IsOk());
+  EXPECT_EQ(map.Type(map.Index(32, 0, 16)), CellType::kSolid);
+  EXPECT_GT(map.version(), version);
+  absl::StatusOr<bool> open = map.IsOpen("door");
+  ASSERT_TRUE(open.ok());
+  EXPECT_FALSE(*open);
+  EXPECT_THAT(map.SetOpening("window", true), StatusIs(absl::StatusCode::kNotFound, "window"));
+}
+
+TEST(CellMapTest, CeilingVentUsesXAndZ) {
+  smoke::v1::Room room = MakeRoom(2.0, 2.0, 2.0, 0.5);
+  AddOpening(&room, "vent", smoke::v1::WALL_CEILING, 0.0, 0.5, 1.5, 2.0, true);
+  SMOKE_ASSERT_OK_AND_ASSIGN(CellMap map, CellMap::Build(room));
+  EXPECT_EQ(map.Type(map.Index(0, 4, 3)), CellType::kOpen);
+  EXPECT_EQ(map.Type(map.Index(1, 4, 3)), CellType::kSolid);
+}
+
+TEST(CellMapTest, RejectsBadRoomsWithTheField) {
+  EXPECT_THAT(CellMap::Build(MakeRoom(-1.0, 3.0, 4.0, 0.1)),
+              StatusIs(absl::StatusCode::kInvalidArgument, "room.size_m.x"));
+  EXPECT_THAT(CellMap::Build(MakeRoom(4.0, 3.0, 4.0, 0.0)),
+              StatusIs(absl::StatusCode::kInvalidArgument, "room.cell_size_m"));
+  EXPECT_THAT(CellMap::Build(MakeRoom(100.0, 30.0, 100.0, 0.05)),
+              StatusIs(absl::StatusCode::kInvalidArgument, "exceeds the limit"));
+  smoke::v1::Room room = MakeRoom(2.0, 2.0, 2.0, 0.5);
+  AddOpening(&room, "slit", smoke::v1::WALL_X_MIN, 0.1, 0.2, 0.1, 0.2, true);
+  EXPECT_THAT(CellMap::Build(room),
+              StatusIs(absl::StatusCode::kInvalidArgument, "room.openings[0]"));
+}
+
+}  // namespace
+}  // namespace smoke::sim

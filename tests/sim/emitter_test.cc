@@ -1,0 +1,100 @@
+#include "server/sim/emitter.h"
+
+#include "gtest/gtest.h"
+#include "tests/sim/sim_test_util.h"
+#include "tests/support/status_matchers.h"
+
+namespace smoke::sim {
+namespace {
+
+using ::smoke::testing::AddFire;
+using ::smoke::testing::MakeRoom;
+using ::smoke::testing::StatusIs;
+
+class EmitterTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    absl::StatusOr<CellMap> map = CellMap::Build(MakeRoom(2.0, 2.0, 2.0, 0.1));
+    ASSERT_TRUE(map.ok());
+    cells_ = std::make_unique<CellMap>(*std::move(map));
+    AddFire(&scenario_, "a", 1.0, 0.0, 1.0, 0.25, 1000.0, true);
+    AddFire(&scenario_, "b", 0.5, 0.0, 0.5, 0.04, 130.0, false);
+  }
+  std::unique_ptr<CellMap> cells_;
+  smoke::v1::Scenario scenario_;
+};
+
+TEST_F(EmitterTest, EmitsRateTimesDtOnTheBurnerWithSerialIds) {
+  Emitter emitter(*cells_, 1, scenario_.fires());
+  ParticleSet out;
+  emitter.Emit(0, 0.05, 1'000'000, &out);
+  ASSERT_EQ(out.size(), 50u);
+  for (size_t i = 0; i < out.size(); ++i) {
+    EXPECT_EQ(out.id[i], i);
+    EXPECT_EQ(out.heat[i], 1.0f);
+    EXPECT_GE(out.x[i], 0.75f);
+    EXPECT_LE(out.x[i], 1.25f);
+    EXPECT_GE(out.z[i], 0.75f);
+    EXPECT_LE(out.z[i], 1.25f);
+    EXPECT_GE(out.y[i], 0.0f);
+    EXPECT_LT(out.y[i], 0.05f);
+    EXPECT_EQ(cells_->TypeAt(out.x[i], out.y[i], out.z[i]), CellType::kFree);
+  }
+}
+
+TEST_F(EmitterTest, FractionsCarryOverSoTheLongRunRateIsExact) {
+  ASSERT_TRUE(Emitter(*cells_, 1, scenario_.fires()).Ignite("b").ok());
+  Emitter emitter(*cells_, 1, scenario_.fires());
+  ASSERT_TRUE(emitter.Extinguish("a").ok());
+  ASSERT_TRUE(emitter.Ignite("b").ok());
+  ParticleSet out;
+  int64_t total = 0;
+  for (uint64_t step = 0; step < 200; ++step) {  // 10 s at 130 particles/s
+    emitter.Emit(step, 0.05, 1'000'000, &out);
+    total += static_cast<int64_t>(out.size());
+  }
+  EXPECT_EQ(total, 1300);
+  EXPECT_EQ(emitter.emitted(), 1300);
+}
+
+TEST_F(EmitterTest, SameSeedSameParticlesOtherSeedOthers) {
+  Emitter a(*cells_, 42, scenario_.fires());
+  Emitter b(*cells_, 42, scenario_.fires());
+  Emitter c(*cells_, 43, scenario_.fires());
+  ParticleSet pa, pb, pc;
+  a.Emit(5, 0.05, 1000, &pa);
+  b.Emit(5, 0.05, 1000, &pb);
+  c.Emit(5, 0.05, 1000, &pc);
+  EXPECT_EQ(pa.x, pb.x);
+  EXPECT_EQ(pa.z, pb.z);
+  EXPECT_NE(pa.x, pc.x);
+}
+
+TEST_F(EmitterTest, BudgetPausesEmissionAndCountsWhatItRefused) {
+  Emitter emitter(*cells_, 1, scenario_.fires());
+  ParticleSet out;
+  emitter.Emit(0, 0.05, 20, &out);
+  EXPECT_EQ(out.size(), 20u);
+  EXPECT_EQ(emitter.refused(), 30);
+  emitter.Emit(1, 0.05, 0, &out);
+  EXPECT_TRUE(out.empty());
+  EXPECT_EQ(emitter.refused(), 80);
+  EXPECT_EQ(emitter.emitted(), 20);
+}
+
+TEST_F(EmitterTest, ControlsCheckNamesAndRates) {
+  Emitter emitter(*cells_, 1, scenario_.fires());
+  EXPECT_THAT(emitter.Ignite("nope"), StatusIs(absl::StatusCode::kNotFound, "nope"));
+  EXPECT_THAT(emitter.SetRate("a", -1.0),
+              StatusIs(absl::StatusCode::kInvalidArgument, "emission_particles_per_s"));
+  EXPECT_THAT(emitter.SetRate("a", NAN), StatusIs(absl::StatusCode::kInvalidArgument, ""));
+  EXPECT_TRUE(emitter.any_burning());
+  ASSERT_TRUE(emitter.Extinguish("a").ok());
+  EXPECT_FALSE(emitter.any_burning());
+  ParticleSet out;
+  emitter.Emit(0, 0.05, 1000, &out);
+  EXPECT_TRUE(out.empty());
+}
+
+}  // namespace
+}  // namespace smoke::sim
