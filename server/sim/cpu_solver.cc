@@ -1,7 +1,6 @@
 #include "server/sim/cpu_solver.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -18,6 +17,12 @@ namespace {
 // survive a few steps; sorting every step costs more than the runs it saves.
 constexpr int kSortInterval = 4;
 constexpr uint32_t kExited = std::numeric_limits<uint32_t>::max();
+
+// Per-cell flags. kNeighboursFree: the cell and its 26 neighbours are free, so a move of at most
+// a cell per axis needs no collision test. kSamplesFree: no sample of the pattern lands in a
+// solid cell, so the wall rule is not needed.
+constexpr uint8_t kNeighboursFree = 1;
+constexpr uint8_t kSamplesFree = 2;
 
 // An inclusive box of interior cell coordinates; empty when lo > hi on x.
 struct CellBox {
@@ -42,11 +47,23 @@ struct CellBox {
   }
 };
 
-// What every particle in one cell shares: displacement a0 + heat * a1 (metres) and heat decay.
+// What every particle in one cell shares: displacement a0 + heat * a1 (metres), heat decay,
+// and whether the cell and its 26 neighbours are all free, so that a move of at most one cell
+// per axis needs no collision test.
 struct CellField {
   float a0[3];
   float a1[3];
   float decay;
+  bool clear;
+};
+
+// A small direct-mapped cache of cell fields, one per worker chunk: particles are only roughly
+// in cell order between sorts, and their neighbours in memory mostly share a few cells.
+constexpr size_t kFieldCacheSize = 4096;  // entries; 128 KiB, stays in L2
+struct FieldCacheEntry {
+  uint64_t step = ~uint64_t{0};
+  uint32_t cell = kExited;
+  CellField field{};
 };
 
 class CpuSolver final : public Solver {
@@ -63,7 +80,12 @@ class CpuSolver final : public Solver {
     const auto& pattern = SamplePattern();
     for (int j = 0; j < tables_.sample_count; ++j) {
       const SampleVector& s = pattern[j];
-      steps_.push_back((s.dx + cells.stride_y() * s.dy + cells.stride_z() * s.dz) / s.level);
+      const int64_t offset = s.dx + cells.stride_y() * s.dy + cells.stride_z() * s.dz;
+      offsets_.push_back(offset);
+      steps_.push_back(offset / s.level);
+      sx_[j] = static_cast<float>(s.dx);
+      sy_[j] = static_cast<float>(s.dy);
+      sz_[j] = static_cast<float>(s.dz);
     }
     RebuildGrid();
   }
@@ -86,7 +108,7 @@ class CpuSolver final : public Solver {
 
     Update();
     Compact();
-    Recount();
+    CountMoved();
     if (++steps_since_sort_ >= kSortInterval) {
       SortByCell();
       steps_since_sort_ = 0;
@@ -126,54 +148,87 @@ class CpuSolver final : public Solver {
 
  private:
   CellField Field(uint32_t cell) const {
-    const auto& pattern = SamplePattern();
+    const uint32_t* grid = grid_.data() + cell;
+    const int n = tables_.sample_count;
+    // Gather f of every sample first: straight from the table where no sample can reach a
+    // solid cell (most of the room), through the wall rule near walls and obstacles.
+    float f[kSampleCount];
+    if (flags_[cell] & kSamplesFree) {
+      for (int j = 0; j < n; ++j) f[j] = tables_.F(grid[offsets_[static_cast<size_t>(j)]]);
+    } else {
+      const auto& pattern = SamplePattern();
+      for (int j = 0; j < n; ++j) {
+        const int64_t step = steps_[static_cast<size_t>(j)];
+        f[j] = tables_.SampleF(pattern[j].level, [&](int m) { return grid[m * step]; });
+      }
+    }
     float a0[3] = {0.0f, 0.0f, 0.0f};
     float a1[3] = {0.0f, 0.0f, 0.0f};
     float den = 0.0f;
-    const uint32_t* grid = grid_.data() + cell;
-    for (int j = 0; j < tables_.sample_count; ++j) {
-      const int64_t step = steps_[static_cast<size_t>(j)];
-      const float f = tables_.SampleF(pattern[j].level, [&](int m) { return grid[m * step]; });
-      const bool attract = f >= 0.0f;
-      const float fb = f * (attract ? tables_.attract_base[j] : tables_.repel_base[j]);
-      const float fs = f * (attract ? tables_.attract_slope[j] : tables_.repel_slope[j]);
-      const float sx = static_cast<float>(pattern[j].dx);
-      const float sy = static_cast<float>(pattern[j].dy);
-      const float sz = static_cast<float>(pattern[j].dz);
-      a0[0] += sx * fb, a0[1] += sy * fb, a0[2] += sz * fb;
-      a1[0] += sx * fs, a1[1] += sy * fs, a1[2] += sz * fs;
-      den += std::fabs(f);
+    for (int j = 0; j < n; ++j) {
+      const bool attract = f[j] >= 0.0f;
+      const float fb = f[j] * (attract ? tables_.attract_base[j] : tables_.repel_base[j]);
+      const float fs = f[j] * (attract ? tables_.attract_slope[j] : tables_.repel_slope[j]);
+      a0[0] += sx_[j] * fb, a0[1] += sy_[j] * fb, a0[2] += sz_[j] * fb;
+      a1[0] += sx_[j] * fs, a1[1] += sy_[j] * fs, a1[2] += sz_[j] * fs;
+      den += std::fabs(f[j]);
     }
     const float scale = den > 0.0f ? u_dt_ / den : 0.0f;
     return {{a0[0] * scale, a0[1] * scale, a0[2] * scale},
             {a1[0] * scale, a1[1] * scale, a1[2] * scale},
-            HeatDecay(dt_over_tau_, thin_, static_cast<float>(grid_[cell]), inv_rho0_)};
+            HeatDecay(dt_over_tau_, thin_, static_cast<float>(grid[0]), inv_rho0_),
+            (flags_[cell] & kNeighboursFree) != 0};
   }
 
+  // Moves every particle and records its new cell (kExited once it left) and the box of them.
   void Update() {
-    std::vector<int64_t> exited_per_chunk(static_cast<size_t>(pool_.threads()), 0);
+    const size_t chunks = static_cast<size_t>(pool_.threads());
+    std::vector<int64_t> exited_per_chunk(chunks, 0);
+    std::vector<CellBox> boxes(chunks);
+    const float h_cell = cells_.cell_size_m();
+    ++update_count_;
+    caches_.resize(chunks);
     pool_.ParallelFor(static_cast<int64_t>(p_.size()), [&](int chunk, int64_t begin, int64_t end) {
-      uint32_t last = kExited;
-      CellField field{};
+      std::vector<FieldCacheEntry>& cache = caches_[static_cast<size_t>(chunk)];
+      cache.resize(kFieldCacheSize);
       int64_t exited = 0;
+      CellBox box;
       for (int64_t q = begin; q < end; ++q) {
         const auto i = static_cast<size_t>(q);
-        if (cell_[i] != last) {
-          last = cell_[i];
-          field = Field(last);
+        FieldCacheEntry& entry = cache[cell_[i] % kFieldCacheSize];
+        if (entry.cell != cell_[i] || entry.step != update_count_) {
+          entry.cell = cell_[i];
+          entry.step = update_count_;
+          entry.field = Field(cell_[i]);
         }
+        const CellField& field = entry.field;
         const float h = p_.heat[i];
         p_.heat[i] = h * field.decay;
-        if (MoveParticle(cells_, p_.x[i], p_.y[i], p_.z[i], field.a0[0] + h * field.a1[0],
-                         field.a0[1] + h * field.a1[1],
-                         field.a0[2] + h * field.a1[2]) == MoveResult::kExited) {
+        const float dx = field.a0[0] + h * field.a1[0];
+        const float dy = field.a0[1] + h * field.a1[1];
+        const float dz = field.a0[2] + h * field.a1[2];
+        if (field.clear && std::fabs(dx) <= h_cell && std::fabs(dy) <= h_cell &&
+            std::fabs(dz) <= h_cell) {
+          // What MoveParticle does in one sub-step through free cells, without the tests.
+          p_.x[i] += dx;
+          p_.y[i] += dy;
+          p_.z[i] += dz;
+        } else if (MoveParticle(cells_, p_.x[i], p_.y[i], p_.z[i], dx, dy, dz) ==
+                   MoveResult::kExited) {
           cell_[i] = kExited;
           ++exited;
+          continue;
         }
+        const CellCoord c = cells_.CellOf(p_.x[i], p_.y[i], p_.z[i]);
+        cell_[i] = static_cast<uint32_t>(cells_.Index(c));
+        box.Add(c);
       }
       exited_per_chunk[static_cast<size_t>(chunk)] = exited;
+      boxes[static_cast<size_t>(chunk)] = box;
     });
     for (int64_t e : exited_per_chunk) exited_ += e;
+    moved_box_ = CellBox{};
+    for (const CellBox& box : boxes) moved_box_.Add(box);
   }
 
   // Removes exited particles, keeping the order of the rest.
@@ -187,6 +242,7 @@ class CpuSolver final : public Solver {
         p_.z[out] = p_.z[i];
         p_.heat[out] = p_.heat[i];
         p_.id[out] = p_.id[i];
+        cell_[out] = cell_[i];
       }
       ++out;
     }
@@ -212,24 +268,23 @@ class CpuSolver final : public Solver {
     dirty_ = CellBox{};
   }
 
-  // Recounts the grid from the particles' positions and refreshes their cells and the box.
-  void Recount() {
+  // Recounts the grid from the cells Update recorded.
+  void CountMoved() {
+    ClearDirty();
+    for (uint32_t index : cell_) ++grid_[index];
+    dirty_ = moved_box_;
+  }
+
+  // Recounts the grid from the particles' positions, refreshing their cells and the box.
+  void CountAll() {
     ClearDirty();
     cell_.resize(p_.size());
-    std::vector<CellBox> boxes(static_cast<size_t>(pool_.threads()));
-    pool_.ParallelFor(static_cast<int64_t>(p_.size()), [&](int chunk, int64_t begin, int64_t end) {
-      CellBox box;
-      for (int64_t q = begin; q < end; ++q) {
-        const auto i = static_cast<size_t>(q);
-        const CellCoord c = cells_.CellOf(p_.x[i], p_.y[i], p_.z[i]);
-        const auto index = static_cast<uint32_t>(cells_.Index(c));
-        cell_[i] = index;
-        std::atomic_ref<uint32_t>(grid_[index]).fetch_add(1, std::memory_order_relaxed);
-        box.Add(c);
-      }
-      boxes[static_cast<size_t>(chunk)] = box;
-    });
-    for (const CellBox& box : boxes) dirty_.Add(box);
+    for (size_t i = 0; i < p_.size(); ++i) {
+      const CellCoord c = cells_.CellOf(p_.x[i], p_.y[i], p_.z[i]);
+      cell_[i] = static_cast<uint32_t>(cells_.Index(c));
+      ++grid_[cell_[i]];
+      dirty_.Add(c);
+    }
   }
 
   // Stable counting sort of the particles by cell index, over the dirty box.
@@ -272,7 +327,32 @@ class CpuSolver final : public Solver {
     }
     grid_ = base_;
     dirty_ = CellBox{};
-    Recount();
+    flags_.assign(base_.size(), 0);
+    for (int k = 0; k < cells_.nz(); ++k) {
+      for (int j = 0; j < cells_.ny(); ++j) {
+        for (int i = 0; i < cells_.nx(); ++i) {
+          const int64_t index = cells_.Index(i, j, k);
+          bool neighbours_free = true;
+          for (int dz = -1; dz <= 1; ++dz) {
+            for (int dy = -1; dy <= 1; ++dy) {
+              for (int dx = -1; dx <= 1; ++dx) {
+                neighbours_free &= cells_.Type(cells_.Index(i + dx, j + dy, k + dz)) == CellType::kFree;
+              }
+            }
+          }
+          bool samples_free = true;
+          for (int64_t offset : offsets_) {
+            samples_free &= cells_.Type(index + offset) != CellType::kSolid;
+          }
+          flags_[static_cast<size_t>(index)] =
+              static_cast<uint8_t>((neighbours_free ? kNeighboursFree : 0) |
+                                   (samples_free ? kSamplesFree : 0));
+        }
+      }
+    }
+    CountAll();
+    SortByCell();
+    steps_since_sort_ = 0;
   }
 
   const CellMap& cells_;
@@ -283,16 +363,25 @@ class CpuSolver final : public Solver {
   const float dt_over_tau_;
   const float thin_;
   const float inv_rho0_;
-  std::vector<int64_t> steps_;  // flat grid offset of each sample's direction (s / level)
+  std::vector<int64_t> offsets_;  // flat grid offset of each sample in use
+  std::vector<int64_t> steps_;    // flat grid offset of each sample's direction (s / level)
+  float sx_[kSampleCount] = {};   // the sample vectors as floats
+  float sy_[kSampleCount] = {};
+  float sz_[kSampleCount] = {};
 
   ParticleSet p_;
   std::vector<uint32_t> cell_;  // padded grid index of each particle (kExited once it left)
   std::vector<uint32_t> grid_;  // particle counts; base_ values outside dirty_
   std::vector<uint32_t> base_;  // what each cell reads when it holds no particle
+  std::vector<uint8_t> flags_;  // per cell: kNeighboursFree | kSamplesFree
   CellBox dirty_;               // the cells that may differ from base_
+  CellBox moved_box_;           // the cells the last Update moved particles into
   uint64_t cells_version_ = 0;
   int64_t exited_ = 0;
   int steps_since_sort_ = 0;
+
+  uint64_t update_count_ = 0;                       // stamps the field caches
+  std::vector<std::vector<FieldCacheEntry>> caches_;  // one per chunk
 
   // Scratch for SortByCell, kept to avoid reallocating.
   std::vector<uint32_t> start_;

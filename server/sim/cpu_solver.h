@@ -8,7 +8,9 @@
 //   * samples are flat index offsets into a haloed grid: no bounds checks;
 //   * the grid is cleared and recounted only over the box that held particles, and an empty
 //     room with no births does nothing;
-//   * the update and the recount run on a ThreadPool in fixed chunks.
+//   * a particle whose cell and neighbours are all free moves without collision tests;
+//   * the update runs on a ThreadPool in fixed chunks and records each particle's new cell,
+//     so the recount is one pass of increments.
 // Results are bit-identical across runs and thread counts: the per-particle arithmetic does not
 // depend on the chunking, counts are integers, and compaction and sorting are serial and stable.
 // They agree with the reference to float rounding (the per-cell sum groups terms differently).
