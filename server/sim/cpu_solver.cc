@@ -318,6 +318,34 @@ class CpuSolver final : public Solver {
     std::swap(cell_, sorted_cell_);
   }
 
+  // Sets every cell of a padded-grid mask that lies within Chebyshev distance `radius` of a set
+  // cell (a separable max filter, one pass per axis).
+  void Dilate(std::vector<uint8_t>* mask, int radius) const {
+    const int64_t strides[3] = {1, cells_.stride_y(), cells_.stride_z()};
+    const int extents[3] = {cells_.padded_x(), cells_.padded_y(), cells_.padded_z()};
+    std::vector<int> prefix;
+    for (int axis = 0; axis < 3; ++axis) {
+      const int n = extents[axis];
+      const int64_t stride = strides[axis];
+      prefix.resize(static_cast<size_t>(n) + 1);
+      // One line along `axis` through every cell of the plane of the other two axes.
+      const int a = axis == 0 ? 1 : 0;
+      const int b = axis == 2 ? 1 : 2;
+      for (int64_t u = 0; u < extents[a]; ++u) {
+        for (int64_t v = 0; v < extents[b]; ++v) {
+          uint8_t* line = mask->data() + u * strides[a] + v * strides[b];
+          prefix[0] = 0;
+          for (int c = 0; c < n; ++c) prefix[c + 1] = prefix[c] + line[c * stride];
+          for (int c = 0; c < n; ++c) {
+            const int lo = std::max(0, c - radius);
+            const int hi = std::min(n - 1, c + radius);
+            line[c * stride] = prefix[hi + 1] > prefix[lo] ? 1 : 0;
+          }
+        }
+      }
+    }
+  }
+
   // Recomputes the empty-cell values from the cell map and recounts every particle.
   void RebuildGrid() {
     cells_version_ = cells_.version();
@@ -327,28 +355,20 @@ class CpuSolver final : public Solver {
     }
     grid_ = base_;
     dirty_ = CellBox{};
+    // A cell is kNeighboursFree when no non-free cell lies within Chebyshev distance 1, and
+    // kSamplesFree when no solid cell lies within distance 3 (the reach of the pattern; the
+    // box is a little stricter than the 46 samples, which only costs the odd slow path).
+    std::vector<uint8_t> not_free(base_.size()), solid(base_.size());
+    for (int64_t i = 0; i < cells_.padded_cells(); ++i) {
+      not_free[static_cast<size_t>(i)] = cells_.Type(i) != CellType::kFree;
+      solid[static_cast<size_t>(i)] = cells_.Type(i) == CellType::kSolid;
+    }
+    Dilate(&not_free, 1);
+    Dilate(&solid, CellMap::kHalo);
     flags_.assign(base_.size(), 0);
-    for (int k = 0; k < cells_.nz(); ++k) {
-      for (int j = 0; j < cells_.ny(); ++j) {
-        for (int i = 0; i < cells_.nx(); ++i) {
-          const int64_t index = cells_.Index(i, j, k);
-          bool neighbours_free = true;
-          for (int dz = -1; dz <= 1; ++dz) {
-            for (int dy = -1; dy <= 1; ++dy) {
-              for (int dx = -1; dx <= 1; ++dx) {
-                neighbours_free &= cells_.Type(cells_.Index(i + dx, j + dy, k + dz)) == CellType::kFree;
-              }
-            }
-          }
-          bool samples_free = true;
-          for (int64_t offset : offsets_) {
-            samples_free &= cells_.Type(index + offset) != CellType::kSolid;
-          }
-          flags_[static_cast<size_t>(index)] =
-              static_cast<uint8_t>((neighbours_free ? kNeighboursFree : 0) |
-                                   (samples_free ? kSamplesFree : 0));
-        }
-      }
+    for (size_t i = 0; i < flags_.size(); ++i) {
+      flags_[i] = static_cast<uint8_t>((not_free[i] ? 0 : kNeighboursFree) |
+                                       (solid[i] ? 0 : kSamplesFree));
     }
     CountAll();
     SortByCell();

@@ -38,14 +38,23 @@ inline MoveResult MoveParticle(const CellMap& map, float& x, float& y, float& z,
   const float inv_n = 1.0f / static_cast<float>(n);
   float step[3] = {dx * inv_n, dy * inv_n, dz * inv_n};
   float* pos[3] = {&x, &y, &z};
+  const int extent[3] = {map.nx(), map.ny(), map.nz()};
+  // The particle's cell, kept current; a move that stays in it needs no test (it is free).
+  int cell[3] = {map.AxisCell(x, extent[0]), map.AxisCell(y, extent[1]),
+                 map.AxisCell(z, extent[2])};
   for (int s = 0; s < n; ++s) {
     for (int axis = 0; axis < 3; ++axis) {
       if (step[axis] == 0.0f) continue;
       const float old = *pos[axis];
       *pos[axis] = old + step[axis];
-      const CellType type = map.Type(map.IndexOf(x, y, z));
+      const int moved_to = map.AxisCell(*pos[axis], extent[axis]);
+      if (moved_to == cell[axis]) continue;
+      const int was = cell[axis];
+      cell[axis] = moved_to;
+      const CellType type = map.Type(map.Index(cell[0], cell[1], cell[2]));
       if (type == CellType::kSolid) {
         *pos[axis] = old;
+        cell[axis] = was;
         step[axis] = 0.0f;
       } else if (type == CellType::kOpen) {
         *pos[axis] = old;

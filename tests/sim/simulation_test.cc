@@ -89,6 +89,29 @@ TEST_P(SimulationTest, TimedEventsIgniteExtinguishAndOpen) {
   EXPECT_EQ(c.alive + c.exited, c.emitted);
 }
 
+TEST_P(SimulationTest, SameSeedReplaysExactlyAndAnotherSeedDiffers) {
+  auto run = [&](uint64_t seed) {
+    smoke::v1::Scenario s = SmallFireScenario(GetParam());
+    s.mutable_settings()->set_seed(seed);
+    absl::StatusOr<std::unique_ptr<Simulation>> sim = Simulation::Create(s);
+    EXPECT_TRUE(sim.ok()) << sim.status();
+    EXPECT_TRUE((*sim)->RunUntil(3.0).ok());
+    ParticleSet p;
+    EXPECT_TRUE((*sim)->solver().ReadParticles(&p).ok());
+    return p;
+  };
+  const ParticleSet a = run(11);
+  const ParticleSet b = run(11);
+  const ParticleSet c = run(12);
+  ASSERT_GT(a.size(), 1000u);
+  EXPECT_EQ(a.x, b.x);
+  EXPECT_EQ(a.y, b.y);
+  EXPECT_EQ(a.z, b.z);
+  EXPECT_EQ(a.heat, b.heat);
+  EXPECT_EQ(a.id, b.id);
+  EXPECT_NE(a.x, c.x);
+}
+
 TEST_P(SimulationTest, BudgetCapsTheRoomAndCountsRefusals) {
   smoke::v1::Scenario s = SmallFireScenario(GetParam());
   s.mutable_settings()->set_particle_budget(2000);
