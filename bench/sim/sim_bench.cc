@@ -143,7 +143,7 @@ void BM_Step(benchmark::State& state, Case c) {
     return;
   }
   absl::StatusOr<std::unique_ptr<smoke::sim::Solver>> solver = smoke::sim::CreateSolver(
-      c.backend, *cells, *params, smoke::sim::SolverOptions{.threads = c.threads});
+      c.backend, *cells, *params, smoke::sim::SolverOptions(c.threads));
   if (!solver.ok()) {
     state.SkipWithError(std::string(solver.status().message()).c_str());
     return;

@@ -17,8 +17,9 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(
   sim->params_ = *params;
   sim->cells_ = std::make_unique<CellMap>(*std::move(cells));
   sim->emitter_ = std::make_unique<Emitter>(*sim->cells_, sim->params_.seed, scenario.fires());
+  const SolverFactory& factory = options.factory ? options.factory : SolverFactory(CreateSolver);
   absl::StatusOr<std::unique_ptr<Solver>> solver =
-      CreateSolver(sim->params_.backend, *sim->cells_, sim->params_, options);
+      factory(sim->params_.backend, *sim->cells_, sim->params_, options);
   if (!solver.ok()) return solver.status();
   sim->solver_ = *std::move(solver);
   sim->events_.assign(scenario.events().begin(), scenario.events().end());

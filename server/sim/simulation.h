@@ -37,6 +37,7 @@ class Simulation {
  public:
   // `scenario` must have passed scenario::ValidateScenario; Create re-checks what it relies on
   // (InvalidArgument) and fails with Unavailable when the requested backend cannot run here.
+  // The solver comes from options.factory (default: CreateSolver, the CPU backends).
   static absl::StatusOr<std::unique_ptr<Simulation>> Create(const smoke::v1::Scenario& scenario,
                                                             const SolverOptions& options = {});
 

@@ -19,6 +19,7 @@
 #define SMOKE_SERVER_SIM_SOLVER_H_
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include "absl/strings/string_view.h"
 #include <vector>
@@ -57,9 +58,22 @@ class Solver {
   virtual absl::Status SetParticles(const ParticleSet& particles) = 0;
 };
 
+struct SolverOptions;
+
+// Makes the solver for a backend. Layers above the simulation (which may know backends this
+// library does not, such as the GPU) pass their own to Simulation::Create.
+using SolverFactory = std::function<absl::StatusOr<std::unique_ptr<Solver>>(
+    smoke::v1::Backend backend, const CellMap& cells, const ModelParams& params,
+    const SolverOptions& options)>;
+
 struct SolverOptions {
+  SolverOptions() = default;
+  explicit SolverOptions(int worker_threads) : threads(worker_threads) {}
+
   // Worker threads for backends that use them; 0 picks the machine's hardware concurrency.
   int threads = 0;
+  // Used by Simulation::Create; empty means CreateSolver below.
+  SolverFactory factory;
 };
 
 // Creates the backend `backend` names over `cells` (borrowed, must outlive the solver).

@@ -56,7 +56,7 @@ absl::StatusOr<SimRunner> SimRunner::Create(const SimRunOptions& options) {
   if (!scenario.ok()) return scenario.status();
   if (options.backend.has_value()) scenario->mutable_settings()->set_backend(*options.backend);
   absl::StatusOr<std::unique_ptr<sim::Simulation>> sim =
-      sim::Simulation::Create(*scenario, sim::SolverOptions{.threads = options.threads});
+      sim::Simulation::Create(*scenario, sim::SolverOptions(options.threads));
   if (!sim.ok()) {
     return absl::Status(sim.status().code(),
                         absl::StrCat(options.scenario_path, ": ", sim.status().message()));

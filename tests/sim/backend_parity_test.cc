@@ -22,7 +22,7 @@ namespace {
 
 std::unique_ptr<Simulation> MakeSim(smoke::v1::Backend backend, int threads) {
   absl::StatusOr<std::unique_ptr<Simulation>> sim =
-      Simulation::Create(smoke::testing::SmallFireScenario(backend), SolverOptions{threads});
+      Simulation::Create(smoke::testing::SmallFireScenario(backend), SolverOptions(threads));
   EXPECT_TRUE(sim.ok()) << sim.status();
   return *std::move(sim);
 }

@@ -32,7 +32,7 @@ class SolverTest : public ::testing::TestWithParam<BackendCase> {
  protected:
   std::unique_ptr<Solver> Make(const CellMap& cells, const ModelParams& params) {
     absl::StatusOr<std::unique_ptr<Solver>> solver =
-        CreateSolver(GetParam().backend, cells, params, SolverOptions{GetParam().threads});
+        CreateSolver(GetParam().backend, cells, params, SolverOptions(GetParam().threads));
     EXPECT_TRUE(solver.ok()) << solver.status();
     return solver.ok() ? *std::move(solver) : nullptr;
   }
