@@ -67,12 +67,6 @@ absl::Status CheckFinite(absl::string_view path, const Vec3& v) {
   return absl::OkStatus();
 }
 
-// Whole cells along an extent, as CellMap::Build counts them (an extent less than 0.001 cell
-// short of a whole number of cells rounds up to it). In double, so absurd rooms cannot overflow.
-double CellsAlong(double extent_m, double cell_m) {
-  return std::max(1.0, std::floor(extent_m / cell_m + 1e-3));
-}
-
 // Room size, cell size and the grid limit: everything CellMap::Build needs to allocate.
 absl::Status CheckRoomGrid(const smoke::v1::Room& room) {
   for (int axis = 0; axis < 3; ++axis) {
@@ -90,8 +84,9 @@ absl::Status CheckRoomGrid(const smoke::v1::Room& room) {
     return Invalid("room.cell_size_m: must not exceed the smallest room dimension (", smallest,
                    " m), got ", h);
   }
-  const double n[3] = {CellsAlong(room.size_m().x(), h), CellsAlong(room.size_m().y(), h),
-                       CellsAlong(room.size_m().z(), h)};
+  const double n[3] = {sim::CellMap::CellsAlong(room.size_m().x(), h),
+                       sim::CellMap::CellsAlong(room.size_m().y(), h),
+                       sim::CellMap::CellsAlong(room.size_m().z(), h)};
   const double cells = n[0] * n[1] * n[2];
   if (cells > static_cast<double>(CellMap::kMaxInteriorCells)) {
     // Print exact integers while they are exact; beyond 2^53 the %g form is honest.
@@ -218,7 +213,7 @@ absl::Status CheckOpenings(const smoke::v1::Room& room) {
       if (r.hi > extent) {
         return Invalid(path, ".", max_field, ": must be <= ", extent, where, ", got ", r.hi);
       }
-      if (!CoversCentre(r.lo, r.hi, h, CellsAlong(extent, h))) {
+      if (!CoversCentre(r.lo, r.hi, h, sim::CellMap::CellsAlong(extent, h))) {
         return Invalid(path, ": covers no cell centre of its wall (", r.name, " range [", r.lo,
                        ", ", r.hi, "] m; centres lie at (i + 0.5) * ", h, " m)");
       }

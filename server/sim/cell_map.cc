@@ -13,13 +13,11 @@ absl::Status CheckPositive(absl::string_view field, double value) {
   return absl::InvalidArgumentError(absl::StrCat(field, ": must be finite and > 0, got ", value));
 }
 
-// Number of whole cells along an extent. Extents within 0.1 % of a whole number of cells round
-// to it, so 4.0 m / 0.125 m is 32 cells despite floating-point noise.
-int CellsAlong(double extent_m, double cell_m) {
-  return std::max(1, static_cast<int>(std::floor(extent_m / cell_m + 1e-3)));
-}
-
 }  // namespace
+
+double CellMap::CellsAlong(double extent_m, double cell_m) {
+  return std::max(1.0, std::floor(extent_m / cell_m + 1e-3));
+}
 
 absl::StatusOr<CellMap> CellMap::Build(const smoke::v1::Room& room) {
   for (auto [field, value] : {std::pair{"room.size_m.x", room.size_m().x()},
@@ -29,9 +27,8 @@ absl::StatusOr<CellMap> CellMap::Build(const smoke::v1::Room& room) {
     if (absl::Status st = CheckPositive(field, value); !st.ok()) return st;
   }
   const double h = room.cell_size_m();
-  const double cells = std::floor(room.size_m().x() / h + 1e-3) *
-                       std::floor(room.size_m().y() / h + 1e-3) *
-                       std::floor(room.size_m().z() / h + 1e-3);
+  const double cells = CellsAlong(room.size_m().x(), h) * CellsAlong(room.size_m().y(), h) *
+                       CellsAlong(room.size_m().z(), h);
   if (cells > static_cast<double>(kMaxInteriorCells)) {
     return absl::InvalidArgumentError(absl::StrCat("room.cell_size_m: a grid of ", cells,
                                                    " cells exceeds the limit of ",
@@ -39,9 +36,9 @@ absl::StatusOr<CellMap> CellMap::Build(const smoke::v1::Room& room) {
   }
 
   CellMap map;
-  map.nx_ = CellsAlong(room.size_m().x(), h);
-  map.ny_ = CellsAlong(room.size_m().y(), h);
-  map.nz_ = CellsAlong(room.size_m().z(), h);
+  map.nx_ = static_cast<int>(CellsAlong(room.size_m().x(), h));
+  map.ny_ = static_cast<int>(CellsAlong(room.size_m().y(), h));
+  map.nz_ = static_cast<int>(CellsAlong(room.size_m().z(), h));
   map.cell_size_m_ = static_cast<float>(h);
   map.inv_cell_size_ = static_cast<float>(1.0 / h);
   map.types_.assign(static_cast<size_t>(map.padded_cells()), CellType::kSolid);

@@ -48,6 +48,12 @@ class CellMap {
   // cover a cell centre on its wall. Other room checks live in the scenario validator.
   static absl::StatusOr<CellMap> Build(const smoke::v1::Room& room);
 
+  // Cells along an extent: floor(extent / cell), at least 1, where an extent within 0.001 of a
+  // cell of a whole number of cells rounds to it (4.0 m / 0.125 m is 32 cells despite rounding).
+  // Returned as a double so that huge rooms can be checked against kMaxInteriorCells without
+  // overflow. The one rule Build and the scenario validator share.
+  static double CellsAlong(double extent_m, double cell_m);
+
   int nx() const { return nx_; }
   int ny() const { return ny_; }
   int nz() const { return nz_; }
