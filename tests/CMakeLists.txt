@@ -16,3 +16,5 @@ endfunction()
 
 add_subdirectory(sim)
 add_subdirectory(scenario)
+add_subdirectory(report)
+add_subdirectory(tools)

@@ -1,0 +1,90 @@
+// smoke-sim's runner end to end: a short scenario into a temporary directory.
+#include "server/tools/sim_runner.h"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "gtest/gtest.h"
+#include "tests/support/status_matchers.h"
+
+namespace smoke::tools {
+namespace {
+
+using ::smoke::testing::IsOk;
+using ::smoke::testing::StatusIs;
+
+std::vector<std::string> Lines(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+class SimRunnerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("smoke_sim_runner_test_" +
+            std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+    scenario_ = (dir_ / "room.textproto").string();
+    std::ofstream(scenario_) << R"pb(
+      name: "tiny"
+      room { size_m { x: 1.0 y: 1.0 z: 1.0 } cell_size_m: 0.1 }
+      settings { backend: BACKEND_CPU }
+      fires { name: "f" position_m { x: 0.5 y: 0.0 z: 0.5 } area_m2: 0.04
+              emission_particles_per_s: 500 ignited: true }
+    )pb";
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  std::filesystem::path dir_;
+  std::string scenario_;
+};
+
+TEST_F(SimRunnerTest, WritesLayerAndProfileTablesAndAPlot) {
+  SimRunOptions options;
+  options.scenario_path = scenario_;
+  options.duration_s = 2.0;
+  options.out_dir = (dir_ / "out" / "nested").string();
+  options.sample_every_s = 0.5;
+  SMOKE_ASSERT_OK_AND_ASSIGN(SimRunner runner, SimRunner::Create(options));
+  std::ostringstream table, progress;
+  ASSERT_THAT(runner.Run(table, progress), IsOk());
+
+  const std::vector<std::string> layer = Lines(options.out_dir + "/layer.csv");
+  ASSERT_EQ(layer.size(), 1u + 5u);  // header + t = 0, 0.5, 1, 1.5, 2
+  EXPECT_EQ(layer[0], "time_s,particles,exited,layer_height_m");
+  EXPECT_EQ(layer[1].substr(0, 2), "0.");  // t = 0 first
+  EXPECT_NE(layer.back().find(",1000,"), std::string::npos) << layer.back();  // 500/s for 2 s
+
+  const std::vector<std::string> profile = Lines(options.out_dir + "/profile.csv");
+  EXPECT_EQ(profile[0], "time_s,y_m,particles_per_cell");
+  EXPECT_EQ(profile.size(), 1u + 5u * 10u);  // ten cell layers per sample
+  EXPECT_TRUE(std::filesystem::exists(options.out_dir + "/profile.png"));
+  EXPECT_NE(table.str().find("layer_height_m"), std::string::npos);
+  EXPECT_FALSE(progress.str().empty());
+}
+
+TEST_F(SimRunnerTest, BadInputsFailBeforeAnythingRuns) {
+  SimRunOptions options;
+  options.scenario_path = (dir_ / "missing.textproto").string();
+  options.duration_s = 1.0;
+  options.out_dir = (dir_ / "out").string();
+  EXPECT_THAT(SimRunner::Create(options), StatusIs(absl::StatusCode::kNotFound, "missing"));
+  options.scenario_path = scenario_;
+  options.duration_s = -1.0;
+  EXPECT_THAT(SimRunner::Create(options), StatusIs(absl::StatusCode::kInvalidArgument, ""));
+  options.duration_s = 1.0;
+  options.backend = smoke::v1::BACKEND_GPU;
+  EXPECT_THAT(SimRunner::Create(options), StatusIs(absl::StatusCode::kUnavailable, "gpu"));
+  EXPECT_THAT(ParseBackend("cuda"), StatusIs(absl::StatusCode::kInvalidArgument, "cuda"));
+  EXPECT_THAT(ParseBackend("reference"), ::testing::Not(StatusIs(absl::StatusCode::kInvalidArgument, "")));
+}
+
+}  // namespace
+}  // namespace smoke::tools
