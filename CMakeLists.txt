@@ -34,6 +34,7 @@ target_compile_options(smoke_warnings INTERFACE
 include(CTest)
 
 add_subdirectory(proto)
+add_subdirectory(codec)
 add_subdirectory(server)
 add_subdirectory(client)
 if(SMOKE_BUILD_TESTS)

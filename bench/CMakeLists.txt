@@ -1,3 +1,4 @@
 # Benchmarks: programs that print a table (and write CSV with --csv FILE), not tests.
 find_package(benchmark REQUIRED)
 add_subdirectory(sim)
+add_subdirectory(codec)

@@ -2,6 +2,7 @@
 # C++ (messages) and gRPC (services) code.
 set(SMOKE_PROTO_FILES
   ${CMAKE_CURRENT_SOURCE_DIR}/smoke/v1/scenario.proto
+  ${CMAKE_CURRENT_SOURCE_DIR}/smoke/v1/frame.proto
 )
 
 set(SMOKE_PROTO_OUT ${CMAKE_CURRENT_BINARY_DIR}/gen)

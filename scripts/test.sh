@@ -5,3 +5,6 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 build_dir=${SMOKE_BUILD_DIR:-$root/build}
 "$root/scripts/build.sh"
 ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)"
+# A short libFuzzer run of every decoder (clang with ASan and UBSan); see docs/codec.md.
+"$root/scripts/install-deps.sh" clang libclang-rt-14-dev
+"$root/tests/fuzz/run_fuzzers.sh" "${SMOKE_FUZZ_SECONDS:-20}"

@@ -1,0 +1,584 @@
+// bench_codec: rate and distortion of the wire codec on frames recorded from the example
+// scenarios (scenarios/closed-room.textproto, scenarios/door-room.textproto).
+//
+//   bench_codec [--warmup_s 30] [--frames 60] [--repeat 3] [--csv FILE] [--png FILE]
+//
+// Each scenario runs for warmup_s of simulated time, then `frames` frames are recorded at 10 Hz
+// (the density grid and every particle). Each setting then encodes the recorded frames in order
+// with one FrameEncoder (as the server's frame hub does) into serialized smoke.v1.Frame bytes and
+// decodes them `repeat` times with fresh FrameDecoders (as each client does). Printed per
+// scenario and setting:
+//   bytes/frame   mean serialized Frame size over all frames (keyframes and deltas), and the
+//                 means of the keyframes and the deltas alone;
+//   kbit/s        bytes/frame at 10 Hz, the bandwidth per client;
+//   enc, dec MB/s the decoded size (coded cells x 4 B + sent particles x 20 B: x, y, z, heat, id)
+//                 over the encode (Encode + serialize) or decode (parse + decode) time;
+//   dec ms        decode time per frame;
+//   dens err      max over frames and coded cells of |decoded - true density| / the frame's
+//                 largest true density (at the setting's level of detail);
+//   pos err       max over frames, sent particles and axes of |decoded - true position|, cm.
+// Targets (docs/codec.md): grid + 10k particles at 10 Hz <= 1000 kbit/s, dens err <= 1/255
+// (0.0039), pos err <= 1 cm, decode <= 1 ms per frame.
+//
+// --csv FILE writes one row per scenario and setting:
+//   scenario,setting,family,frames,bytes_per_frame,keyframe_bytes,delta_bytes,kbit_s,
+//   encode_mb_s,decode_mb_s,decode_ms,density_error_rel,position_error_cm,sent_particles
+// (errors empty where the setting sends no grid or no particles).
+// --png FILE draws the rate-distortion plot: rate (kbit/s, log scale) across, error up; left
+// panel density error / max (grid settings), right panel position error in cm (particle
+// settings); closed-room in blue, door-room in orange, filled squares for whole frames; dashed
+// lines at the targets.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "codec/frame_codec.h"
+#include "server/report/csv_writer.h"
+#include "server/report/pixel_font.h"
+#include "server/report/png_encoder.h"
+#include "server/report/rgb_image.h"
+#include "server/scenario/scenario_loader.h"
+#include "server/sim/particle_set.h"
+#include "server/sim/simulation.h"
+#include "smoke/v1/frame.pb.h"
+
+namespace {
+
+using smoke::codec::AxisBox;
+using smoke::codec::DecodedFrame;
+using smoke::codec::FrameDecoder;
+using smoke::codec::FrameEncoder;
+using smoke::codec::FrameEncoderOptions;
+
+constexpr double kFrameRateHz = 10.0;
+
+struct Flags {
+  double warmup_s = 30.0;
+  int frames = 60;
+  int repeat = 3;
+  std::string csv;
+  std::string png;
+};
+
+struct RecordedFrame {
+  uint64_t tick = 0;
+  double time_s = 0.0;
+  std::vector<uint32_t> counts;
+  smoke::sim::ParticleSet particles;
+};
+
+struct Recording {
+  std::string scenario;
+  int nx = 0, ny = 0, nz = 0;
+  double cell_size_m = 0.0;
+  AxisBox bounds;
+  std::vector<RecordedFrame> frames;
+};
+
+absl::StatusOr<Recording> Record(const std::string& name, const Flags& flags) {
+  const std::string path = absl::StrCat(SMOKE_SOURCE_DIR, "/scenarios/", name, ".textproto");
+  absl::StatusOr<smoke::v1::Scenario> scenario = smoke::scenario::LoadScenarioFile(path);
+  if (!scenario.ok()) return scenario.status();
+  absl::StatusOr<std::unique_ptr<smoke::sim::Simulation>> sim_or =
+      smoke::sim::Simulation::Create(*scenario);
+  if (!sim_or.ok()) return sim_or.status();
+  smoke::sim::Simulation& sim = **sim_or;
+  absl::Status s = sim.RunUntil(flags.warmup_s);
+  if (!s.ok()) return s;
+  Recording rec;
+  rec.scenario = name;
+  rec.nx = sim.cells().nx();
+  rec.ny = sim.cells().ny();
+  rec.nz = sim.cells().nz();
+  rec.cell_size_m = sim.cells().cell_size_m();
+  const smoke::v1::Vec3& size = scenario->room().size_m();
+  rec.bounds = AxisBox{{0.0, 0.0, 0.0}, {size.x(), size.y(), size.z()}};
+  const int steps = std::max(1, static_cast<int>(std::lround(1.0 / (kFrameRateHz * sim.params().dt_s))));
+  for (int f = 0; f < flags.frames; ++f) {
+    for (int i = 0; i < steps; ++i) {
+      s = sim.Step();
+      if (!s.ok()) return s;
+    }
+    RecordedFrame frame;
+    frame.tick = sim.step_index();
+    frame.time_s = sim.time_s();
+    s = sim.solver().ReadDensity(&frame.counts);
+    if (s.ok()) s = sim.solver().ReadParticles(&frame.particles);
+    if (!s.ok()) return s;
+    rec.frames.push_back(std::move(frame));
+  }
+  return rec;
+}
+
+enum class Family { kGrid, kParticles, kFrame };
+
+struct Setting {
+  std::string name;
+  Family family;
+  FrameEncoderOptions options;
+};
+
+std::vector<Setting> Settings(const Recording& rec) {
+  std::vector<Setting> out;
+  auto grid = [&](const std::string& name, int k, double fraction, int lod, bool roi) {
+    Setting s{name, Family::kGrid, {}};
+    s.options.keyframe_interval = k;
+    s.options.grid.max_error_fraction = fraction;
+    s.options.grid.lod = lod;
+    if (roi) {  // the upper half of the room, where the smoke layer is
+      AxisBox box = rec.bounds;
+      box.min_m[1] = 0.5 * rec.bounds.max_m[1];
+      s.options.grid.roi_m = box;
+    }
+    out.push_back(s);
+  };
+  auto particles = [&](const std::string& name, Family family, int k, int bits, size_t budget,
+                       bool ids) {
+    Setting s{name, family, {}};
+    s.options.keyframe_interval = k;
+    s.options.particles.position_bits = bits;
+    s.options.particles.budget = budget;
+    s.options.particles.include_ids = ids;
+    out.push_back(s);
+  };
+  grid("grid exact K10", 10, 0.0, 0, false);
+  grid("grid 1/255 K1", 1, 1.0 / 255.0, 0, false);
+  grid("grid 1/255 K10", 10, 1.0 / 255.0, 0, false);
+  grid("grid 1/255 K30", 30, 1.0 / 255.0, 0, false);
+  grid("grid 1/64 K10", 10, 1.0 / 64.0, 0, false);
+  grid("grid 1/255 lod1 K10", 10, 1.0 / 255.0, 1, false);
+  grid("grid 1/255 lod2 K10", 10, 1.0 / 255.0, 2, false);
+  grid("grid 1/255 roi K10", 10, 1.0 / 255.0, 0, true);
+  particles("10k p16 K10", Family::kParticles, 10, 16, 10000, true);
+  particles("10k p12 K10", Family::kParticles, 10, 12, 10000, true);
+  particles("10k p10 K10", Family::kParticles, 10, 10, 10000, true);
+  particles("10k p8 K1", Family::kParticles, 1, 8, 10000, true);
+  particles("10k p8 K10", Family::kParticles, 10, 8, 10000, true);
+  particles("10k p8 K30", Family::kParticles, 30, 8, 10000, true);
+  particles("10k p8 noid K10", Family::kParticles, 10, 8, 10000, false);
+  particles("all p8 K10", Family::kParticles, 10, 8, 0, true);
+  auto frame = [&](const std::string& name, int k, int lod, int bits, size_t budget, bool ids) {
+    particles(name, Family::kFrame, k, bits, budget, ids);
+    out.back().options.grid.lod = lod;
+  };
+  frame("target: grid+10k p8 K10", 10, 0, 8, 10000, true);
+  frame("grid+10k p8 K5", 5, 0, 8, 10000, true);
+  frame("grid+10k p8 K20", 20, 0, 8, 10000, true);
+  frame("grid+10k p10 K10", 10, 0, 10, 10000, true);
+  frame("grid+10k p8 noid K10", 10, 0, 8, 10000, false);
+  frame("lod1+10k p8 K10", 10, 1, 8, 10000, true);
+  frame("lod1+10k p8 noid K10", 10, 1, 8, 10000, false);
+  frame("grid+5k p8 K10", 10, 0, 8, 5000, true);
+  frame("lod1+5k p8 K10", 10, 1, 8, 5000, true);
+  return out;
+}
+
+struct Result {
+  std::string scenario;
+  std::string setting;
+  Family family;
+  int frames = 0;
+  double bytes_per_frame = 0.0;
+  double keyframe_bytes = 0.0;
+  double delta_bytes = 0.0;
+  double kbit_s = 0.0;
+  double encode_mb_s = 0.0;
+  double decode_mb_s = 0.0;
+  double decode_ms = 0.0;
+  std::optional<double> density_error_rel;
+  std::optional<double> position_error_cm;
+  double sent_particles = 0.0;
+};
+
+double Seconds(std::chrono::steady_clock::duration d) {
+  return std::chrono::duration<double>(d).count();
+}
+
+// The largest |decoded - true| density over the coded cells, over the frame's largest density.
+double DensityError(const DecodedFrame& d, const Recording& rec, const RecordedFrame& truth) {
+  const smoke::codec::GridGeometry& g = d.grid.geometry;
+  const int f = g.factor();
+  double max_err = 0.0;
+  double max_density = 0.0;
+  size_t idx = 0;
+  for (int k = 0; k < g.size[2]; ++k) {
+    for (int j = 0; j < g.size[1]; ++j) {
+      for (int i = 0; i < g.size[0]; ++i, ++idx) {
+        double sum = 0.0;
+        int cells = 0;
+        for (int z = (g.origin[2] + k) * f; z < std::min((g.origin[2] + k + 1) * f, rec.nz); ++z) {
+          for (int y = (g.origin[1] + j) * f; y < std::min((g.origin[1] + j + 1) * f, rec.ny); ++y) {
+            for (int x = (g.origin[0] + i) * f; x < std::min((g.origin[0] + i + 1) * f, rec.nx); ++x) {
+              sum += truth.counts[static_cast<size_t>((z * rec.ny + y) * rec.nx + x)];
+              ++cells;
+            }
+          }
+        }
+        const double density = sum / cells;
+        max_density = std::max(max_density, density);
+        max_err = std::max(max_err, std::abs(static_cast<double>(d.grid.Density(i, j, k)) - density));
+      }
+    }
+  }
+  return max_density > 0.0 ? max_err / max_density : 0.0;
+}
+
+double PositionErrorM(const DecodedFrame& d, const RecordedFrame& truth,
+                      std::unordered_map<uint32_t, size_t>* index) {
+  index->clear();
+  const smoke::sim::ParticleSet& p = truth.particles;
+  for (size_t i = 0; i < p.size(); ++i) (*index)[p.id[i]] = i;
+  double e = 0.0;
+  for (size_t i = 0; i < d.particles.size(); ++i) {
+    auto it = index->find(d.particles.id[i]);
+    if (it == index->end()) return std::numeric_limits<double>::infinity();
+    const size_t s = it->second;
+    e = std::max({e, std::abs(static_cast<double>(d.particles.x[i] - p.x[s])),
+                  std::abs(static_cast<double>(d.particles.y[i] - p.y[s])),
+                  std::abs(static_cast<double>(d.particles.z[i] - p.z[s]))});
+  }
+  return e;
+}
+
+// Encodes every recorded frame with `setting` into serialized frames; `keyframe` gets the
+// frames' keyframe flags.
+absl::Status EncodeAll(const Recording& rec, const Setting& setting, std::vector<std::string>* bytes,
+                       std::vector<bool>* keyframe) {
+  absl::StatusOr<FrameEncoder> encoder = FrameEncoder::Create(setting.options);
+  if (!encoder.ok()) return encoder.status();
+  const bool with_grid = setting.family != Family::kParticles;
+  const bool with_particles = setting.family != Family::kGrid;
+  smoke::v1::FrameMetrics metrics;  // what every frame carries besides the parts
+  metrics.set_layer_height_m(1.5);
+  for (const char* probe : {"head_loc1", "head_loc2"}) {
+    smoke::v1::ProbeReading* r = metrics.add_probes();
+    r->set_name(probe);
+    r->set_particles_per_cell(8.0);
+    r->set_visibility_m(3.0);
+  }
+  metrics.add_fires()->set_name("burner");
+
+  bytes->resize(rec.frames.size());
+  keyframe->resize(rec.frames.size());
+  smoke::v1::Frame frame;
+  for (size_t f = 0; f < rec.frames.size(); ++f) {
+    const RecordedFrame& in = rec.frames[f];
+    const smoke::codec::GridInput grid{rec.nx, rec.ny, rec.nz, rec.cell_size_m, in.counts};
+    smoke::codec::ParticleInput particles;
+    particles.bounds = rec.bounds;
+    particles.x = in.particles.x;
+    particles.y = in.particles.y;
+    particles.z = in.particles.z;
+    particles.heat = in.particles.heat;
+    particles.id = in.particles.id;
+    smoke::codec::FrameInput input;
+    input.room_id = rec.scenario;
+    input.tick = in.tick;
+    input.time_s = in.time_s;
+    input.grid = with_grid ? &grid : nullptr;
+    input.particles = with_particles ? &particles : nullptr;
+    input.metrics = &metrics;
+    absl::Status s = encoder->Encode(input, &frame);
+    if (!s.ok()) return s;
+    frame.SerializeToString(&(*bytes)[f]);
+    (*keyframe)[f] = frame.keyframe();
+  }
+  return absl::OkStatus();
+}
+
+// The particle ids of every frame of `setting`'s stream, decoded.
+absl::StatusOr<std::vector<std::vector<uint32_t>>> DecodedIds(const Recording& rec,
+                                                              const Setting& setting) {
+  std::vector<std::string> bytes;
+  std::vector<bool> keyframe;
+  absl::Status s = EncodeAll(rec, setting, &bytes, &keyframe);
+  if (!s.ok()) return s;
+  std::vector<std::vector<uint32_t>> ids;
+  FrameDecoder decoder;
+  DecodedFrame d;
+  for (const std::string& b : bytes) {
+    s = decoder.Decode(b, &d);
+    if (!s.ok()) return s;
+    ids.push_back(d.particles.id);
+  }
+  return ids;
+}
+
+absl::StatusOr<Result> Run(const Recording& rec, const Setting& setting, int repeat) {
+  const bool with_grid = setting.family != Family::kParticles;
+  const bool with_particles = setting.family != Family::kGrid;
+  std::vector<std::string> bytes;
+  std::vector<bool> keyframe;
+  const auto encode_start = std::chrono::steady_clock::now();
+  absl::Status status = EncodeAll(rec, setting, &bytes, &keyframe);
+  if (!status.ok()) return status;
+  const double encode_s = Seconds(std::chrono::steady_clock::now() - encode_start);
+
+  // Without ids the decoded particles come in the same order as with them (only the ids
+  // differ), so a shadow stream with ids tells which particle each one is.
+  std::vector<std::vector<uint32_t>> shadow_ids;
+  if (with_particles && !setting.options.particles.include_ids) {
+    FrameEncoderOptions with_ids = setting.options;
+    with_ids.particles.include_ids = true;
+    Setting shadow{setting.name, setting.family, with_ids};
+    absl::StatusOr<std::vector<std::vector<uint32_t>>> ids = DecodedIds(rec, shadow);
+    if (!ids.ok()) return ids.status();
+    shadow_ids = std::move(*ids);
+  }
+
+  // Errors and sizes, from one untimed decode.
+  Result r;
+  r.scenario = rec.scenario;
+  r.setting = setting.name;
+  r.family = setting.family;
+  r.frames = static_cast<int>(rec.frames.size());
+  double decoded_bytes = 0.0;
+  {
+    FrameDecoder decoder;
+    DecodedFrame d;
+    std::unordered_map<uint32_t, size_t> index;
+    double total = 0.0, key_total = 0.0, delta_total = 0.0;
+    int keys = 0;
+    double dens = 0.0, pos = 0.0, sent = 0.0;
+    for (size_t f = 0; f < rec.frames.size(); ++f) {
+      absl::Status s = decoder.Decode(bytes[f], &d);
+      if (!s.ok()) return s;
+      total += static_cast<double>(bytes[f].size());
+      (keyframe[f] ? key_total : delta_total) += static_cast<double>(bytes[f].size());
+      keys += keyframe[f] ? 1 : 0;
+      if (with_grid) {
+        dens = std::max(dens, DensityError(d, rec, rec.frames[f]));
+        decoded_bytes += 4.0 * static_cast<double>(d.grid.values.size());
+      }
+      if (with_particles) {
+        if (!shadow_ids.empty()) {
+          if (shadow_ids[f].size() != d.particles.size()) return absl::InternalError("shadow stream differs");
+          d.particles.id = shadow_ids[f];
+        }
+        pos = std::max(pos, PositionErrorM(d, rec.frames[f], &index));
+        sent += static_cast<double>(d.particles.size());
+        decoded_bytes += 20.0 * static_cast<double>(d.particles.size());
+      }
+    }
+    const double n = static_cast<double>(rec.frames.size());
+    r.bytes_per_frame = total / n;
+    r.keyframe_bytes = keys > 0 ? key_total / keys : 0.0;
+    r.delta_bytes = keys < r.frames ? delta_total / (r.frames - keys) : 0.0;
+    r.kbit_s = r.bytes_per_frame * 8.0 * kFrameRateHz / 1000.0;
+    if (with_grid) r.density_error_rel = dens;
+    if (with_particles) r.position_error_cm = 100.0 * pos;
+    r.sent_particles = sent / n;
+  }
+  const auto decode_start = std::chrono::steady_clock::now();
+  for (int rep = 0; rep < repeat; ++rep) {
+    FrameDecoder decoder;
+    DecodedFrame d;
+    for (const std::string& b : bytes) {
+      absl::Status s = decoder.Decode(b, &d);
+      if (!s.ok()) return s;
+    }
+  }
+  const double decode_s = Seconds(std::chrono::steady_clock::now() - decode_start) / repeat;
+  r.encode_mb_s = decoded_bytes / encode_s / 1e6;
+  r.decode_mb_s = decoded_bytes / decode_s / 1e6;
+  r.decode_ms = 1000.0 * decode_s / static_cast<double>(rec.frames.size());
+  return r;
+}
+
+std::string Opt(const std::optional<double>& v, const char* fmt) {
+  return v.has_value() ? absl::StrFormat(fmt, *v) : std::string("-");
+}
+
+// ---------------------------------------------------------------------------------------------
+// The rate-distortion plot.
+
+using smoke::report::Rgb;
+using smoke::report::RgbImage;
+
+constexpr Rgb kWhite{255, 255, 255};
+constexpr Rgb kBlack{0, 0, 0};
+constexpr Rgb kGrey{170, 170, 170};
+constexpr Rgb kRed{200, 40, 40};
+constexpr Rgb kBlue{31, 119, 180};
+constexpr Rgb kOrange{255, 127, 14};
+
+struct Panel {
+  int x0, y0, w, h;  // plot area in the image
+  double log_x_min, log_x_max;  // log10(kbit/s)
+  double y_max;
+
+  int X(double kbit_s) const {
+    const double t = (std::log10(std::max(kbit_s, 1e-9)) - log_x_min) / (log_x_max - log_x_min);
+    return x0 + static_cast<int>(std::lround(t * w));
+  }
+  int Y(double v) const { return y0 + h - static_cast<int>(std::lround(std::min(v / y_max, 1.05) * h)); }
+};
+
+void DrawPanel(RgbImage* img, const Panel& p, const std::vector<Result>& results, bool density,
+               double target) {
+  img->FillRect(p.x0, p.y0 + p.h, p.w + 1, 1, kBlack);  // axes
+  img->FillRect(p.x0, p.y0, 1, p.h + 1, kBlack);
+  for (int e = static_cast<int>(std::ceil(p.log_x_min)); e <= static_cast<int>(p.log_x_max); ++e) {
+    const double v = std::pow(10.0, e);
+    const int x = p.X(v);
+    img->FillRect(x, p.y0 + p.h, 1, 6, kBlack);
+    const std::string label = absl::StrCat(static_cast<int64_t>(v));
+    smoke::report::DrawText(img, x - smoke::report::TextWidth(label, 2) / 2, p.y0 + p.h + 10, label, 2, kBlack);
+    for (int m = 2; m < 10; ++m) {  // minor ticks
+      const int xm = p.X(v * m);
+      if (xm <= p.x0 + p.w) img->FillRect(xm, p.y0 + p.h, 1, 3, kBlack);
+    }
+  }
+  for (int t = 0; t <= 4; ++t) {
+    const double v = p.y_max * t / 4.0;
+    const int y = p.Y(v);
+    img->FillRect(p.x0 - 6, y, 6, 1, kBlack);
+    const std::string label = absl::StrFormat(density ? "%.4f" : "%.2f", v);
+    smoke::report::DrawText(img, p.x0 - 10 - smoke::report::TextWidth(label, 2), y - 5, label, 2, kBlack);
+  }
+  // Targets: 1000 kbit/s, and the error bound.
+  for (int y = p.y0; y < p.y0 + p.h; y += 6) img->FillRect(p.X(1000.0), y, 1, 3, kRed);
+  for (int x = p.x0; x < p.x0 + p.w; x += 6) img->FillRect(x, p.Y(target), 3, 1, kRed);
+  for (const Result& r : results) {
+    const std::optional<double>& v = density ? r.density_error_rel : r.position_error_cm;
+    if (!v.has_value()) continue;
+    const Rgb c = r.scenario == "closed-room" ? kBlue : kOrange;
+    const int x = p.X(r.kbit_s);
+    const int y = p.Y(*v);
+    if (r.family == Family::kFrame) {
+      img->FillRect(x - 4, y - 4, 9, 9, c);
+    } else {
+      img->FillRect(x - 4, y - 4, 9, 2, c);
+      img->FillRect(x - 4, y + 3, 9, 2, c);
+      img->FillRect(x - 4, y - 4, 2, 9, c);
+      img->FillRect(x + 3, y - 4, 2, 9, c);
+    }
+  }
+  (void)kGrey;
+}
+
+absl::Status WritePlot(const std::vector<Result>& results, const std::string& path) {
+  double min_rate = 1e9, max_rate = 1.0, max_dens = 1.0 / 255.0, max_pos = 1.0;
+  for (const Result& r : results) {
+    min_rate = std::min(min_rate, r.kbit_s);
+    max_rate = std::max(max_rate, r.kbit_s);
+    if (r.density_error_rel) max_dens = std::max(max_dens, *r.density_error_rel);
+    if (r.position_error_cm) max_pos = std::max(max_pos, *r.position_error_cm);
+  }
+  const double lo = std::floor(std::log10(std::max(min_rate, 1.0)));
+  const double hi = std::ceil(std::log10(std::max(max_rate, 1000.0)));
+  RgbImage img(1400, 560, kWhite);
+  const Panel left{130, 40, 520, 440, lo, hi, max_dens * 1.1};
+  const Panel right{830, 40, 520, 440, lo, hi, max_pos * 1.1};
+  DrawPanel(&img, left, results, /*density=*/true, 1.0 / 255.0);
+  DrawPanel(&img, right, results, /*density=*/false, 1.0);
+  return smoke::report::WritePngFile(img, path);
+}
+
+absl::StatusOr<Flags> ParseFlags(int argc, char** argv) {
+  Flags flags;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    auto value = [&]() -> absl::StatusOr<std::string> {
+      if (i + 1 >= argc) return absl::InvalidArgumentError(absl::StrCat(arg, ": needs a value"));
+      return std::string(argv[++i]);
+    };
+    absl::StatusOr<std::string> v = arg.rfind("--", 0) == 0 ? value() : absl::InvalidArgumentError(arg);
+    if (!v.ok()) return v.status();
+    if (arg == "--warmup_s") {
+      flags.warmup_s = std::atof(v->c_str());
+    } else if (arg == "--frames") {
+      flags.frames = std::atoi(v->c_str());
+    } else if (arg == "--repeat") {
+      flags.repeat = std::atoi(v->c_str());
+    } else if (arg == "--csv") {
+      flags.csv = *v;
+    } else if (arg == "--png") {
+      flags.png = *v;
+    } else {
+      return absl::InvalidArgumentError(absl::StrCat("unknown flag ", arg));
+    }
+  }
+  if (!(flags.warmup_s >= 0.0) || flags.frames < 1 || flags.repeat < 1) {
+    return absl::InvalidArgumentError("--warmup_s must be >= 0, --frames and --repeat >= 1");
+  }
+  return flags;
+}
+
+int Fail(const absl::Status& s) {
+  std::fprintf(stderr, "bench_codec: %s\n", s.ToString().c_str());
+  return 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  absl::StatusOr<Flags> flags = ParseFlags(argc, argv);
+  if (!flags.ok()) {
+    std::fprintf(stderr,
+                 "usage: bench_codec [--warmup_s 30] [--frames 60] [--repeat 3] [--csv FILE] "
+                 "[--png FILE]\n%s\n", flags.status().ToString().c_str());
+    return 2;
+  }
+  std::vector<Result> results;
+  for (const char* name : {"closed-room", "door-room"}) {
+    absl::StatusOr<Recording> rec = Record(name, *flags);
+    if (!rec.ok()) return Fail(rec.status());
+    size_t alive = 0;
+    for (const RecordedFrame& f : rec->frames) alive += f.particles.size();
+    std::printf("%s: %d x %d x %d cells, %d frames at 10 Hz from t = %.1f s, %.0f particles alive on average\n",
+                name, rec->nx, rec->ny, rec->nz, flags->frames, flags->warmup_s,
+                static_cast<double>(alive) / static_cast<double>(rec->frames.size()));
+    std::printf("  %-24s %9s %9s %9s %8s %8s %8s %7s %9s %7s\n", "setting", "bytes/fr", "key B",
+                "delta B", "kbit/s", "enc MB/s", "dec MB/s", "dec ms", "dens err", "pos cm");
+    for (const Setting& setting : Settings(*rec)) {
+      absl::StatusOr<Result> r = Run(*rec, setting, flags->repeat);
+      if (!r.ok()) return Fail(r.status());
+      std::printf("  %-24s %9.0f %9.0f %9.0f %8.1f %8.1f %8.1f %7.3f %9s %7s\n", r->setting.c_str(),
+                  r->bytes_per_frame, r->keyframe_bytes, r->delta_bytes, r->kbit_s, r->encode_mb_s,
+                  r->decode_mb_s, r->decode_ms, Opt(r->density_error_rel, "%.5f").c_str(),
+                  Opt(r->position_error_cm, "%.3f").c_str());
+      results.push_back(*r);
+    }
+    std::fflush(stdout);
+  }
+  if (!flags->csv.empty()) {
+    absl::StatusOr<smoke::report::CsvWriter> csv = smoke::report::CsvWriter::Open(
+        flags->csv, {"scenario", "setting", "family", "frames", "bytes_per_frame", "keyframe_bytes",
+                     "delta_bytes", "kbit_s", "encode_mb_s", "decode_mb_s", "decode_ms",
+                     "density_error_rel", "position_error_cm", "sent_particles"});
+    if (!csv.ok()) return Fail(csv.status());
+    for (const Result& r : results) {
+      const char* family = r.family == Family::kGrid ? "grid" : r.family == Family::kParticles ? "particles" : "frame";
+      absl::Status s = csv->WriteRow(
+          {r.scenario, r.setting, family, absl::StrCat(r.frames), absl::StrFormat("%.1f", r.bytes_per_frame),
+           absl::StrFormat("%.1f", r.keyframe_bytes), absl::StrFormat("%.1f", r.delta_bytes),
+           absl::StrFormat("%.2f", r.kbit_s), absl::StrFormat("%.2f", r.encode_mb_s),
+           absl::StrFormat("%.2f", r.decode_mb_s), absl::StrFormat("%.4f", r.decode_ms),
+           r.density_error_rel ? absl::StrFormat("%.6f", *r.density_error_rel) : "",
+           r.position_error_cm ? absl::StrFormat("%.4f", *r.position_error_cm) : "",
+           absl::StrFormat("%.0f", r.sent_particles)});
+      if (!s.ok()) return Fail(s);
+    }
+    absl::Status s = csv->Close();
+    if (!s.ok()) return Fail(s);
+  }
+  if (!flags->png.empty()) {
+    absl::Status s = WritePlot(results, flags->png);
+    if (!s.ok()) return Fail(s);
+  }
+  return 0;
+}

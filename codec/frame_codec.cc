@@ -1,0 +1,96 @@
+#include "codec/frame_codec.h"
+
+#include <limits>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+
+namespace smoke::codec {
+namespace {
+
+const char* Bool(bool b) { return b ? "true" : "false"; }
+
+}  // namespace
+
+absl::StatusOr<FrameEncoder> FrameEncoder::Create(const FrameEncoderOptions& options) {
+  if (options.keyframe_interval < 1) {
+    return absl::InvalidArgumentError(absl::StrCat("frame options.keyframe_interval: ",
+                                                   options.keyframe_interval, " is not >= 1"));
+  }
+  absl::StatusOr<GridEncoder> grid = GridEncoder::Create(options.grid);
+  if (!grid.ok()) return grid.status();
+  absl::StatusOr<ParticleEncoder> particles = ParticleEncoder::Create(options.particles);
+  if (!particles.ok()) return particles.status();
+  return FrameEncoder(options, std::move(*grid), std::move(*particles));
+}
+
+FrameEncoder::FrameEncoder(const FrameEncoderOptions& options, GridEncoder grid,
+                           ParticleEncoder particles)
+    : options_(options), grid_(std::move(grid)), particles_(std::move(particles)) {}
+
+absl::Status FrameEncoder::Encode(const FrameInput& input, smoke::v1::Frame* out) {
+  const bool keyframe = force_keyframe_ || frames_since_keyframe_ + 1 >= options_.keyframe_interval ||
+                        (input.grid != nullptr && grid_.NeedsKeyframe(*input.grid)) ||
+                        (input.particles != nullptr && particles_.NeedsKeyframe(*input.particles));
+  out->Clear();
+  out->set_room_id(std::string(input.room_id));
+  out->set_tick(input.tick);
+  out->set_time_s(input.time_s);
+  out->set_keyframe(keyframe);
+  absl::Status s;
+  if (input.grid != nullptr) s = grid_.Encode(*input.grid, input.tick, keyframe, out->mutable_grid());
+  if (s.ok() && input.particles != nullptr) {
+    s = particles_.Encode(*input.particles, input.tick, keyframe, out->mutable_particles());
+  }
+  if (!s.ok()) {
+    force_keyframe_ = true;
+    return s;
+  }
+  if (input.metrics != nullptr) *out->mutable_metrics() = *input.metrics;
+  force_keyframe_ = false;
+  frames_since_keyframe_ = keyframe ? 0 : frames_since_keyframe_ + 1;
+  return absl::OkStatus();
+}
+
+absl::Status FrameDecoder::Decode(absl::string_view bytes, DecodedFrame* out) {
+  const size_t limit = std::min(limits_.max_frame_bytes,
+                                static_cast<size_t>(std::numeric_limits<int>::max()));
+  if (bytes.size() > limit) {
+    return absl::ResourceExhaustedError(
+        absl::StrCat("frame: ", bytes.size(), " bytes exceed this decoder's limit of ", limit));
+  }
+  if (!frame_.ParseFromArray(bytes.data(), static_cast<int>(bytes.size()))) {
+    return absl::DataLossError("frame: the bytes do not parse as a smoke.v1.Frame");
+  }
+  return Decode(frame_, out);
+}
+
+absl::Status FrameDecoder::Decode(const smoke::v1::Frame& frame, DecodedFrame* out) {
+  if (frame.has_grid() && frame.grid().keyframe() != frame.keyframe()) {
+    return absl::DataLossError(absl::StrCat("frame.keyframe: ", Bool(frame.keyframe()),
+                                            " but grid.keyframe is ", Bool(frame.grid().keyframe())));
+  }
+  if (frame.has_particles() && frame.particles().keyframe() != frame.keyframe()) {
+    return absl::DataLossError(absl::StrCat("frame.keyframe: ", Bool(frame.keyframe()),
+                                            " but particles.keyframe is ",
+                                            Bool(frame.particles().keyframe())));
+  }
+  out->has_grid = frame.has_grid();
+  if (out->has_grid) {
+    absl::Status s = grid_.Decode(frame.grid(), &out->grid);
+    if (!s.ok()) return s;
+  }
+  out->has_particles = frame.has_particles();
+  if (out->has_particles) {
+    absl::Status s = particles_.Decode(frame.particles(), &out->particles);
+    if (!s.ok()) return s;
+  }
+  out->room_id = frame.room_id();
+  out->tick = frame.tick();
+  out->time_s = frame.time_s();
+  out->keyframe = frame.keyframe();
+  out->metrics = frame.metrics();
+  return absl::OkStatus();
+}
+
+}  // namespace smoke::codec

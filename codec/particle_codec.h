@@ -1,0 +1,194 @@
+// Particle codec: a room's smoke particles to and from smoke.v1.EncodedParticles (format in
+// docs/codec.md, "Particle batch").
+//
+//   ParticleEncoderOptions options;
+//   options.position_bits = 8;                          // 0.8 cm in a 4 m room
+//   options.budget = 10000;
+//   absl::StatusOr<ParticleEncoder> encoder = ParticleEncoder::Create(options);
+//   smoke::v1::EncodedParticles msg;
+//   RETURN_IF_ERROR(encoder->Encode(input, tick, /*keyframe=*/false, &msg));
+//   ParticleDecoder decoder;                          // one per client
+//   DecodedParticles batch;
+//   RETURN_IF_ERROR(decoder.Decode(msg, &batch));     // batch.x[i], batch.id[i], batch.weight
+//
+// What is coded. Positions are quantised over the room bounds with `position_bits` per axis
+// (error <= half a step: bounds / (2 (2^bits - 1)) per axis, stated in the message), heat as a
+// byte (error <= 1/510), soot mass, when given, exactly. A keyframe sorts the particles along a
+// Morton curve of their quantised positions and codes the gaps between successive curve
+// positions; an in-between frame codes, for every keyframe particle still sent, the change of
+// its quantised position and heat since the keyframe (exact integers, so nothing drifts), and
+// the particles new since the keyframe as a keyframe would. zstd on top of both.
+//
+// Budget. With a budget, a stable subset is sent (particle_subset.h) and every sent particle
+// stands for `weight` = alive / sent particles.
+//
+// Order and ids. A decoded keyframe lists its particles in curve order; a decoded delta lists
+// the keyframe's particles still sent, in keyframe order, then the new ones. With ids (the
+// default) `id` is each particle's stable id; without them it is the particle's index in the
+// keyframe (new particles: keyframe count + their index among the new ones), which still lets a
+// client match particles between a keyframe and its deltas.
+//
+// Errors (decoder): problems with the bytes are DataLoss naming the field or payload part; a
+// format_version other than 1 is Unimplemented; more particles than the decoder's limit is
+// ResourceExhausted; a delta whose keyframe the decoder does not hold is FailedPrecondition
+// naming the keyframe tick it needs. Decode never reads out of bounds and allocates only within
+// its limits, whatever the input.
+//
+// Allocation: encoders and decoders keep their buffers between calls, so a steady stream
+// allocates nothing per frame, let alone per particle, once the buffers have grown.
+// Determinism: the same inputs and calls give the same bytes on every run and machine.
+// Thread-safety: thread-compatible (one thread at a time per object).
+#ifndef SMOKE_CODEC_PARTICLE_CODEC_H_
+#define SMOKE_CODEC_PARTICLE_CODEC_H_
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/types/span.h"
+#include "codec/axis_box.h"
+#include "codec/particle_subset.h"
+#include "codec/zstd_block.h"
+#include "smoke/v1/frame.pb.h"
+
+namespace smoke::codec {
+
+class ByteWriter;
+
+inline constexpr int kParticleFormatVersion = 1;
+inline constexpr int kMinPositionBits = 4;
+inline constexpr int kMaxPositionBits = 20;
+inline constexpr int64_t kMaxParticles = int64_t{1} << 24;  // per batch
+inline constexpr double kMaxBoundsM = 1e6;  // |coordinate| of the bounds
+
+// Particles as the simulation reads them back (Solver::ReadParticles), borrowed for the call.
+struct ParticleInput {
+  AxisBox bounds;  // the room interior, metres; positions outside are clamped onto it
+  absl::Span<const float> x;  // metres, room frame, y up
+  absl::Span<const float> y;
+  absl::Span<const float> z;
+  absl::Span<const float> heat;  // [0, 1]; clamped
+  absl::Span<const uint32_t> id;  // stable, unique within the room
+  absl::Span<const float> soot_kg;  // soot mass per particle; empty: not sent
+};
+
+struct ParticleEncoderOptions {
+  int position_bits = 16;  // per axis, [kMinPositionBits, kMaxPositionBits]
+  size_t budget = 0;  // most particles per batch; 0: all
+  bool include_ids = true;
+  int zstd_level = 1;  // fastest, and no larger than higher levels on particles (docs/codec.md)
+};
+
+struct DecodedParticles {
+  bool keyframe = false;
+  uint64_t keyframe_tick = 0;
+  AxisBox bounds;
+  int position_bits = 0;
+  double max_position_error_m = 0.0;  // as stated by the encoder
+  uint64_t alive = 0;  // particles in the room
+  double weight = 1.0;  // particles each decoded one stands for
+  bool has_ids = false;
+  bool has_soot = false;
+  std::vector<float> x;  // metres
+  std::vector<float> y;
+  std::vector<float> z;
+  std::vector<float> heat;  // [0, 1], multiples of 1/255
+  std::vector<uint32_t> id;  // see "Order and ids" above
+  std::vector<float> soot_kg;  // empty unless has_soot
+
+  size_t size() const { return x.size(); }
+};
+
+class ParticleEncoder {
+ public:
+  // InvalidArgument (naming the option) for position_bits outside
+  // [kMinPositionBits, kMaxPositionBits] or a budget above kMaxParticles.
+  static absl::StatusOr<ParticleEncoder> Create(const ParticleEncoderOptions& options);
+
+  // Encodes `input` taken at `tick` into `*out` (overwritten): a keyframe when `keyframe` is
+  // true or NeedsKeyframe(input), otherwise a delta against the last keyframe. InvalidArgument
+  // ("particles.<field>: ...") when the arrays differ in length (soot_kg may be empty), hold
+  // more than 2^32 - 1 particles, or the bounds are not min < max within +-kMaxBoundsM; more than
+  // kMaxParticles particles to send (no budget) is ResourceExhausted. On error the encoder's
+  // keyframe is unchanged.
+  absl::Status Encode(const ParticleInput& input, uint64_t tick, bool keyframe,
+                      smoke::v1::EncodedParticles* out);
+
+  // Whether the next Encode of `input` must be a keyframe: no keyframe yet, or the bounds or
+  // the presence of soot changed since it.
+  bool NeedsKeyframe(const ParticleInput& input) const;
+  void Reset() { has_keyframe_ = false; }
+
+ private:
+  struct SortItem {
+    uint64_t morton;
+    uint32_t id;
+    uint32_t index;  // into the quantised arrays
+  };
+
+  explicit ParticleEncoder(const ParticleEncoderOptions& options);
+  // Appends the "absolute" section for particles `items` (sorted here) of the quantised arrays.
+  void WriteAbsolute(std::vector<SortItem>* items, bool has_soot, ByteWriter* w);
+
+  ParticleEncoderOptions options_;
+  ZstdCompressor compressor_;
+  ParticleSubset subset_;
+  bool has_keyframe_ = false;
+  uint64_t keyframe_tick_ = 0;
+  AxisBox keyframe_bounds_;
+  bool keyframe_soot_ = false;
+  // The keyframe as a decoder holds it, in its decoded order.
+  std::vector<uint32_t> key_qx_, key_qy_, key_qz_, key_soot_, key_id_;
+  std::vector<uint8_t> key_heat_;
+  std::vector<uint64_t> key_lookup_;  // (id << 32 | keyframe index), sorted
+  // Scratch, reused from call to call.
+  std::vector<uint32_t> selected_;
+  std::vector<uint32_t> qx_, qy_, qz_, soot_, id_;
+  std::vector<uint8_t> heat_;
+  std::vector<SortItem> items_;
+  std::vector<int64_t> slot_;  // per keyframe particle: index of the current particle, or -1
+  std::vector<uint32_t> planes_;
+  std::vector<size_t> ends_;  // stream boundaries in raw_ (zstd_block.h)
+  std::string raw_;
+};
+
+struct ParticleDecoderLimits {
+  int64_t max_particles = kMaxParticles;  // per batch
+};
+
+class ParticleDecoder {
+ public:
+  explicit ParticleDecoder(const ParticleDecoderLimits& limits = {}) : limits_(limits) {}
+
+  // Decodes `msg` into `*out` (its buffers are reused). A keyframe that decodes becomes the
+  // decoder's keyframe; deltas leave the decoder's state unchanged. Errors as described at the
+  // top; on error `*out` is unspecified and the decoder's keyframe is unchanged.
+  absl::Status Decode(const smoke::v1::EncodedParticles& msg, DecodedParticles* out);
+
+  bool has_keyframe() const { return has_keyframe_; }
+  uint64_t keyframe_tick() const { return keyframe_tick_; }
+  void Reset() { has_keyframe_ = false; }
+
+ private:
+  ParticleDecoderLimits limits_;
+  ZstdDecompressor decompressor_;
+  bool has_keyframe_ = false;
+  uint64_t keyframe_tick_ = 0;
+  AxisBox keyframe_bounds_;
+  int keyframe_bits_ = 0;
+  bool keyframe_ids_ = false;
+  bool keyframe_soot_ = false;
+  std::vector<uint32_t> key_qx_, key_qy_, key_qz_, key_soot_, key_id_;
+  std::vector<uint8_t> key_heat_;
+  // The batch being decoded, quantised (becomes the keyframe when it is one).
+  std::vector<uint32_t> qx_, qy_, qz_, soot_, id_;
+  std::vector<uint8_t> heat_;
+  std::string raw_;
+};
+
+}  // namespace smoke::codec
+
+#endif  // SMOKE_CODEC_PARTICLE_CODEC_H_
