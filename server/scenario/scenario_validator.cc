@@ -368,11 +368,12 @@ absl::Status ValidateScenario(const smoke::v1::Scenario& scenario) {
   absl::StatusOr<CellMap> map = CellMap::Build(room);
   if (!map.ok()) return map.status();
 
-  if (absl::StatusOr<smoke::sim::ModelParams> params =
-          smoke::sim::ModelParams::FromSettings(scenario.settings());
-      !params.ok()) {
-    return absl::Status(params.status().code(),
-                        absl::StrCat("settings.", params.status().message()));
+  const absl::StatusOr<smoke::sim::ModelParams> params =
+      smoke::sim::ModelParams::FromSettings(scenario.settings());
+  const absl::Status settings =
+      params.ok() ? params->CheckStepLength(scenario.room().cell_size_m()) : params.status();
+  if (!settings.ok()) {
+    return absl::Status(settings.code(), absl::StrCat("settings.", settings.message()));
   }
   if (absl::Status st = CheckFires(scenario, *map); !st.ok()) return st;
   if (absl::Status st = CheckEvents(scenario); !st.ok()) return st;

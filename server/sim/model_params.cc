@@ -105,4 +105,14 @@ absl::StatusOr<ModelParams> ModelParams::FromSettings(const smoke::v1::SimSettin
   return p;
 }
 
+absl::Status ModelParams::CheckStepLength(double cell_size_m) const {
+  const double cells = MaxStepCells(cell_size_m);
+  if (cells <= kMaxStepCells) return absl::OkStatus();
+  return absl::InvalidArgumentError(absl::StrCat(
+      "speed_scale_m_per_s: with dt_s ", dt_s, " and cell_size_m ", cell_size_m,
+      " a step may move a particle ", cells, " cells (speed_scale_m_per_s * dt_s * ",
+      kMaxSampleLengthCells, " / cell_size_m); at most ", kMaxStepCells,
+      " are stable: lower the speed scale or dt"));
+}
+
 }  // namespace smoke::sim

@@ -40,6 +40,16 @@ struct ModelParams {
   // Applies defaults to unset fields and checks every set one. InvalidArgument names the field
   // (relative to SimSettings, for example "dt_s: must be finite and > 0, got -1").
   static absl::StatusOr<ModelParams> FromSettings(const smoke::v1::SimSettings& settings);
+
+  // The most cells one step may move a particle: speed_scale * dt * kMaxSampleLengthCells / h.
+  double MaxStepCells(double cell_size_m) const {
+    return speed_scale_m_per_s * dt_s * kMaxSampleLengthCells / cell_size_m;
+  }
+  // InvalidArgument ("speed_scale_m_per_s: ...", relative to SimSettings) when a step could move
+  // a particle further than kMaxStepCells cells: sub-steps are capped there, and past it a
+  // particle could cross a one-cell wall.
+  absl::Status CheckStepLength(double cell_size_m) const;
+  static constexpr double kMaxStepCells = 16.0;  // = kMaxSubSteps in particle_motion.h
 };
 
 }  // namespace smoke::sim

@@ -13,11 +13,13 @@
 #include <cmath>
 
 #include "server/sim/cell_map.h"
+#include "server/sim/model_params.h"
 
 namespace smoke::sim {
 
-// Sub-steps are capped: validated settings need at most 4 (|a| <= 3.47 cells, u dt <= h).
+// Sub-steps are capped; validation (ModelParams::CheckStepLength) keeps every step within it.
 inline constexpr int kMaxSubSteps = 16;
+static_assert(kMaxSubSteps == static_cast<int>(ModelParams::kMaxStepCells));
 
 // Heat decay factor over dt for a particle in a cell holding `count` particles.
 inline float HeatDecay(float dt_over_tau, float thin_factor, float count, float inv_rho0) {

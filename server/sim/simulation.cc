@@ -12,6 +12,9 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(
   }
   absl::StatusOr<CellMap> cells = CellMap::Build(scenario.room());
   if (!cells.ok()) return cells.status();
+  if (absl::Status st = params->CheckStepLength(scenario.room().cell_size_m()); !st.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("settings.", st.message()));
+  }
 
   std::unique_ptr<Simulation> sim(new Simulation());
   sim->params_ = *params;
