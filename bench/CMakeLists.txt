@@ -2,3 +2,4 @@
 find_package(benchmark REQUIRED)
 add_subdirectory(sim)
 add_subdirectory(codec)
+add_subdirectory(gpu)

@@ -1,4 +1,6 @@
 add_subdirectory(sim)
+add_subdirectory(gpu)
+add_subdirectory(backends)
 add_subdirectory(scenario)
 add_subdirectory(report)
 add_subdirectory(tools)

@@ -4,7 +4,7 @@ add_library(smoke_sim_runner STATIC sim_runner.cc)
 target_include_directories(smoke_sim_runner PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(smoke_sim_runner
   PUBLIC smoke_sim smoke_report absl::status absl::statusor absl::strings
-  PRIVATE smoke_scenario absl::str_format smoke_warnings)
+  PRIVATE smoke_scenario smoke_backends absl::str_format smoke_warnings)
 
 add_executable(smoke-sim smoke_sim_main.cc)
 target_link_libraries(smoke-sim

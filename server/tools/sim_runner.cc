@@ -9,6 +9,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "server/backends/backend_factory.h"
 #include "server/scenario/scenario_loader.h"
 #include "server/sim/vertical_profile.h"
 
@@ -55,8 +56,10 @@ absl::StatusOr<SimRunner> SimRunner::Create(const SimRunOptions& options) {
       smoke::scenario::LoadScenarioFile(options.scenario_path);
   if (!scenario.ok()) return scenario.status();
   if (options.backend.has_value()) scenario->mutable_settings()->set_backend(*options.backend);
+  sim::SolverOptions solver_options(options.threads);
+  solver_options.factory = backends::AnySolverFactory();  // auto, gpu, cpu, reference
   absl::StatusOr<std::unique_ptr<sim::Simulation>> sim =
-      sim::Simulation::Create(*scenario, sim::SolverOptions(options.threads));
+      sim::Simulation::Create(*scenario, solver_options);
   if (!sim.ok()) {
     return absl::Status(sim.status().code(),
                         absl::StrCat(options.scenario_path, ": ", sim.status().message()));

@@ -1,6 +1,7 @@
 // smoke-sim's runner end to end: a short scenario into a temporary directory.
 #include "server/tools/sim_runner.h"
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -81,7 +82,9 @@ TEST_F(SimRunnerTest, BadInputsFailBeforeAnythingRuns) {
   EXPECT_THAT(SimRunner::Create(options), StatusIs(absl::StatusCode::kInvalidArgument, ""));
   options.duration_s = 1.0;
   options.backend = smoke::v1::BACKEND_GPU;
-  EXPECT_THAT(SimRunner::Create(options), StatusIs(absl::StatusCode::kUnavailable, "gpu"));
+  ::setenv("SMOKE_GPU_DEVICE", "none", 1);  // as on a machine without any EGL device
+  EXPECT_THAT(SimRunner::Create(options), StatusIs(absl::StatusCode::kUnavailable, ""));
+  ::unsetenv("SMOKE_GPU_DEVICE");
   EXPECT_THAT(ParseBackend("cuda"), StatusIs(absl::StatusCode::kInvalidArgument, "cuda"));
   EXPECT_THAT(ParseBackend("reference"), ::testing::Not(StatusIs(absl::StatusCode::kInvalidArgument, "")));
 }

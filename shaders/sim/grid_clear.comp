@@ -1,0 +1,15 @@
+#version 310 es
+// Resets the density grid to what the cells read when empty: 0, or SMOKE_SOLID_COUNT in a solid
+// cell. One invocation per padded cell.
+#include "sim_bindings.h"
+#include "sim_common.glsl"
+
+layout(local_size_x = SMOKE_WORKGROUP_SIZE) in;
+layout(std430, binding = SMOKE_SSBO_GRID) writeonly buffer GridBlock { uint grid[]; };
+layout(std430, binding = SMOKE_SSBO_CELL_TYPES) readonly buffer TypesBlock { uint cell_types[]; };
+
+void main() {
+  uint i = GlobalIndex();
+  if (i >= uint(u.padded_cells)) return;
+  grid[i] = cell_types[i] == SMOKE_CELL_SOLID ? SMOKE_SOLID_COUNT : 0u;
+}

@@ -1,0 +1,126 @@
+#version 310 es
+// The particle update of server/sim/reference_solver.cc, one invocation per particle:
+//   a = sum_j s_j f(rho_j) w_j(heat) / sum_j |f(rho_j)|, x += a u dt (sub-stepped, see Move),
+// and own-cell heat decay. Writes the particle in place and its KEEP flag (0: it left through an
+// open cell), and counts the exits.
+//
+// Variants (defined by the loader after #version):
+//   SMOKE_SAMPLE_COUNT    26, 40 or 46 (sample levels 1, 2, 3)
+//   SMOKE_NO_FLUX_WALLS   1: a sample in a solid cell reads the last free cell on its ray
+//                         0: it reads f = -1 (WallMode::kSaturated)
+//   SMOKE_HAS_OPENINGS    0: the map has no open cell, so no move can exit (and the host
+//                         skips the compaction)
+#include "sim_bindings.h"
+#include "sim_common.glsl"
+
+#ifndef SMOKE_SAMPLE_COUNT
+#define SMOKE_SAMPLE_COUNT 46
+#endif
+#ifndef SMOKE_NO_FLUX_WALLS
+#define SMOKE_NO_FLUX_WALLS 1
+#endif
+#ifndef SMOKE_HAS_OPENINGS
+#define SMOKE_HAS_OPENINGS 1
+#endif
+// server/sim/particle_motion.h: kMaxSubSteps.
+#define SMOKE_MAX_SUB_STEPS 16
+
+layout(local_size_x = SMOKE_WORKGROUP_SIZE) in;
+layout(std430, binding = SMOKE_SSBO_PARTICLES) buffer ParticlesBlock { vec4 particles[]; };
+layout(std430, binding = SMOKE_SSBO_GRID) readonly buffer GridBlock { uint grid[]; };
+layout(std430, binding = SMOKE_SSBO_CELL_TYPES) readonly buffer TypesBlock { uint cell_types[]; };
+layout(std430, binding = SMOKE_SSBO_ATTRACTION) readonly buffer AttractionBlock { float attraction[]; };
+layout(std430, binding = SMOKE_SSBO_SAMPLES) readonly buffer SamplesBlock { SampleTable samples; };
+layout(std430, binding = SMOKE_SSBO_KEEP) writeonly buffer KeepBlock { uint keep[]; };
+layout(std430, binding = SMOKE_SSBO_COUNTERS) buffer CountersBlock { Counters counters; };
+
+// ModelTables::F: counts past the table's end read its last entry.
+float F(uint count) { return attraction[min(count, uint(u.attraction_size - 1))]; }
+
+// ModelTables::SampleF for the sample `level` steps of `step` away from cell `own`.
+float SampleF(int own, int level, int step) {
+  uint count = grid[own + level * step];
+  if (count != SMOKE_SOLID_COUNT) return F(count);
+#if SMOKE_NO_FLUX_WALLS
+  for (int m = level - 1; m > 0; --m) {
+    count = grid[own + m * step];
+    if (count != SMOKE_SOLID_COUNT) return F(count);
+  }
+  return F(grid[own]);
+#else
+  return -1.0;
+#endif
+}
+
+// server/sim/particle_motion.h: MoveParticle. Returns true when the particle entered an open
+// cell (its position is then the last free one).
+bool Move(inout vec3 pos_m, vec3 d_m) {
+  if (any(isnan(d_m)) || any(isinf(d_m))) return false;
+  float longest = max(max(abs(d_m.x), abs(d_m.y)), abs(d_m.z));
+  int n = clamp(int(ceil(longest / u.cell_size_m)), 1, SMOKE_MAX_SUB_STEPS);
+  float inv_n = 1.0 / float(n);
+  float step[3] = float[3](d_m.x * inv_n, d_m.y * inv_n, d_m.z * inv_n);
+  float pos[3] = float[3](pos_m.x, pos_m.y, pos_m.z);
+  int extent[3] = int[3](u.nx, u.ny, u.nz);
+  int cell[3] = int[3](AxisCell(pos[0], extent[0]), AxisCell(pos[1], extent[1]),
+                       AxisCell(pos[2], extent[2]));
+  bool exited = false;
+  for (int s = 0; s < n && !exited; ++s) {
+    for (int axis = 0; axis < 3; ++axis) {
+      if (step[axis] == 0.0) continue;
+      float old = pos[axis];
+      pos[axis] = old + step[axis];
+      int moved_to = AxisCell(pos[axis], extent[axis]);
+      if (moved_to == cell[axis]) continue;
+      int was = cell[axis];
+      cell[axis] = moved_to;
+      uint type = cell_types[CellIndex(ivec3(cell[0], cell[1], cell[2]))];
+      if (type == SMOKE_CELL_SOLID) {
+        pos[axis] = old;
+        cell[axis] = was;
+        step[axis] = 0.0;
+      }
+#if SMOKE_HAS_OPENINGS
+      else if (type == SMOKE_CELL_OPEN) {
+        pos[axis] = old;
+        exited = true;
+        break;
+      }
+#endif
+    }
+  }
+  pos_m = vec3(pos[0], pos[1], pos[2]);
+  return exited;
+}
+
+void main() {
+  uint i = GlobalIndex();
+  if (i >= uint(u.particle_count)) return;
+  vec4 p = particles[i];
+  int own = CellIndex(CellOf(p.xyz));
+  float own_count = float(grid[own]);
+  float num_x = 0.0;
+  float num_y = 0.0;
+  float num_z = 0.0;
+  float den = 0.0;
+  for (int j = 0; j < SMOKE_SAMPLE_COUNT; ++j) {
+    float f = SampleF(own, samples.level[j], samples.step_offset[j]);
+    float bias = f >= 0.0 ? samples.attract_base[j] + p.w * samples.attract_slope[j]
+                          : samples.repel_base[j] + p.w * samples.repel_slope[j];
+    float w = f * bias;
+    num_x += samples.dx[j] * w;
+    num_y += samples.dy[j] * w;
+    num_z += samples.dz[j] * w;
+    den += abs(f);
+  }
+  float inv_den = den > 0.0 ? 1.0 / den : 0.0;
+  // HeatDecay: thin surroundings cool faster.
+  float thin = max(0.0, 1.0 - own_count * u.inv_rho0);
+  float heat = p.w * exp(-u.dt_over_tau * (1.0 + u.thin_factor * thin));
+  vec3 pos = p.xyz;
+  bool exited = Move(pos, vec3(num_x * inv_den * u.u_dt_m, num_y * inv_den * u.u_dt_m,
+                               num_z * inv_den * u.u_dt_m));
+  particles[i] = vec4(pos, heat);
+  keep[i] = exited ? 0u : 1u;
+  if (exited) atomicAdd(counters.exited, 1u);
+}
