@@ -13,6 +13,7 @@ set(SMOKE_SHADER_FILES
   sim/compact_scatter.comp
   sim/density_gather.comp
   sim/rng_hash.comp
+  sim/emit.comp
 )
 set(_inputs "")
 foreach(f IN LISTS SMOKE_SHADER_FILES)

@@ -149,7 +149,7 @@ void BM_Step(benchmark::State& state, Case c) {
     return;
   }
   absl::Status status = (*solver)->SetParticles(FillParticles(*cells, c.grid, c.particles));
-  const ParticleSet no_births;
+  const smoke::sim::EmissionPlan no_births;
   if (status.ok()) status = (*solver)->Step(no_births);  // untimed warm-up
   if (!status.ok()) {
     state.SkipWithError(std::string(status.message()).c_str());

@@ -23,15 +23,17 @@ using bindings::SampleTable;
 using bindings::StepParams;
 using sim::CellMap;
 using sim::CellType;
+using sim::EmissionPlan;
 using sim::ModelParams;
 using sim::ModelTables;
 using sim::ParticleSet;
 
 // The layouts the shaders assume (std140/std430 of 4-byte scalars is the C layout).
-static_assert(sizeof(StepParams) == 32 * 4 && sizeof(StepParams) % 16 == 0);
+static_assert(sizeof(StepParams) == 36 * 4 && sizeof(StepParams) % 16 == 0);
 static_assert(offsetof(StepParams, inv_cell_size) == 8 * 4);
 static_assert(offsetof(StepParams, region_lo_x) == 16 * 4);
 static_assert(offsetof(StepParams, rng_seed_lo) == 26 * 4);
+static_assert(offsetof(StepParams, emit_half_side_m) == 34 * 4);
 static_assert(sizeof(SampleTable) == 9 * SMOKE_SAMPLE_SLOTS * 4);
 static_assert(offsetof(SampleTable, repel_slope) == 8 * SMOKE_SAMPLE_SLOTS * 4);
 static_assert(sizeof(Counters) == 16);
@@ -84,6 +86,7 @@ class GlesSolver final : public GpuSolver {
     SMOKE_GPU_RETURN_IF_ERROR(Load("sim/compact_block_sums.comp", none, &block_sums_program_));
     SMOKE_GPU_RETURN_IF_ERROR(Load("sim/compact_scatter.comp", none, &scatter_));
     SMOKE_GPU_RETURN_IF_ERROR(Load("sim/density_gather.comp", none, &gather_));
+    SMOKE_GPU_RETURN_IF_ERROR(Load("sim/emit.comp", none, &emit_));
 
     // The parameters that stay fixed for the solver's life.
     params_block_ = StepParams{};
@@ -139,17 +142,17 @@ class GlesSolver final : public GpuSolver {
   int64_t alive() const override { return count_; }
   int64_t exited() const override { return exited_; }
 
-  absl::Status Step(const ParticleSet& births) override {
+  absl::Status Step(const EmissionPlan& births) override {
     SMOKE_GPU_RETURN_IF_ERROR(context_->MakeCurrent());
     Clock clock(timings_on_);
     if (cells_.version() != cells_version_) {
       SMOKE_GPU_RETURN_IF_ERROR(UploadCellTypes());
       SMOKE_GPU_RETURN_IF_ERROR(RebuildGrid());
     }
-    const auto n_births = static_cast<int64_t>(births.size());
+    const int64_t n_births = births.total();
     if (n_births > 0) {
       SMOKE_GPU_RETURN_IF_ERROR(Reserve(count_ + n_births));
-      SMOKE_GPU_RETURN_IF_ERROR(Upload(births, count_));
+      SMOKE_GPU_RETURN_IF_ERROR(Emit(births, count_));
       SMOKE_GPU_RETURN_IF_ERROR(Splat(count_, count_ + n_births));
     }
     const int64_t count = count_ + n_births;
@@ -157,7 +160,8 @@ class GlesSolver final : public GpuSolver {
     const double splat_births_s = clock.Lap();
 
     BindAll();
-    SMOKE_GPU_RETURN_IF_ERROR(Run(update_programs_[has_openings_ ? 1 : 0], 0, count, count));
+    SMOKE_GPU_RETURN_IF_ERROR(
+        Run(update_programs_[has_openings_ ? 1 : 0][has_obstacles_ ? 1 : 0], 0, count, count));
     const double update_s = clock.Lap();
 
     int64_t alive = count;
@@ -316,6 +320,27 @@ class GlesSolver final : public GpuSolver {
     return program.Dispatch(static_cast<uint64_t>(invocations));
   }
 
+  // Places the births of `plan` at particles [at, at + plan.total()): emit.comp, one dispatch
+  // per burst (a plan has a burst per burning fire, a handful).
+  absl::Status Emit(const EmissionPlan& plan, int64_t at) {
+    BindAll();
+    params_block_.rng_seed_lo = static_cast<uint32_t>(plan.seed);
+    params_block_.rng_seed_hi = static_cast<uint32_t>(plan.seed >> 32);
+    params_block_.rng_a = static_cast<uint32_t>(plan.step);
+    for (const EmissionPlan::Burst& burst : plan.bursts) {
+      if (burst.count == 0) continue;
+      params_block_.rng_b = burst.fire;
+      params_block_.emit_first_id = burst.first_id;
+      params_block_.emit_x_m = burst.x_m;
+      params_block_.emit_z_m = burst.z_m;
+      params_block_.emit_base_y_m = burst.base_y_m;
+      params_block_.emit_half_side_m = burst.half_side_m;
+      SMOKE_GPU_RETURN_IF_ERROR(Run(emit_, at, at + burst.count, burst.count));
+      at += burst.count;
+    }
+    return absl::OkStatus();
+  }
+
   absl::Status Splat(int64_t first, int64_t count) {
     BindAll();
     return Run(splat_, first, count, count - first);
@@ -336,14 +361,24 @@ class GlesSolver final : public GpuSolver {
       types[i] = static_cast<uint32_t>(cells_.types()[i]);
       open = open || cells_.types()[i] == CellType::kOpen;
     }
+    bool obstacles = false;  // a solid cell in the interior (the halo is all solid or open)
+    for (int k = 0; k < cells_.nz() && !obstacles; ++k) {
+      for (int j = 0; j < cells_.ny() && !obstacles; ++j) {
+        for (int i = 0; i < cells_.nx() && !obstacles; ++i) {
+          obstacles = cells_.Type(cells_.Index(i, j, k)) != CellType::kFree;
+        }
+      }
+    }
     SMOKE_GPU_RETURN_IF_ERROR(cell_types_.Write(0, types.data(), types.size() * sizeof(uint32_t)));
     has_openings_ = open;
-    ComputeProgram& variant = update_programs_[open ? 1 : 0];
+    has_obstacles_ = obstacles;
+    ComputeProgram& variant = update_programs_[open ? 1 : 0][obstacles ? 1 : 0];
     if (variant.name().empty()) {
       const ShaderDefines defines = {
           {"SMOKE_SAMPLE_COUNT", absl::StrCat(tables_.sample_count)},
           {"SMOKE_NO_FLUX_WALLS", tables_.no_flux_walls ? "1" : "0"},
-          {"SMOKE_HAS_OPENINGS", open ? "1" : "0"}};
+          {"SMOKE_HAS_OPENINGS", open ? "1" : "0"},
+          {"SMOKE_HAS_OBSTACLES", obstacles ? "1" : "0"}};
       SMOKE_GPU_RETURN_IF_ERROR(Load("sim/particle_update.comp", defines, &variant));
     }
     cells_version_ = cells_.version();
@@ -403,8 +438,8 @@ class GlesSolver final : public GpuSolver {
   const ModelTables tables_;
   std::unique_ptr<EglContext> context_;
 
-  ComputeProgram clear_, splat_, scan_, block_sums_program_, scatter_, gather_;
-  ComputeProgram update_programs_[2];  // [has open cells]
+  ComputeProgram clear_, splat_, scan_, block_sums_program_, scatter_, gather_, emit_;
+  ComputeProgram update_programs_[2][2];  // [has open cells][has interior solid cells]
   GlBuffer particles_, ids_, particles_out_, ids_out_, keep_, prefix_, block_sums_;
   GlBuffer grid_, cell_types_, attraction_, samples_, uniforms_, counters_;
   mutable GlBuffer output_;  // read-back scratch
@@ -416,6 +451,7 @@ class GlesSolver final : public GpuSolver {
   int64_t exited_ = 0;
   uint64_t cells_version_ = ~uint64_t{0};
   bool has_openings_ = true;
+  bool has_obstacles_ = true;
   bool timings_on_ = false;
   PhaseTimings timings_;
 };

@@ -3,14 +3,16 @@
 // (server/sim/reference_solver.cc) per particle, in float.
 //
 // Data stays on the GPU between steps: particles (x, y, z, heat and id), the density grid, the
-// cell types, the attraction and bias tables. One Step(births) uploads the births and counts them
-// into the grid, updates every particle (46, 40 or 26 samples), compacts away the exited ones
+// cell types, the attraction and bias tables. One Step(births) places the planned births in a
+// shader (emit.comp, the CPU's PlaceBirth bit for bit; nothing but a few words per fire crosses
+// the bus) and counts them into the grid, updates every particle (46, 40 or 26 samples), compacts away the exited ones
 // (an order-preserving prefix sum, so results are deterministic) and rebuilds the grid (integer
 // atomics). Only what is asked for comes back: ReadDensity / ReadDensityRegion the grid (or a
 // box of it, optionally downsampled), ReadParticles the particles, and after a step in a room
 // with open cells a 16-byte counter buffer (alive, exited). A cell map change (CellMap::version)
 // re-uploads the cell types before the next step and selects the update shader's variant (rooms
-// with no open cell skip the exit test and the compaction).
+// with no open cell skip the exit test and the compaction; rooms with no obstacle tell solid
+// cells from their coordinates).
 //
 // Agreement with the CPU backends: same arithmetic order, but GLSL may contract a*b+c into FMAs
 // and its exp and division differ from libm's in the last bits, so one step agrees with the

@@ -2,6 +2,7 @@
 add_library(smoke_sim STATIC
   cell_map.cc
   cpu_solver.cc
+  emission_plan.cc
   emitter.cc
   model_params.cc
   model_tables.cc

@@ -94,15 +94,18 @@ class CpuSolver final : public Solver {
   int64_t alive() const override { return static_cast<int64_t>(p_.size()); }
   int64_t exited() const override { return exited_; }
 
-  absl::Status Step(const ParticleSet& births) override {
+  absl::Status Step(const EmissionPlan& births) override {
     if (cells_.version() != cells_version_) RebuildGrid();
-    for (size_t b = 0; b < births.size(); ++b) {
-      p_.push_back(births.x[b], births.y[b], births.z[b], births.heat[b], births.id[b]);
-      const CellCoord c = cells_.CellOf(births.x[b], births.y[b], births.z[b]);
-      const auto index = static_cast<uint32_t>(cells_.Index(c));
-      cell_.push_back(index);
-      ++grid_[index];
-      dirty_.Add(c);
+    for (const EmissionPlan::Burst& burst : births.bursts) {
+      for (uint32_t k = 0; k < burst.count; ++k) {
+        const BirthPosition b = PlaceBirth(burst, births.seed, births.step, k, cells_);
+        p_.push_back(b.x_m, b.y_m, b.z_m, 1.0f, burst.first_id + k);
+        const CellCoord c = cells_.CellOf(b.x_m, b.y_m, b.z_m);
+        const auto index = static_cast<uint32_t>(cells_.Index(c));
+        cell_.push_back(index);
+        ++grid_[index];
+        dirty_.Add(c);
+      }
     }
     if (p_.empty()) return absl::OkStatus();  // nothing to move, nothing to recount
 

@@ -4,7 +4,6 @@
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
-#include "server/sim/counter_rng.h"
 
 namespace smoke::sim {
 
@@ -20,8 +19,10 @@ Emitter::Emitter(const CellMap& cells, uint64_t seed,
   }
 }
 
-void Emitter::Emit(uint64_t step, double dt_s, int64_t room_left, ParticleSet* out) {
-  out->clear();
+void Emitter::Plan(uint64_t step, double dt_s, int64_t room_left, EmissionPlan* out) {
+  out->seed = seed_;
+  out->step = step;
+  out->bursts.clear();
   const float h = cells_.cell_size_m();
   for (size_t f = 0; f < sources_.size(); ++f) {
     Source& src = sources_[f];
@@ -32,25 +33,25 @@ void Emitter::Emit(uint64_t step, double dt_s, int64_t room_left, ParticleSet* o
     const int64_t n = std::clamp<int64_t>(room_left, 0, owed);
     refused_ += owed - n;
     room_left -= n;
+    if (n == 0) continue;
+    EmissionPlan::Burst burst;
+    burst.fire = static_cast<uint32_t>(f);
+    burst.x_m = src.x_m;
+    burst.z_m = src.z_m;
     // The bottom half of the cell layer the burner stands on.
-    const float base_y = std::floor(src.y_m / h) * h;
-    for (int64_t k = 0; k < n; ++k) {
-      const uint32_t draw = static_cast<uint32_t>(3 * k);
-      const auto stream = static_cast<uint32_t>(step);
-      const auto fire = static_cast<uint32_t>(f);
-      float x = src.x_m + src.half_side_m * (2.0f * UnitFloat(CounterHash(seed_, stream, fire, draw)) - 1.0f);
-      float y = base_y + 0.5f * h * UnitFloat(CounterHash(seed_, stream, fire, draw + 1));
-      float z = src.z_m + src.half_side_m * (2.0f * UnitFloat(CounterHash(seed_, stream, fire, draw + 2)) - 1.0f);
-      // A burner that overhangs a wall or an obstacle emits from its centre instead.
-      if (cells_.TypeAt(x, y, z) != CellType::kFree) {
-        x = src.x_m;
-        y = base_y + 0.25f * h;
-        z = src.z_m;
-      }
-      out->push_back(x, y, z, 1.0f, static_cast<uint32_t>(emitted_));
-      ++emitted_;
-    }
+    burst.base_y_m = std::floor(src.y_m / h) * h;
+    burst.half_side_m = src.half_side_m;
+    burst.count = static_cast<uint32_t>(n);
+    burst.first_id = static_cast<uint32_t>(emitted_);
+    out->bursts.push_back(burst);
+    emitted_ += n;
   }
+}
+
+void Emitter::Emit(uint64_t step, double dt_s, int64_t room_left, ParticleSet* out) {
+  Plan(step, dt_s, room_left, &plan_);
+  out->clear();
+  AppendBirths(plan_, cells_, out);
 }
 
 absl::StatusOr<Emitter::Source*> Emitter::Find(absl::string_view name) {

@@ -1,11 +1,13 @@
 // Emitter: turns the room's fires into new particles, step by step, deterministically.
 //
-// Each burning fire accrues rate * dt particles per step (the fraction carries over). The k-th
-// particle a fire emits in step s is placed by CounterHash(seed, step, fire, draw): uniform over
-// the square burner of the fire's area, in the bottom half of the cell layer the burner sits
-// on. Because placement is a pure function of (seed, step, fire index, k), every backend, and a
-// room restored from a save, emits exactly the same particles. At the particle budget emission
-// pauses and the particles it would have made are counted as refused.
+// Each burning fire accrues rate * dt particles per step (the fraction carries over). Plan
+// decides how many particles each fire emits in a step and their ids (an EmissionPlan, a few
+// words per fire); where the k-th of them lands is PlaceBirth (emission_plan.h), a pure function
+// of (seed, step, fire index, k): uniform over the square burner of the fire's area, in the
+// bottom half of the cell layer the burner sits on. So every backend, which realises the plan in
+// its Solver::Step (the GPU in a shader), and a room restored from a save, emits exactly the
+// same particles. At the particle budget emission pauses and the particles it would have made
+// are counted as refused.
 //
 // Not thread-safe.
 #ifndef SMOKE_SERVER_SIM_EMITTER_H_
@@ -19,6 +21,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "server/sim/cell_map.h"
+#include "server/sim/emission_plan.h"
 #include "server/sim/particle_set.h"
 #include "smoke/v1/scenario.pb.h"
 
@@ -31,8 +34,13 @@ class Emitter {
   Emitter(const CellMap& cells, uint64_t seed,
           const google::protobuf::RepeatedPtrField<smoke::v1::Fire>& fires);
 
-  // Emits the particles of step `step` (dt seconds) into `out` (cleared first), at most
-  // `room_left` of them; ids continue from the last one emitted.
+  // Plans the births of step `step` (dt seconds) into `out` (replaced): at most `room_left`
+  // particles over all fires; ids continue from the last one emitted. Counts them as emitted
+  // (and the ones over `room_left` as refused): realise every plan, in order.
+  void Plan(uint64_t step, double dt_s, int64_t room_left, EmissionPlan* out);
+
+  // Plan, realised on the host: the particles of step `step` into `out` (cleared first), as
+  // AppendBirths places them.
   void Emit(uint64_t step, double dt_s, int64_t room_left, ParticleSet* out);
 
   // Fire control by name; NotFound for an unknown fire, InvalidArgument for a negative or
@@ -58,6 +66,7 @@ class Emitter {
 
   const CellMap& cells_;
   uint64_t seed_;
+  EmissionPlan plan_;  // Emit's scratch
   std::vector<Source> sources_;
   int64_t emitted_ = 0;
   int64_t refused_ = 0;

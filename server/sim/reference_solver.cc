@@ -26,9 +26,12 @@ class ReferenceSolver final : public Solver {
   int64_t alive() const override { return static_cast<int64_t>(particles_.size()); }
   int64_t exited() const override { return exited_; }
 
-  absl::Status Step(const ParticleSet& births) override {
-    for (size_t i = 0; i < births.size(); ++i) {
-      particles_.push_back({births.x[i], births.y[i], births.z[i], births.heat[i], births.id[i]});
+  absl::Status Step(const EmissionPlan& births) override {
+    for (const EmissionPlan::Burst& burst : births.bursts) {
+      for (uint32_t k = 0; k < burst.count; ++k) {
+        const BirthPosition b = PlaceBirth(burst, births.seed, births.step, k, cells_);
+        particles_.push_back({b.x_m, b.y_m, b.z_m, 1.0f, burst.first_id + k});
+      }
     }
     Recount();  // the births join the grid, and any change of the cell map shows
 

@@ -59,7 +59,7 @@ absl::Status Simulation::Step() {
     ++next_event_;
   }
   if (solver_->alive() > 0 || emitter_->any_burning()) {
-    emitter_->Emit(step_, params_.dt_s, params_.particle_budget - solver_->alive(), &births_);
+    emitter_->Plan(step_, params_.dt_s, params_.particle_budget - solver_->alive(), &births_);
     if (absl::Status st = solver_->Step(births_); !st.ok()) return st;
   }
   ++step_;

@@ -77,7 +77,7 @@ class Simulation {
   std::vector<smoke::v1::Event> events_;
   size_t next_event_ = 0;
   uint64_t step_ = 0;
-  ParticleSet births_;
+  EmissionPlan births_;  // the step's plan, reused
 };
 
 }  // namespace smoke::sim

@@ -3,13 +3,16 @@
 // talks to this interface only and never knows which backend runs.
 //
 // One Step(births):
-//   1. the births are appended (ids and positions as given) and counted into the grid;
+//   1. the births of the plan are placed (PlaceBirth, emission_plan.h: every backend places
+//      them bit for bit alike, the GPU in a shader), appended after the living particles with
+//      heat 1 and the plan's ids, and counted into the grid;
 //   2. every particle moves by a = sum_j s_j f(rho_j) w_j(heat) / sum_j |f(rho_j)| (see
 //      model_tables.h), x += a u dt with sub-steps (particle_motion.h), and its heat decays;
 //      particles that reach an open cell are removed and counted as exited;
 //   3. the grid is rebuilt from the particles' new positions.
 // So after a step the grid and the particles describe the same instant, and
-// emitted = alive + exited holds whenever births only ever come from Step.
+// emitted = alive + exited holds whenever births only ever come from Step. An explicit state
+// (a saved room, a test's particles) goes in through SetParticles instead.
 //
 // Solvers read the CellMap they were created with on every step (it must outlive them); after
 // a cell changes type (CellMap::version() moves) the next step refreshes what depends on it.
@@ -27,6 +30,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "server/sim/cell_map.h"
+#include "server/sim/emission_plan.h"
 #include "server/sim/model_params.h"
 #include "server/sim/particle_set.h"
 
@@ -39,9 +43,10 @@ class Solver {
   // "reference", "cpu" or "gpu".
   virtual absl::string_view name() const = 0;
 
-  // Advances the particles by one dt. Fails only for backend trouble (Unavailable for a lost
-  // GPU, ResourceExhausted when memory runs out); on failure the state is unchanged.
-  virtual absl::Status Step(const ParticleSet& births) = 0;
+  // Adds the births `births` plans (Emitter::Plan; `{}` for none) and advances the particles by
+  // one dt. Fails only for backend trouble (Unavailable for a lost GPU, ResourceExhausted when
+  // memory runs out); on failure the state is unchanged.
+  virtual absl::Status Step(const EmissionPlan& births) = 0;
 
   virtual int64_t alive() const = 0;
   // Particles that left through openings since creation (or the last SetParticles).

@@ -10,6 +10,9 @@
 //                         0: it reads f = -1 (WallMode::kSaturated)
 //   SMOKE_HAS_OPENINGS    0: the map has no open cell, so no move can exit (and the host
 //                         skips the compaction)
+//   SMOKE_HAS_OBSTACLES   0: every interior cell is free, so a move's cell type follows from its
+//                         coordinates (only halo cells, solid or open, are read, and with no
+//                         openings none are)
 #include "sim_bindings.h"
 #include "sim_common.glsl"
 
@@ -21,6 +24,9 @@
 #endif
 #ifndef SMOKE_HAS_OPENINGS
 #define SMOKE_HAS_OPENINGS 1
+#endif
+#ifndef SMOKE_HAS_OBSTACLES
+#define SMOKE_HAS_OBSTACLES 1
 #endif
 // server/sim/particle_motion.h: kMaxSubSteps.
 #define SMOKE_MAX_SUB_STEPS 16
@@ -52,6 +58,19 @@ float SampleF(int own, int level, int step) {
 #endif
 }
 
+// The type of cell c (CellMap::Type).
+uint CellType(ivec3 c) {
+#if !SMOKE_HAS_OBSTACLES
+  if (all(greaterThanEqual(c, ivec3(0))) && all(lessThan(c, ivec3(u.nx, u.ny, u.nz)))) {
+    return SMOKE_CELL_FREE;
+  }
+#if !SMOKE_HAS_OPENINGS
+  return SMOKE_CELL_SOLID;
+#endif
+#endif
+  return cell_types[CellIndex(c)];
+}
+
 // server/sim/particle_motion.h: MoveParticle. Returns true when the particle entered an open
 // cell (its position is then the last free one).
 bool Move(inout vec3 pos_m, vec3 d_m) {
@@ -74,7 +93,7 @@ bool Move(inout vec3 pos_m, vec3 d_m) {
       if (moved_to == cell[axis]) continue;
       int was = cell[axis];
       cell[axis] = moved_to;
-      uint type = cell_types[CellIndex(ivec3(cell[0], cell[1], cell[2]))];
+      uint type = CellType(ivec3(cell[0], cell[1], cell[2]));
       if (type == SMOKE_CELL_SOLID) {
         pos[axis] = old;
         cell[axis] = was;

@@ -78,12 +78,16 @@ struct StepParams {
   int region_hi_x;      // density gather: one past the region's last interior cell
   int region_hi_y;
   int region_hi_z;
-  uint rng_seed_lo;     // rng_hash test kernel: seed, streams a and b
+  uint rng_seed_lo;     // rng_hash test kernel and emit: seed, streams a (step) and b (fire)
   uint rng_seed_hi;
   uint rng_a;
   uint rng_b;
+  uint emit_first_id;   // emit: the burst's first id (EmissionPlan::Burst)
+  float emit_x_m;       // emit: burner centre, base height of its cell layer, half side
+  float emit_z_m;
+  float emit_base_y_m;
+  float emit_half_side_m;
   int pad0;
-  int pad1;
 };
 
 // The sample pattern and the bias table (SamplePattern, ModelTables), one entry per sample.

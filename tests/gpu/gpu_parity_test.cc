@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <memory>
 #include <string>
@@ -56,15 +57,10 @@ struct ModelCase {
 
 class GpuOneStepParityTest : public ::testing::TestWithParam<ModelCase> {};
 
-TEST_P(GpuOneStepParityTest, OneStepFromIdenticalStateAgreesWithTheReference) {
-  SMOKE_SKIP_IF_GPU_TESTS_OFF();
-  smoke::v1::Scenario s = smoke::testing::SmallFireScenario(smoke::v1::BACKEND_REFERENCE);
-  // A vent over the plume, so that particles leave in the compared step.
-  smoke::testing::AddOpening(s.mutable_room(), "vent", smoke::v1::WALL_CEILING, 0.7, 1.3, 0.7,
-                             1.3, true);
-  s.mutable_settings()->set_sample_levels(GetParam().sample_levels);
-  s.mutable_settings()->set_wall_mode(GetParam().wall_mode);
-  s.mutable_settings()->set_bias_mode(GetParam().bias_mode);
+// Runs the reference to a realistic state (plume, ceiling layer, outflow where there is a
+// vent), loads it into both solvers, steps each once and compares within the stated tolerances.
+void ExpectOneStepParity(const smoke::v1::Scenario& s, const std::string& name,
+                         bool expect_exits) {
   std::unique_ptr<Simulation> ref = MakeSim(s, smoke::v1::BACKEND_REFERENCE);
   std::unique_ptr<Simulation> gpu = MakeSim(s, smoke::v1::BACKEND_GPU);
   ASSERT_NE(ref, nullptr);
@@ -84,8 +80,7 @@ TEST_P(GpuOneStepParityTest, OneStepFromIdenticalStateAgreesWithTheReference) {
 
   ASSERT_TRUE(ref->solver().Step({}).ok());
   ASSERT_TRUE(gpu->solver().Step({}).ok());
-  // With one sample level the smoke is slower and may not reach the vent yet.
-  if (GetParam().sample_levels > 1) {
+  if (expect_exits) {
     EXPECT_GT(ref->solver().exited(), 0);
   }
   EXPECT_NEAR(static_cast<double>(gpu->solver().exited()),
@@ -119,8 +114,21 @@ TEST_P(GpuOneStepParityTest, OneStepFromIdenticalStateAgreesWithTheReference) {
   EXPECT_LE(differing, 8);
   std::printf("one-step parity (%s): %zu particles, worst %.3g m, %zu beyond 1e-5 m, heat %.3g, "
               "%lld cells differ\n",
-              GetParam().name.c_str(), a.size(), static_cast<double>(worst), beyond,
+              name.c_str(), a.size(), static_cast<double>(worst), beyond,
               static_cast<double>(worst_heat), static_cast<long long>(differing));
+}
+
+TEST_P(GpuOneStepParityTest, OneStepFromIdenticalStateAgreesWithTheReference) {
+  SMOKE_SKIP_IF_GPU_TESTS_OFF();
+  smoke::v1::Scenario s = smoke::testing::SmallFireScenario(smoke::v1::BACKEND_REFERENCE);
+  // A vent over the plume, so that particles leave in the compared step.
+  smoke::testing::AddOpening(s.mutable_room(), "vent", smoke::v1::WALL_CEILING, 0.7, 1.3, 0.7,
+                             1.3, true);
+  s.mutable_settings()->set_sample_levels(GetParam().sample_levels);
+  s.mutable_settings()->set_wall_mode(GetParam().wall_mode);
+  s.mutable_settings()->set_bias_mode(GetParam().bias_mode);
+  // With one sample level the smoke is slower and may not reach the vent yet.
+  ExpectOneStepParity(s, GetParam().name, GetParam().sample_levels > 1);
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -134,6 +142,108 @@ INSTANTIATE_TEST_SUITE_P(
         ModelCase{"two_sample_levels", 2, smoke::v1::WALL_MODE_SATURATED,
                   smoke::v1::BIAS_MODE_BUOYANT}),
     [](const ::testing::TestParamInfo<ModelCase>& param_info) { return param_info.param.name; });
+
+// The update's variants by cell map: a room with no interior solid cell decides "solid" from
+// coordinates alone (SMOKE_HAS_OBSTACLES 0), one with an obstacle reads the cell types; with a
+// vent or closed (SMOKE_HAS_OPENINGS).
+struct RoomCase {
+  std::string name;
+  bool obstacle;
+  bool vent;
+};
+
+class GpuRoomVariantParityTest : public ::testing::TestWithParam<RoomCase> {};
+
+TEST_P(GpuRoomVariantParityTest, OneStepFromIdenticalStateAgreesWithTheReference) {
+  SMOKE_SKIP_IF_GPU_TESTS_OFF();
+  smoke::v1::Scenario s = smoke::testing::SmallFireScenario(smoke::v1::BACKEND_REFERENCE);
+  if (GetParam().vent) {
+    smoke::testing::AddOpening(s.mutable_room(), "vent", smoke::v1::WALL_CEILING, 0.7, 1.3, 0.7,
+                               1.3, true);
+  }
+  if (GetParam().obstacle) {  // a shelf in the plume, and a block on the floor beside the fire
+    smoke::v1::Box* shelf = s.mutable_room()->add_obstacles();
+    shelf->mutable_min_m()->set_x(0.6);
+    shelf->mutable_min_m()->set_y(0.8);
+    shelf->mutable_min_m()->set_z(0.8);
+    shelf->mutable_max_m()->set_x(1.2);
+    shelf->mutable_max_m()->set_y(0.9);
+    shelf->mutable_max_m()->set_z(1.6);
+    smoke::v1::Box* block = s.mutable_room()->add_obstacles();
+    block->mutable_min_m()->set_x(1.3);
+    block->mutable_max_m()->set_x(1.6);
+    block->mutable_max_m()->set_y(0.4);
+    block->mutable_min_m()->set_z(0.7);
+    block->mutable_max_m()->set_z(1.3);
+  }
+  ExpectOneStepParity(s, GetParam().name, GetParam().vent);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    CellMapVariants, GpuRoomVariantParityTest,
+    ::testing::Values(RoomCase{"no_obstacles_vent", false, true},
+                      RoomCase{"obstacles_vent", true, true},
+                      RoomCase{"no_obstacles_closed", false, false},
+                      RoomCase{"obstacles_closed", true, false}),
+    [](const ::testing::TestParamInfo<RoomCase>& param_info) { return param_info.param.name; });
+
+// Births placed on the GPU (emit.comp) equal the Emitter's on the host bit for bit: positions,
+// heat and ids, for several fires, one of them unlit (its stream index is skipped), one
+// overhanging the wall and one overhanging an obstacle (both partly through the centre
+// fallback), one above the floor layer. With speed 0 and no heat decay the update leaves every
+// particle where it was born, and with no opening the GPU keeps birth order.
+TEST(GpuEmissionTest, BirthsPlacedOnTheGpuEqualTheEmittersBitForBit) {
+  SMOKE_SKIP_IF_GPU_TESTS_OFF();
+  smoke::v1::Scenario s;
+  *s.mutable_room() = smoke::testing::MakeRoom(2.0, 1.5, 2.0, 0.1);
+  smoke::v1::Box* block = s.mutable_room()->add_obstacles();
+  block->mutable_min_m()->set_x(1.3);
+  block->mutable_max_m()->set_x(1.6);
+  block->mutable_max_m()->set_y(0.3);
+  block->mutable_min_m()->set_z(0.2);
+  block->mutable_max_m()->set_z(0.6);
+  smoke::testing::AddFire(&s, "centre", 1.0, 0.0, 1.0, 0.25, 1500.0, true);
+  smoke::testing::AddFire(&s, "unlit", 0.5, 0.0, 0.5, 0.04, 900.0, false);
+  smoke::testing::AddFire(&s, "by_the_wall", 0.05, 0.0, 1.0, 0.36, 800.0, true);
+  smoke::testing::AddFire(&s, "by_the_block", 1.2, 0.0, 0.4, 0.16, 610.0, true);
+  smoke::testing::AddFire(&s, "raised", 0.6, 0.35, 1.5, 0.09, 333.0, true);
+  SMOKE_ASSERT_OK_AND_ASSIGN(CellMap cells, CellMap::Build(s.room()));
+  ModelParams params;
+  params.seed = 0x1234567890abcdefu;  // both halves of the seed matter
+  params.speed_scale_m_per_s = 0.0;
+  params.heat_decay_s = std::numeric_limits<double>::infinity();
+  SMOKE_ASSERT_OK_AND_ASSIGN(std::unique_ptr<gpu::GpuSolver> solver,
+                             gpu::GpuSolver::Create(cells, params));
+  Emitter on_gpu(cells, params.seed, s.fires());
+  Emitter on_host(cells, params.seed, s.fires());
+  EmissionPlan plan;
+  ParticleSet expected, births;
+  for (uint64_t step = 0; step < 12; ++step) {
+    const int64_t room_left = step == 7 ? 100 : 1'000'000;  // one step at the budget
+    on_gpu.Plan(step, params.dt_s, room_left, &plan);
+    ASSERT_TRUE(solver->Step(plan).ok());
+    on_host.Emit(step, params.dt_s, room_left, &births);
+    expected.Append(births);
+  }
+  EXPECT_EQ(on_gpu.emitted(), on_host.emitted());
+  EXPECT_EQ(on_gpu.refused(), on_host.refused());
+  ParticleSet got;
+  ASSERT_TRUE(solver->ReadParticles(&got).ok());
+  ASSERT_EQ(got.size(), expected.size());
+  size_t fallbacks = 0;
+  for (size_t i = 0; i < expected.size(); ++i) {
+    ASSERT_EQ(got.x[i], expected.x[i]) << "particle " << i;
+    ASSERT_EQ(got.y[i], expected.y[i]) << "particle " << i;
+    ASSERT_EQ(got.z[i], expected.z[i]) << "particle " << i;
+    ASSERT_EQ(got.heat[i], 1.0f) << "particle " << i;
+    ASSERT_EQ(got.id[i], expected.id[i]) << "particle " << i;
+    ASSERT_EQ(got.id[i], i);
+    fallbacks += (expected.x[i] == 0.05f || expected.x[i] == 1.2f) &&
+                 (expected.z[i] == 1.0f || expected.z[i] == 0.4f);
+  }
+  EXPECT_GT(fallbacks, 10u);  // the centre fallback was taken
+  EXPECT_GT(expected.size(), 1500u);
+}
 
 TEST(GpuAggregateParityTest, ProfilesAndLayerHeightAgreeWithTheCpuBackendOverARun) {
   SMOKE_SKIP_IF_GPU_TESTS_OFF();
@@ -169,9 +279,9 @@ TEST(GpuReadbackTest, RegionsAndDownsampledGridsSumTheFullGrid) {
   SMOKE_ASSERT_OK_AND_ASSIGN(std::unique_ptr<gpu::GpuSolver> solver,
                              gpu::GpuSolver::Create(cells, params));
   Emitter emitter(cells, params.seed, s.fires());
-  ParticleSet births;
+  EmissionPlan births;
   for (uint64_t step = 0; step < 40; ++step) {
-    emitter.Emit(step, params.dt_s, params.particle_budget - solver->alive(), &births);
+    emitter.Plan(step, params.dt_s, params.particle_budget - solver->alive(), &births);
     ASSERT_TRUE(solver->Step(births).ok());
   }
   std::vector<uint32_t> full;

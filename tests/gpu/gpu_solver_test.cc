@@ -170,9 +170,9 @@ TEST_P(AnyBackendSolverTest, InvariantsHoldEveryStepOfALongRunWithAFireAndAnOpen
   std::unique_ptr<Solver> solver = Make(cells, params);
   ASSERT_NE(solver, nullptr);
   Emitter emitter(cells, params.seed, s.fires());
-  ParticleSet births;
+  EmissionPlan births;
   for (uint64_t step = 0; step < 400; ++step) {  // 20 s
-    emitter.Emit(step, params.dt_s, params.particle_budget - solver->alive(), &births);
+    emitter.Plan(step, params.dt_s, params.particle_budget - solver->alive(), &births);
     ASSERT_TRUE(solver->Step(births).ok());
     ExpectInvariants(cells, *solver, emitter.emitted());
   }
@@ -189,9 +189,9 @@ TEST_P(AnyBackendSolverTest, SameInputsGiveBitIdenticalParticles) {
     std::unique_ptr<Solver> solver = Make(cells, params);
     ASSERT_NE(solver, nullptr);
     Emitter emitter(cells, params.seed, s.fires());
-    ParticleSet births;
+    EmissionPlan births;
     for (uint64_t step = 0; step < 100; ++step) {
-      emitter.Emit(step, params.dt_s, params.particle_budget - solver->alive(), &births);
+      emitter.Plan(step, params.dt_s, params.particle_budget - solver->alive(), &births);
       ASSERT_TRUE(solver->Step(births).ok());
     }
     ASSERT_TRUE(solver->ReadParticles(&out).ok());
@@ -259,21 +259,28 @@ TEST_P(AnyBackendSolverTest, BuffersGrowPastTheirInitialCapacityKeepingEveryPart
   const CellMap cells = Build(MakeRoom(1.0, 1.0, 1.0, 0.1));
   std::unique_ptr<Solver> solver = Make(cells, ModelParams{});
   ASSERT_NE(solver, nullptr);
-  ParticleSet all;
-  for (int step = 0; step < 6; ++step) {  // 3000 births a step: several doublings
-    ParticleSet births;
-    Fill(cells, 2, 8, 2, 8, 2, 8, 14, 1.0f, &births);
-    for (uint32_t& id : births.id) id += static_cast<uint32_t>(all.size());
-    all.Append(births);
-    ASSERT_TRUE(solver->Step(births).ok());
+  EmissionPlan plan;
+  plan.seed = 7;
+  EmissionPlan::Burst burst;
+  burst.x_m = 0.5f;
+  burst.z_m = 0.5f;
+  burst.half_side_m = 0.3f;
+  burst.count = 3000;
+  plan.bursts.push_back(burst);
+  uint32_t emitted = 0;
+  for (uint64_t step = 0; step < 6; ++step) {  // 3000 births a step: several doublings
+    plan.step = step;
+    plan.bursts[0].first_id = emitted;
+    emitted += plan.bursts[0].count;
+    ASSERT_TRUE(solver->Step(plan).ok());
   }
-  ExpectInvariants(cells, *solver, static_cast<int64_t>(all.size()));
+  ExpectInvariants(cells, *solver, emitted);
   ParticleSet now;
   ASSERT_TRUE(solver->ReadParticles(&now).ok());
   std::vector<uint32_t> ids = now.id;
   std::sort(ids.begin(), ids.end());
-  std::vector<uint32_t> expected = all.id;
-  std::sort(expected.begin(), expected.end());
+  std::vector<uint32_t> expected(emitted);
+  for (uint32_t i = 0; i < emitted; ++i) expected[i] = i;
   EXPECT_EQ(ids, expected);
 }
 

@@ -96,5 +96,51 @@ TEST_F(EmitterTest, ControlsCheckNamesAndRates) {
   EXPECT_TRUE(out.empty());
 }
 
+TEST_F(EmitterTest, PlanNamesEachBurstsFireCountAndIdsAndPlaceBirthRealisesIt) {
+  Emitter planner(*cells_, 3, scenario_.fires());
+  Emitter emitter(*cells_, 3, scenario_.fires());
+  ASSERT_TRUE(planner.Ignite("b").ok());
+  ASSERT_TRUE(emitter.Ignite("b").ok());
+  EmissionPlan plan;
+  planner.Plan(4, 0.05, 60, &plan);  // 50 + 6 owed, 60 allowed: both fit
+  EXPECT_EQ(plan.seed, 3u);
+  EXPECT_EQ(plan.step, 4u);
+  ASSERT_EQ(plan.bursts.size(), 2u);
+  EXPECT_EQ(plan.bursts[0].fire, 0u);
+  EXPECT_EQ(plan.bursts[0].count, 50u);
+  EXPECT_EQ(plan.bursts[0].first_id, 0u);
+  EXPECT_EQ(plan.bursts[1].fire, 1u);
+  EXPECT_EQ(plan.bursts[1].count, 6u);
+  EXPECT_EQ(plan.bursts[1].first_id, 50u);
+  EXPECT_EQ(plan.total(), 56);
+  ParticleSet placed, emitted;
+  AppendBirths(plan, *cells_, &placed);
+  emitter.Emit(4, 0.05, 60, &emitted);
+  EXPECT_EQ(placed.x, emitted.x);
+  EXPECT_EQ(placed.y, emitted.y);
+  EXPECT_EQ(placed.z, emitted.z);
+  EXPECT_EQ(placed.id, emitted.id);
+  const BirthPosition third = PlaceBirth(plan.bursts[1], 3, 4, 2, *cells_);
+  EXPECT_EQ(third.x_m, emitted.x[52]);
+  EXPECT_EQ(third.y_m, emitted.y[52]);
+  EXPECT_EQ(third.z_m, emitted.z[52]);
+}
+
+TEST_F(EmitterTest, ABurnerOverhangingTheWallEmitsItsOutsideDrawsFromItsCentre) {
+  smoke::v1::Scenario s;
+  AddFire(&s, "corner", 0.05, 0.0, 0.05, 0.36, 2000.0, true);  // three quarters outside
+  Emitter emitter(*cells_, 1, s.fires());
+  ParticleSet out;
+  emitter.Emit(0, 0.05, 1'000'000, &out);
+  ASSERT_EQ(out.size(), 100u);
+  size_t at_centre = 0;
+  for (size_t i = 0; i < out.size(); ++i) {
+    EXPECT_EQ(cells_->TypeAt(out.x[i], out.y[i], out.z[i]), CellType::kFree);
+    at_centre += out.x[i] == 0.05f && out.y[i] == 0.025f && out.z[i] == 0.05f;
+  }
+  EXPECT_GT(at_centre, 50u);
+  EXPECT_LT(at_centre, 100u);
+}
+
 }  // namespace
 }  // namespace smoke::sim

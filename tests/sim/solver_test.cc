@@ -162,9 +162,9 @@ TEST_P(SolverTest, InvariantsHoldEveryStepOfALongRunWithAFireAndAnOpenDoor) {
   SMOKE_ASSERT_OK_AND_ASSIGN(ModelParams params, ModelParams::FromSettings(s.settings()));
   std::unique_ptr<Solver> solver = Make(cells, params);
   Emitter emitter(cells, params.seed, s.fires());
-  ParticleSet births;
+  EmissionPlan births;
   for (uint64_t step = 0; step < 400; ++step) {  // 20 s
-    emitter.Emit(step, params.dt_s, params.particle_budget - solver->alive(), &births);
+    emitter.Plan(step, params.dt_s, params.particle_budget - solver->alive(), &births);
     ASSERT_TRUE(solver->Step(births).ok());
     ExpectInvariants(cells, *solver, emitter.emitted());
   }
@@ -180,9 +180,9 @@ TEST_P(SolverTest, SameInputsGiveBitIdenticalParticles) {
   for (ParticleSet& out : result) {
     std::unique_ptr<Solver> solver = Make(cells, params);
     Emitter emitter(cells, params.seed, s.fires());
-    ParticleSet births;
+    EmissionPlan births;
     for (uint64_t step = 0; step < 100; ++step) {
-      emitter.Emit(step, params.dt_s, params.particle_budget - solver->alive(), &births);
+      emitter.Plan(step, params.dt_s, params.particle_budget - solver->alive(), &births);
       ASSERT_TRUE(solver->Step(births).ok());
     }
     ASSERT_TRUE(solver->ReadParticles(&out).ok());

@@ -1,0 +1,34 @@
+#include "server/sim/emission_plan.h"
+
+#include "server/sim/counter_rng.h"
+
+namespace smoke::sim {
+
+BirthPosition PlaceBirth(const EmissionPlan::Burst& burst, uint64_t seed, uint64_t step,
+                         uint32_t k, const CellMap& cells) {
+  const float h = cells.cell_size_m();
+  const uint32_t draw = 3 * k;
+  const auto stream = static_cast<uint32_t>(step);
+  float x = burst.x_m +
+            burst.half_side_m * (2.0f * UnitFloat(CounterHash(seed, stream, burst.fire, draw)) - 1.0f);
+  float y = burst.base_y_m + 0.5f * h * UnitFloat(CounterHash(seed, stream, burst.fire, draw + 1));
+  float z = burst.z_m + burst.half_side_m *
+                            (2.0f * UnitFloat(CounterHash(seed, stream, burst.fire, draw + 2)) - 1.0f);
+  if (cells.TypeAt(x, y, z) != CellType::kFree) {
+    x = burst.x_m;
+    y = burst.base_y_m + 0.25f * h;
+    z = burst.z_m;
+  }
+  return {x, y, z};
+}
+
+void AppendBirths(const EmissionPlan& plan, const CellMap& cells, ParticleSet* out) {
+  for (const EmissionPlan::Burst& burst : plan.bursts) {
+    for (uint32_t k = 0; k < burst.count; ++k) {
+      const BirthPosition p = PlaceBirth(burst, plan.seed, plan.step, k, cells);
+      out->push_back(p.x_m, p.y_m, p.z_m, 1.0f, burst.first_id + k);
+    }
+  }
+}
+
+}  // namespace smoke::sim
