@@ -8,5 +8,6 @@ smoke_add_test(sim_test
     sample_pattern_test.cc
     simulation_test.cc
     solver_test.cc
+    ../support/solver_suite.cc
     vertical_profile_test.cc
   LIBS smoke_sim)

@@ -1,248 +1,33 @@
-// One suite, every backend: each test body runs against the reference solver and the optimised
-// CPU solver with one and with several threads.
+// The solver suite (tests/support/solver_suite.h) on the CPU backends: the reference, and the
+// optimised one with one and with several threads.
 #include "server/sim/solver.h"
 
-#include <algorithm>
-#include <cmath>
-#include <map>
-#include <memory>
 #include <string>
 
 #include "gtest/gtest.h"
-#include "server/sim/counter_rng.h"
-#include "server/sim/emitter.h"
-#include "tests/sim/sim_test_util.h"
-#include "tests/support/status_matchers.h"
+#include "tests/support/solver_suite.h"
 
 namespace smoke::sim {
 namespace {
 
-using ::smoke::testing::AddFire;
-using ::smoke::testing::AddOpening;
-using ::smoke::testing::MakeRoom;
-using ::smoke::testing::StatusIs;
+using ::smoke::testing::SolverBackendCase;
+using ::smoke::testing::SolverBackendCaseName;
+using ::smoke::testing::SolverSuite;
 
-struct BackendCase {
-  std::string name;
-  smoke::v1::Backend backend;
-  int threads;
-};
-
-class SolverTest : public ::testing::TestWithParam<BackendCase> {
- protected:
-  std::unique_ptr<Solver> Make(const CellMap& cells, const ModelParams& params) {
-    absl::StatusOr<std::unique_ptr<Solver>> solver =
-        CreateSolver(GetParam().backend, cells, params, SolverOptions(GetParam().threads));
-    EXPECT_TRUE(solver.ok()) << solver.status();
-    return solver.ok() ? *std::move(solver) : nullptr;
-  }
-  static CellMap Build(const smoke::v1::Room& room) {
-    absl::StatusOr<CellMap> map = CellMap::Build(room);
-    EXPECT_TRUE(map.ok()) << map.status();
-    return *std::move(map);
-  }
-};
-
-// Fills interior cells [i0, i1) x [j0, j1) x [k0, k1) with `per_cell` particles each, placed by
-// a counter hash inside each cell.
-void Fill(const CellMap& cells, int i0, int i1, int j0, int j1, int k0, int k1, int per_cell,
-          float heat, ParticleSet* out) {
-  const float h = cells.cell_size_m();
-  for (int k = k0; k < k1; ++k) {
-    for (int j = j0; j < j1; ++j) {
-      for (int i = i0; i < i1; ++i) {
-        for (int n = 0; n < per_cell; ++n) {
-          const auto id = static_cast<uint32_t>(out->size());
-          out->push_back((static_cast<float>(i) + 0.05f + 0.9f * UnitFloat(CounterHash(1, id, 0, 0))) * h,
-                         (static_cast<float>(j) + 0.05f + 0.9f * UnitFloat(CounterHash(1, id, 0, 1))) * h,
-                         (static_cast<float>(k) + 0.05f + 0.9f * UnitFloat(CounterHash(1, id, 0, 2))) * h,
-                         heat, id);
-        }
-      }
-    }
-  }
+SolverBackendCase Cpu(const std::string& name, smoke::v1::Backend backend, int threads) {
+  SolverBackendCase c;
+  c.name = name;
+  c.make = [backend, threads](const CellMap& cells, const ModelParams& params) {
+    return CreateSolver(backend, cells, params, SolverOptions(threads));
+  };
+  return c;
 }
 
-void ExpectInvariants(const CellMap& cells, const Solver& solver, int64_t emitted) {
-  ParticleSet p;
-  ASSERT_TRUE(solver.ReadParticles(&p).ok());
-  ASSERT_EQ(static_cast<int64_t>(p.size()), solver.alive());
-  EXPECT_EQ(solver.alive() + solver.exited(), emitted);
-  for (size_t i = 0; i < p.size(); ++i) {
-    ASSERT_TRUE(std::isfinite(p.x[i]) && std::isfinite(p.y[i]) && std::isfinite(p.z[i]));
-    ASSERT_TRUE(std::isfinite(p.heat[i]) && p.heat[i] >= 0.0f && p.heat[i] <= 1.0f);
-    ASSERT_EQ(cells.TypeAt(p.x[i], p.y[i], p.z[i]), CellType::kFree)
-        << "particle " << p.id[i] << " at " << p.x[i] << ", " << p.y[i] << ", " << p.z[i];
-  }
-  std::vector<uint32_t> counts;
-  ASSERT_TRUE(solver.ReadDensity(&counts).ok());
-  int64_t total = 0;
-  for (uint32_t c : counts) total += c;
-  EXPECT_EQ(total, solver.alive());
-}
-
-TEST_P(SolverTest, ParticleBetweenDenseAndEmptyMovesTowardTheEmptySide) {
-  const CellMap cells = Build(MakeRoom(2.0, 2.0, 2.0, 0.1));
-  ModelParams params;
-  params.rise_bias = 0.0;
-  params.sink_bias = 0.0;
-  ParticleSet p;
-  Fill(cells, 0, 10, 0, 20, 0, 20, 24, 0.0f, &p);  // x < 1 m at 3 rho0; x > 1 m empty
-  const uint32_t probe_id = static_cast<uint32_t>(p.size());
-  p.push_back(1.05f, 1.05f, 1.05f, 0.0f, probe_id);  // first empty cell, beside the dense block
-  std::unique_ptr<Solver> solver = Make(cells, params);
-  ASSERT_TRUE(solver->SetParticles(p).ok());
-  ASSERT_TRUE(solver->Step({}).ok());
-  ParticleSet after;
-  ASSERT_TRUE(solver->ReadParticles(&after).ok());
-  for (size_t i = 0; i < after.size(); ++i) {
-    if (after.id[i] != probe_id) continue;
-    EXPECT_GT(after.x[i], 1.05f);  // away from the dense side
-    EXPECT_NEAR(after.y[i], 1.05f, 1e-5f);
-    EXPECT_NEAR(after.z[i], 1.05f, 1e-5f);
-    return;
-  }
-  FAIL() << "probe particle lost";
-}
-
-TEST_P(SolverTest, HotParticleInUniformSmokeRisesAndColdOneSinks) {
-  const CellMap cells = Build(MakeRoom(2.0, 2.0, 2.0, 0.1));
-  ModelParams params;
-  params.sink_bias = 0.5;
-  ParticleSet p;
-  Fill(cells, 0, 20, 0, 20, 0, 20, 4, 0.0f, &p);  // half of rho0 everywhere: attraction all round
-  p.push_back(1.05f, 1.05f, 1.05f, 1.0f, 1'000'000);
-  p.push_back(0.95f, 0.95f, 0.95f, 0.0f, 1'000'001);
-  std::unique_ptr<Solver> solver = Make(cells, params);
-  ASSERT_TRUE(solver->SetParticles(p).ok());
-  ASSERT_TRUE(solver->Step({}).ok());
-  ParticleSet after;
-  ASSERT_TRUE(solver->ReadParticles(&after).ok());
-  std::map<uint32_t, float> y;
-  for (size_t i = 0; i < after.size(); ++i) y[after.id[i]] = after.y[i];
-  EXPECT_GT(y.at(1'000'000), 1.05f + 0.01f);
-  EXPECT_LT(y.at(1'000'001), 0.95f);
-}
-
-TEST_P(SolverTest, FastParticlesNeverTunnelThroughAOneCellWall) {
-  smoke::v1::Room room = MakeRoom(2.0, 1.0, 1.0, 0.1);
-  smoke::v1::Box* wall = room.add_obstacles();  // one cell thick at x in [1.0, 1.1)
-  wall->mutable_min_m()->set_x(1.0);
-  wall->mutable_max_m()->set_x(1.1);
-  wall->mutable_max_m()->set_y(1.0);
-  wall->mutable_max_m()->set_z(1.0);
-  const CellMap cells = Build(room);
-  ModelParams params;
-  params.speed_scale_m_per_s = 6.0;  // up to 3.46 * 6 * 0.05 = 1 m: ten cells per step
-  ParticleSet p;
-  Fill(cells, 0, 10, 0, 10, 0, 10, 20, 1.0f, &p);  // dense on the left of the wall
-  std::unique_ptr<Solver> solver = Make(cells, params);
-  ASSERT_TRUE(solver->SetParticles(p).ok());
-  for (int step = 0; step < 100; ++step) {
-    ASSERT_TRUE(solver->Step({}).ok());
-    ParticleSet now;
-    ASSERT_TRUE(solver->ReadParticles(&now).ok());
-    ASSERT_EQ(now.size(), p.size());
-    for (size_t i = 0; i < now.size(); ++i) ASSERT_LT(now.x[i], 1.0f) << "step " << step;
-  }
-  ExpectInvariants(cells, *solver, static_cast<int64_t>(p.size()));
-}
-
-TEST_P(SolverTest, InvariantsHoldEveryStepOfALongRunWithAFireAndAnOpenDoor) {
-  smoke::v1::Scenario s = smoke::testing::SmallFireScenario(GetParam().backend);
-  AddOpening(s.mutable_room(), "door", smoke::v1::WALL_X_MAX, 0.8, 1.2, 0.0, 1.0, true);
-  smoke::v1::Box* shelf = s.mutable_room()->add_obstacles();
-  shelf->mutable_min_m()->set_x(0.2);
-  shelf->mutable_min_m()->set_y(0.9);
-  shelf->mutable_min_m()->set_z(0.2);
-  shelf->mutable_max_m()->set_x(0.8);
-  shelf->mutable_max_m()->set_y(1.0);
-  shelf->mutable_max_m()->set_z(1.8);
-  const CellMap cells = Build(s.room());
-  SMOKE_ASSERT_OK_AND_ASSIGN(ModelParams params, ModelParams::FromSettings(s.settings()));
-  std::unique_ptr<Solver> solver = Make(cells, params);
-  Emitter emitter(cells, params.seed, s.fires());
-  EmissionPlan births;
-  for (uint64_t step = 0; step < 400; ++step) {  // 20 s
-    emitter.Plan(step, params.dt_s, params.particle_budget - solver->alive(), &births);
-    ASSERT_TRUE(solver->Step(births).ok());
-    ExpectInvariants(cells, *solver, emitter.emitted());
-  }
-  EXPECT_GT(solver->exited(), 0);  // smoke found the door
-  EXPECT_GT(solver->alive(), 1000);
-}
-
-TEST_P(SolverTest, SameInputsGiveBitIdenticalParticles) {
-  const smoke::v1::Scenario s = smoke::testing::SmallFireScenario(GetParam().backend);
-  const CellMap cells = Build(s.room());
-  SMOKE_ASSERT_OK_AND_ASSIGN(ModelParams params, ModelParams::FromSettings(s.settings()));
-  ParticleSet result[2];
-  for (ParticleSet& out : result) {
-    std::unique_ptr<Solver> solver = Make(cells, params);
-    Emitter emitter(cells, params.seed, s.fires());
-    EmissionPlan births;
-    for (uint64_t step = 0; step < 100; ++step) {
-      emitter.Plan(step, params.dt_s, params.particle_budget - solver->alive(), &births);
-      ASSERT_TRUE(solver->Step(births).ok());
-    }
-    ASSERT_TRUE(solver->ReadParticles(&out).ok());
-  }
-  EXPECT_EQ(result[0].x, result[1].x);
-  EXPECT_EQ(result[0].y, result[1].y);
-  EXPECT_EQ(result[0].z, result[1].z);
-  EXPECT_EQ(result[0].heat, result[1].heat);
-  EXPECT_EQ(result[0].id, result[1].id);
-}
-
-TEST_P(SolverTest, ParticlesLeaveThroughAnOpenOpeningOnly) {
-  smoke::v1::Room room = MakeRoom(1.0, 1.0, 1.0, 0.1);
-  AddOpening(&room, "window", smoke::v1::WALL_X_MAX, 0.0, 1.0, 0.0, 1.0, false);
-  absl::StatusOr<CellMap> built = CellMap::Build(room);
-  ASSERT_TRUE(built.ok());
-  CellMap& cells = *built;
-  ParticleSet p;
-  Fill(cells, 0, 10, 0, 10, 0, 10, 16, 0.5f, &p);
-  std::unique_ptr<Solver> solver = Make(cells, ModelParams{});
-  ASSERT_TRUE(solver->SetParticles(p).ok());
-  for (int step = 0; step < 20; ++step) ASSERT_TRUE(solver->Step({}).ok());
-  EXPECT_EQ(solver->exited(), 0);
-  ASSERT_TRUE(cells.SetOpening("window", true).ok());
-  for (int step = 0; step < 20; ++step) ASSERT_TRUE(solver->Step({}).ok());
-  EXPECT_GT(solver->exited(), 100);
-  ExpectInvariants(cells, *solver, static_cast<int64_t>(p.size()));
-}
-
-TEST_P(SolverTest, EmptyRoomStepsToNothing) {
-  const CellMap cells = Build(MakeRoom(1.0, 1.0, 1.0, 0.1));
-  std::unique_ptr<Solver> solver = Make(cells, ModelParams{});
-  for (int step = 0; step < 3; ++step) ASSERT_TRUE(solver->Step({}).ok());
-  EXPECT_EQ(solver->alive(), 0);
-  std::vector<uint32_t> counts;
-  ASSERT_TRUE(solver->ReadDensity(&counts).ok());
-  EXPECT_EQ(counts.size(), 1000u);
-  EXPECT_TRUE(std::all_of(counts.begin(), counts.end(), [](uint32_t c) { return c == 0; }));
-}
-
-TEST_P(SolverTest, SetParticlesRejectsParticlesInWallsAndRaggedArrays) {
-  const CellMap cells = Build(MakeRoom(1.0, 1.0, 1.0, 0.1));
-  std::unique_ptr<Solver> solver = Make(cells, ModelParams{});
-  ParticleSet p;
-  p.push_back(0.5f, 0.5f, 0.5f, 1.0f, 0);
-  p.push_back(0.5f, 1.05f, 0.5f, 1.0f, 1);
-  EXPECT_THAT(solver->SetParticles(p),
-              StatusIs(absl::StatusCode::kInvalidArgument, "particles[1]"));
-  p.x.pop_back();
-  EXPECT_THAT(solver->SetParticles(p),
-              StatusIs(absl::StatusCode::kInvalidArgument, "differ in length"));
-  EXPECT_EQ(solver->alive(), 0);  // nothing half-applied
-}
-
-INSTANTIATE_TEST_SUITE_P(
-    AllBackends, SolverTest,
-    ::testing::Values(BackendCase{"reference", smoke::v1::BACKEND_REFERENCE, 1},
-                      BackendCase{"cpu_1_thread", smoke::v1::BACKEND_CPU, 1},
-                      BackendCase{"cpu_3_threads", smoke::v1::BACKEND_CPU, 3}),
-    [](const ::testing::TestParamInfo<BackendCase>& param_info) { return param_info.param.name; });
+INSTANTIATE_TEST_SUITE_P(CpuBackends, SolverSuite,
+                         ::testing::Values(Cpu("reference", smoke::v1::BACKEND_REFERENCE, 1),
+                                           Cpu("cpu_1_thread", smoke::v1::BACKEND_CPU, 1),
+                                           Cpu("cpu_3_threads", smoke::v1::BACKEND_CPU, 3)),
+                         SolverBackendCaseName);
 
 }  // namespace
 }  // namespace smoke::sim

@@ -1,0 +1,266 @@
+// The bodies of the solver suite (solver_suite.h): compiled into every test binary that
+// instantiates it.
+#include "tests/support/solver_suite.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "gtest/gtest.h"
+#include "server/sim/counter_rng.h"
+#include "server/sim/emission_plan.h"
+#include "server/sim/emitter.h"
+#include "tests/sim/sim_test_util.h"
+#include "tests/support/status_matchers.h"
+
+namespace smoke::sim {
+namespace {
+
+using ::smoke::testing::AddOpening;
+using ::smoke::testing::MakeRoom;
+using ::smoke::testing::SolverSuite;
+using ::smoke::testing::StatusIs;
+
+// Fills interior cells [i0, i1) x [j0, j1) x [k0, k1) with `per_cell` particles each, placed by
+// a counter hash inside each cell.
+void Fill(const CellMap& cells, int i0, int i1, int j0, int j1, int k0, int k1, int per_cell,
+          float heat, ParticleSet* out) {
+  const float h = cells.cell_size_m();
+  for (int k = k0; k < k1; ++k) {
+    for (int j = j0; j < j1; ++j) {
+      for (int i = i0; i < i1; ++i) {
+        for (int n = 0; n < per_cell; ++n) {
+          const auto id = static_cast<uint32_t>(out->size());
+          out->push_back(
+              (static_cast<float>(i) + 0.05f + 0.9f * UnitFloat(CounterHash(1, id, 0, 0))) * h,
+              (static_cast<float>(j) + 0.05f + 0.9f * UnitFloat(CounterHash(1, id, 0, 1))) * h,
+              (static_cast<float>(k) + 0.05f + 0.9f * UnitFloat(CounterHash(1, id, 0, 2))) * h,
+              heat, id);
+        }
+      }
+    }
+  }
+}
+
+void ExpectInvariants(const CellMap& cells, const Solver& solver, int64_t emitted) {
+  ParticleSet p;
+  ASSERT_TRUE(solver.ReadParticles(&p).ok());
+  ASSERT_EQ(static_cast<int64_t>(p.size()), solver.alive());
+  EXPECT_EQ(solver.alive() + solver.exited(), emitted);
+  for (size_t i = 0; i < p.size(); ++i) {
+    ASSERT_TRUE(std::isfinite(p.x[i]) && std::isfinite(p.y[i]) && std::isfinite(p.z[i]));
+    ASSERT_TRUE(std::isfinite(p.heat[i]) && p.heat[i] >= 0.0f && p.heat[i] <= 1.0f);
+    ASSERT_EQ(cells.TypeAt(p.x[i], p.y[i], p.z[i]), CellType::kFree)
+        << "particle " << p.id[i] << " at " << p.x[i] << ", " << p.y[i] << ", " << p.z[i];
+  }
+  std::vector<uint32_t> counts;
+  ASSERT_TRUE(solver.ReadDensity(&counts).ok());
+  int64_t total = 0;
+  for (uint32_t c : counts) total += c;
+  EXPECT_EQ(total, solver.alive());
+}
+
+TEST_P(SolverSuite, ParticleBetweenDenseAndEmptyMovesTowardTheEmptySide) {
+  const CellMap cells = Build(MakeRoom(2.0, 2.0, 2.0, 0.1));
+  ModelParams params;
+  params.rise_bias = 0.0;
+  params.sink_bias = 0.0;
+  ParticleSet p;
+  Fill(cells, 0, 10, 0, 20, 0, 20, 24, 0.0f, &p);
+  const auto probe_id = static_cast<uint32_t>(p.size());
+  p.push_back(1.05f, 1.05f, 1.05f, 0.0f, probe_id);
+  std::unique_ptr<Solver> solver = Make(cells, params);
+  ASSERT_NE(solver, nullptr);
+  ASSERT_TRUE(solver->SetParticles(p).ok());
+  ASSERT_TRUE(solver->Step({}).ok());
+  ParticleSet after;
+  ASSERT_TRUE(solver->ReadParticles(&after).ok());
+  for (size_t i = 0; i < after.size(); ++i) {
+    if (after.id[i] != probe_id) continue;
+    EXPECT_GT(after.x[i], 1.05f);
+    EXPECT_NEAR(after.y[i], 1.05f, 1e-5f);
+    EXPECT_NEAR(after.z[i], 1.05f, 1e-5f);
+    return;
+  }
+  FAIL() << "probe particle lost";
+}
+
+TEST_P(SolverSuite, HotParticleInUniformSmokeRisesAndColdOneSinks) {
+  const CellMap cells = Build(MakeRoom(2.0, 2.0, 2.0, 0.1));
+  ModelParams params;
+  params.sink_bias = 0.5;
+  ParticleSet p;
+  Fill(cells, 0, 20, 0, 20, 0, 20, 4, 0.0f, &p);
+  p.push_back(1.05f, 1.05f, 1.05f, 1.0f, 1'000'000);
+  p.push_back(0.95f, 0.95f, 0.95f, 0.0f, 1'000'001);
+  std::unique_ptr<Solver> solver = Make(cells, params);
+  ASSERT_NE(solver, nullptr);
+  ASSERT_TRUE(solver->SetParticles(p).ok());
+  ASSERT_TRUE(solver->Step({}).ok());
+  ParticleSet after;
+  ASSERT_TRUE(solver->ReadParticles(&after).ok());
+  std::map<uint32_t, float> y;
+  for (size_t i = 0; i < after.size(); ++i) y[after.id[i]] = after.y[i];
+  EXPECT_GT(y.at(1'000'000), 1.05f + 0.01f);
+  EXPECT_LT(y.at(1'000'001), 0.95f);
+}
+
+TEST_P(SolverSuite, FastParticlesNeverTunnelThroughAOneCellWall) {
+  smoke::v1::Room room = MakeRoom(2.0, 1.0, 1.0, 0.1);
+  smoke::v1::Box* wall = room.add_obstacles();
+  wall->mutable_min_m()->set_x(1.0);
+  wall->mutable_max_m()->set_x(1.1);
+  wall->mutable_max_m()->set_y(1.0);
+  wall->mutable_max_m()->set_z(1.0);
+  const CellMap cells = Build(room);
+  ModelParams params;
+  params.speed_scale_m_per_s = 6.0;  // up to ten cells per step: sub-steps must catch the wall
+  ParticleSet p;
+  Fill(cells, 0, 10, 0, 10, 0, 10, 20, 1.0f, &p);
+  std::unique_ptr<Solver> solver = Make(cells, params);
+  ASSERT_NE(solver, nullptr);
+  ASSERT_TRUE(solver->SetParticles(p).ok());
+  for (int step = 0; step < 100; ++step) {
+    ASSERT_TRUE(solver->Step({}).ok());
+    ParticleSet now;
+    ASSERT_TRUE(solver->ReadParticles(&now).ok());
+    ASSERT_EQ(now.size(), p.size());
+    for (size_t i = 0; i < now.size(); ++i) ASSERT_LT(now.x[i], 1.0f) << "step " << step;
+  }
+  ExpectInvariants(cells, *solver, static_cast<int64_t>(p.size()));
+}
+
+TEST_P(SolverSuite, InvariantsHoldEveryStepOfALongRunWithAFireAndAnOpenDoor) {
+  smoke::v1::Scenario s = smoke::testing::SmallFireScenario(smoke::v1::BACKEND_CPU);
+  AddOpening(s.mutable_room(), "door", smoke::v1::WALL_X_MAX, 0.8, 1.2, 0.0, 1.0, true);
+  smoke::v1::Box* shelf = s.mutable_room()->add_obstacles();
+  shelf->mutable_min_m()->set_x(0.2);
+  shelf->mutable_min_m()->set_y(0.9);
+  shelf->mutable_min_m()->set_z(0.2);
+  shelf->mutable_max_m()->set_x(0.8);
+  shelf->mutable_max_m()->set_y(1.0);
+  shelf->mutable_max_m()->set_z(1.8);
+  const CellMap cells = Build(s.room());
+  SMOKE_ASSERT_OK_AND_ASSIGN(ModelParams params, ModelParams::FromSettings(s.settings()));
+  std::unique_ptr<Solver> solver = Make(cells, params);
+  ASSERT_NE(solver, nullptr);
+  Emitter emitter(cells, params.seed, s.fires());
+  EmissionPlan births;
+  for (uint64_t step = 0; step < 400; ++step) {  // 20 s
+    emitter.Plan(step, params.dt_s, params.particle_budget - solver->alive(), &births);
+    ASSERT_TRUE(solver->Step(births).ok());
+    ExpectInvariants(cells, *solver, emitter.emitted());
+  }
+  EXPECT_GT(solver->exited(), 0);
+  EXPECT_GT(solver->alive(), 1000);
+}
+
+TEST_P(SolverSuite, SameInputsGiveBitIdenticalParticles) {
+  const smoke::v1::Scenario s = smoke::testing::SmallFireScenario(smoke::v1::BACKEND_CPU);
+  const CellMap cells = Build(s.room());
+  SMOKE_ASSERT_OK_AND_ASSIGN(ModelParams params, ModelParams::FromSettings(s.settings()));
+  ParticleSet result[2];
+  for (ParticleSet& out : result) {
+    std::unique_ptr<Solver> solver = Make(cells, params);
+    ASSERT_NE(solver, nullptr);
+    Emitter emitter(cells, params.seed, s.fires());
+    EmissionPlan births;
+    for (uint64_t step = 0; step < 100; ++step) {
+      emitter.Plan(step, params.dt_s, params.particle_budget - solver->alive(), &births);
+      ASSERT_TRUE(solver->Step(births).ok());
+    }
+    ASSERT_TRUE(solver->ReadParticles(&out).ok());
+  }
+  EXPECT_EQ(result[0].x, result[1].x);
+  EXPECT_EQ(result[0].y, result[1].y);
+  EXPECT_EQ(result[0].z, result[1].z);
+  EXPECT_EQ(result[0].heat, result[1].heat);
+  EXPECT_EQ(result[0].id, result[1].id);
+}
+
+TEST_P(SolverSuite, ParticlesLeaveThroughAnOpenOpeningOnly) {
+  smoke::v1::Room room = MakeRoom(1.0, 1.0, 1.0, 0.1);
+  AddOpening(&room, "window", smoke::v1::WALL_X_MAX, 0.0, 1.0, 0.0, 1.0, false);
+  absl::StatusOr<CellMap> built = CellMap::Build(room);
+  ASSERT_TRUE(built.ok());
+  CellMap& cells = *built;
+  ParticleSet p;
+  Fill(cells, 0, 10, 0, 10, 0, 10, 16, 0.5f, &p);
+  std::unique_ptr<Solver> solver = Make(cells, ModelParams{});
+  ASSERT_NE(solver, nullptr);
+  ASSERT_TRUE(solver->SetParticles(p).ok());
+  for (int step = 0; step < 20; ++step) ASSERT_TRUE(solver->Step({}).ok());
+  EXPECT_EQ(solver->exited(), 0);
+  ASSERT_TRUE(cells.SetOpening("window", true).ok());
+  for (int step = 0; step < 20; ++step) ASSERT_TRUE(solver->Step({}).ok());
+  EXPECT_GT(solver->exited(), 100);
+  ExpectInvariants(cells, *solver, static_cast<int64_t>(p.size()));
+  // Closed again: no more exits, and the exit count stays.
+  const int64_t exited = solver->exited();
+  ASSERT_TRUE(cells.SetOpening("window", false).ok());
+  for (int step = 0; step < 5; ++step) ASSERT_TRUE(solver->Step({}).ok());
+  EXPECT_EQ(solver->exited(), exited);
+  ExpectInvariants(cells, *solver, static_cast<int64_t>(p.size()));
+}
+
+TEST_P(SolverSuite, EmptyRoomStepsToNothing) {
+  const CellMap cells = Build(MakeRoom(1.0, 1.0, 1.0, 0.1));
+  std::unique_ptr<Solver> solver = Make(cells, ModelParams{});
+  ASSERT_NE(solver, nullptr);
+  for (int step = 0; step < 3; ++step) ASSERT_TRUE(solver->Step({}).ok());
+  EXPECT_EQ(solver->alive(), 0);
+  std::vector<uint32_t> counts;
+  ASSERT_TRUE(solver->ReadDensity(&counts).ok());
+  EXPECT_EQ(counts.size(), 1000u);
+  EXPECT_TRUE(std::all_of(counts.begin(), counts.end(), [](uint32_t c) { return c == 0; }));
+}
+
+TEST_P(SolverSuite, SetParticlesRejectsParticlesInWallsAndRaggedArrays) {
+  const CellMap cells = Build(MakeRoom(1.0, 1.0, 1.0, 0.1));
+  std::unique_ptr<Solver> solver = Make(cells, ModelParams{});
+  ASSERT_NE(solver, nullptr);
+  ParticleSet p;
+  p.push_back(0.5f, 0.5f, 0.5f, 1.0f, 0);
+  p.push_back(0.5f, 1.05f, 0.5f, 1.0f, 1);
+  EXPECT_THAT(solver->SetParticles(p),
+              StatusIs(absl::StatusCode::kInvalidArgument, "particles[1]"));
+  p.x.pop_back();
+  EXPECT_THAT(solver->SetParticles(p),
+              StatusIs(absl::StatusCode::kInvalidArgument, "differ in length"));
+  EXPECT_EQ(solver->alive(), 0);
+}
+
+TEST_P(SolverSuite, BuffersGrowPastTheirInitialCapacityKeepingEveryParticle) {
+  const CellMap cells = Build(MakeRoom(1.0, 1.0, 1.0, 0.1));
+  std::unique_ptr<Solver> solver = Make(cells, ModelParams{});
+  ASSERT_NE(solver, nullptr);
+  EmissionPlan plan;
+  plan.seed = 7;
+  EmissionPlan::Burst burst;
+  burst.x_m = 0.5f;
+  burst.z_m = 0.5f;
+  burst.half_side_m = 0.3f;
+  burst.count = 3000;
+  plan.bursts.push_back(burst);
+  uint32_t emitted = 0;
+  for (uint64_t step = 0; step < 6; ++step) {  // 3000 births a step: several doublings
+    plan.step = step;
+    plan.bursts[0].first_id = emitted;
+    emitted += plan.bursts[0].count;
+    ASSERT_TRUE(solver->Step(plan).ok());
+  }
+  ExpectInvariants(cells, *solver, emitted);
+  ParticleSet now;
+  ASSERT_TRUE(solver->ReadParticles(&now).ok());
+  std::vector<uint32_t> ids = now.id;
+  std::sort(ids.begin(), ids.end());
+  std::vector<uint32_t> expected(emitted);
+  for (uint32_t i = 0; i < emitted; ++i) expected[i] = i;
+  EXPECT_EQ(ids, expected);
+}
+
+}  // namespace
+}  // namespace smoke::sim
