@@ -26,6 +26,7 @@
 #include "server/sim/vertical_profile.h"
 #include "tests/gpu/gpu_test_env.h"
 #include "tests/sim/sim_test_util.h"
+#include "tests/support/aggregate_parity.h"
 #include "tests/support/status_matchers.h"
 
 namespace smoke::sim {
@@ -255,18 +256,7 @@ TEST(GpuAggregateParityTest, ProfilesAndLayerHeightAgreeWithTheCpuBackendOverARu
   for (double t : {5.0, 10.0, 15.0}) {
     ASSERT_TRUE(cpu->RunUntil(t).ok());
     ASSERT_TRUE(gpu->RunUntil(t).ok());
-    std::vector<uint32_t> cc, cg;
-    ASSERT_TRUE(cpu->solver().ReadDensity(&cc).ok());
-    ASSERT_TRUE(gpu->solver().ReadDensity(&cg).ok());
-    const std::vector<double> pc = VerticalProfile(cpu->cells(), cc);
-    const std::vector<double> pg = VerticalProfile(gpu->cells(), cg);
-    const double peak = *std::max_element(pc.begin(), pc.end());
-    for (size_t j = 0; j < pc.size(); ++j) {
-      EXPECT_NEAR(pg[j], pc[j], 0.15 * peak) << "t=" << t << " layer " << j;
-    }
-    const double h = cpu->cells().cell_size_m();
-    EXPECT_NEAR(LayerHeight(pg, h, 4.0), LayerHeight(pc, h, 4.0), 2 * h) << "t=" << t;
-    EXPECT_EQ(cpu->counters().emitted, gpu->counters().emitted);
+    smoke::testing::ExpectSameAggregates(*cpu, *gpu);
     EXPECT_EQ(gpu->counters().alive, gpu->counters().emitted);  // closed room: nobody leaves
   }
 }

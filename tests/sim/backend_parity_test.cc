@@ -16,6 +16,7 @@
 #include "server/sim/simulation.h"
 #include "server/sim/vertical_profile.h"
 #include "tests/sim/sim_test_util.h"
+#include "tests/support/aggregate_parity.h"
 
 namespace smoke::sim {
 namespace {
@@ -93,18 +94,7 @@ TEST(BackendParityTest, ProfilesAndLayerHeightAgreeOverARun) {
   for (double t : {5.0, 10.0, 15.0}) {
     ASSERT_TRUE(ref->RunUntil(t).ok());
     ASSERT_TRUE(cpu->RunUntil(t).ok());
-    std::vector<uint32_t> cr, cc;
-    ASSERT_TRUE(ref->solver().ReadDensity(&cr).ok());
-    ASSERT_TRUE(cpu->solver().ReadDensity(&cc).ok());
-    const std::vector<double> pr = VerticalProfile(ref->cells(), cr);
-    const std::vector<double> pc = VerticalProfile(cpu->cells(), cc);
-    const double peak = *std::max_element(pr.begin(), pr.end());
-    for (size_t j = 0; j < pr.size(); ++j) {
-      EXPECT_NEAR(pc[j], pr[j], 0.15 * peak) << "t=" << t << " layer " << j;
-    }
-    const double h = ref->cells().cell_size_m();
-    EXPECT_NEAR(LayerHeight(pc, h, 4.0), LayerHeight(pr, h, 4.0), 2 * h) << "t=" << t;
-    EXPECT_EQ(ref->counters().emitted, cpu->counters().emitted);
+    smoke::testing::ExpectSameAggregates(*ref, *cpu);
   }
 }
 
