@@ -1,5 +1,5 @@
-add_subdirectory(sim)
 add_subdirectory(physics)
+add_subdirectory(sim)
 add_subdirectory(gpu)
 add_subdirectory(backends)
 add_subdirectory(scenario)

@@ -1,11 +1,15 @@
-# smoke_physics: pure, SI-unit fire-engineering correlations (HRR curves, plume, tenability).
-# Depends on nothing of ours; the simulation may use it, never the other way round.
+# smoke_physics: pure, SI-unit fire-engineering correlations (HRR curves, plume, smoke production,
+# two-zone reduction, tenability). Reads the scenario proto's fire messages; depends on nothing
+# else of ours. The simulation uses it, never the other way round.
 add_library(smoke_physics STATIC
+  fire_spec.cc
   hrr_curve.cc
   plume.cc
+  smoke_source.cc
   tenability.cc
+  two_zone.cc
 )
 target_include_directories(smoke_physics PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(smoke_physics
-  PUBLIC absl::status absl::statusor absl::strings
+  PUBLIC smoke_proto absl::status absl::statusor absl::strings
   PRIVATE smoke_warnings)

@@ -108,9 +108,10 @@ absl::StatusOr<HrrCurve> HrrCurve::Extinguish(double t_s, double decay_s) const 
   }
   if (absl::Status s = CheckNonNegative("extinguish_s", t_s); !s.ok()) return s;
   if (absl::Status s = CheckNonNegative("decay_s", decay_s); !s.ok()) return s;
-  if (!events_.empty() && t_s <= events_.back().t_s) {
+  if (!events_.empty() && t_s < events_.back().t_s) {
     return absl::InvalidArgumentError(absl::StrCat(
-        "extinguish_s must be after the re-ignition at ", events_.back().t_s, " s, got ", t_s));
+        "extinguish_s must not be before the re-ignition at ", events_.back().t_s, " s, got ",
+        t_s));
   }
   HrrCurve out = *this;
   out.events_.push_back({Event::kOut, t_s, decay_s});
@@ -121,9 +122,9 @@ absl::StatusOr<HrrCurve> HrrCurve::Reignite(double t_s) const {
   if (!extinguished()) {
     return absl::FailedPreconditionError("the fire is burning; Extinguish it first");
   }
-  if (!std::isfinite(t_s) || t_s <= events_.back().t_s) {
+  if (!std::isfinite(t_s) || t_s < events_.back().t_s) {
     return absl::InvalidArgumentError(absl::StrCat(
-        "reignite_s must be finite and after the extinguishment at ", events_.back().t_s,
+        "reignite_s must be finite and not before the extinguishment at ", events_.back().t_s,
         " s, got ", t_s));
   }
   HrrCurve out = *this;

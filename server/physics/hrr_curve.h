@@ -76,14 +76,14 @@ class HrrCurve {
 
   // This curve, extinguished at `t_s`: from there the HRR falls linearly from its value at t_s
   // to 0 over `decay_s` (0: at once). InvalidArgument for a non-finite or negative argument or
-  // a t_s not after the previous event; FailedPrecondition if the curve is already
-  // extinguished (re-ignite it first).
+  // a t_s before the previous event (an equal time takes effect right after it);
+  // FailedPrecondition if the curve is already extinguished (re-ignite it first).
   absl::StatusOr<HrrCurve> Extinguish(double t_s, double decay_s) const;
 
-  // This extinguished curve, re-ignited at `t_s` (after the extinguishment): the growth shape
+  // This extinguished curve, re-ignited at `t_s` (not before the extinguishment): the growth shape
   // restarts from its own time 0 at t_s. While the previous decay has not reached 0 the HRR is
   // the larger of the two, so a t-squared or ramped re-ignition is continuous.
-  // InvalidArgument for a non-finite t_s or one not after the extinguishment;
+  // InvalidArgument for a non-finite t_s or one before the extinguishment;
   // FailedPrecondition if the curve is burning.
   absl::StatusOr<HrrCurve> Reignite(double t_s) const;
 

@@ -2,6 +2,7 @@
 add_library(smoke_report STATIC
   color_map.cc
   csv_writer.cc
+  line_chart.cc
   pixel_font.cc
   png_encoder.cc
   png_plot.cc

@@ -1,5 +1,6 @@
-// A 3 x 5 pixel font for plot tick labels: the digits, '.', and '-' (enough for numbers, so the
-// plots need no font library). Each font pixel is drawn as a scale x scale block; a glyph
+// A 3 x 5 pixel font for plot labels: digits, letters (lower case drawn as upper case) and
+// . - : / % ( ) _ = + , * (enough for titles, legends and numbers, so the plots need no font
+// library). Each font pixel is drawn as a scale x scale block; a glyph
 // advances 4 * scale pixels. Other characters advance without drawing. Thread-safe.
 #ifndef SMOKE_SERVER_REPORT_PIXEL_FONT_H_
 #define SMOKE_SERVER_REPORT_PIXEL_FONT_H_

@@ -4,12 +4,14 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include "absl/container/flat_hash_map.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
+#include "server/physics/fire_spec.h"
 #include "server/sim/cell_map.h"
 #include "server/sim/model_params.h"
 
@@ -274,6 +276,10 @@ absl::Status CheckFires(const smoke::v1::Scenario& scenario, const CellMap& map)
         !st.ok()) {
       return st;
     }
+    if (absl::StatusOr<std::optional<physics::FireSpec>> spec = physics::FireSpecFromProto(fire);
+        !spec.ok()) {
+      return Invalid(path, ".", spec.status().message());
+    }
   }
   return absl::OkStatus();
 }
@@ -306,21 +312,49 @@ absl::Status CheckEvents(const smoke::v1::Scenario& scenario) {
           return st;
         }
         break;
-      case smoke::v1::Event::kChangeFire:
-        if (absl::Status st = check_fire("change_fire", event.change_fire().fire()); !st.ok()) {
-          return st;
-        }
-        if (absl::Status st =
-                CheckNonNegative(path + ".change_fire.emission_particles_per_s",
-                                 event.change_fire().emission_particles_per_s());
-            !st.ok()) {
-          return st;
+      case smoke::v1::Event::kChangeFire: {
+        const smoke::v1::ChangeFire& change = event.change_fire();
+        if (absl::Status st = check_fire("change_fire", change.fire()); !st.ok()) return st;
+        const bool physical = std::any_of(
+            scenario.fires().begin(), scenario.fires().end(),
+            [&](const smoke::v1::Fire& f) { return f.name() == change.fire() && f.has_hrr(); });
+        if (physical) {
+          if (!change.has_hrr_kw()) {
+            return Invalid(path, ".change_fire.hrr_kw: required for fire \"", change.fire(),
+                           "\", which has an hrr curve");
+          }
+          if (change.emission_particles_per_s() != 0.0) {
+            return Invalid(path, ".change_fire.emission_particles_per_s: must be 0 for fire \"",
+                           change.fire(), "\", which has an hrr curve (use hrr_kw)");
+          }
+          if (absl::Status st = CheckNonNegative(path + ".change_fire.hrr_kw", change.hrr_kw());
+              !st.ok()) {
+            return st;
+          }
+        } else {
+          if (change.has_hrr_kw()) {
+            return Invalid(path, ".change_fire.hrr_kw: fire \"", change.fire(),
+                           "\" is a bare model source without an hrr curve");
+          }
+          if (absl::Status st = CheckNonNegative(path + ".change_fire.emission_particles_per_s",
+                                                 change.emission_particles_per_s());
+              !st.ok()) {
+            return st;
+          }
         }
         break;
+      }
       case smoke::v1::Event::kExtinguishFire:
         if (absl::Status st = check_fire("extinguish_fire", event.extinguish_fire().fire());
             !st.ok()) {
           return st;
+        }
+        if (event.extinguish_fire().has_decay_s()) {
+          if (absl::Status st = CheckNonNegative(path + ".extinguish_fire.decay_s",
+                                                 event.extinguish_fire().decay_s());
+              !st.ok()) {
+            return st;
+          }
         }
         break;
       case smoke::v1::Event::kSetOpening:
@@ -351,6 +385,19 @@ absl::Status CheckProbes(const smoke::v1::Scenario& scenario, const CellMap& map
     if (absl::Status st = CheckPointInFreeCell(path + ".position_m", probe.position_m(), map);
         !st.ok()) {
       return st;
+    }
+    if (probe.has_visibility_factor() &&
+        !(std::isfinite(probe.visibility_factor()) && probe.visibility_factor() > 0.0 &&
+          probe.visibility_factor() <= 20.0)) {
+      return Invalid(path, ".visibility_factor: must be in (0, 20], got ",
+                     probe.visibility_factor());
+    }
+    if (probe.has_detector_obscuration_percent_per_m() &&
+        !(std::isfinite(probe.detector_obscuration_percent_per_m()) &&
+          probe.detector_obscuration_percent_per_m() > 0.0 &&
+          probe.detector_obscuration_percent_per_m() < 100.0)) {
+      return Invalid(path, ".detector_obscuration_percent_per_m: must be in (0, 100), got ",
+                     probe.detector_obscuration_percent_per_m());
     }
   }
   return absl::OkStatus();

@@ -1,5 +1,6 @@
 # smoke_sim: the multi-sampling smoke model on the CPU (no gRPC, no GL).
 add_library(smoke_sim STATIC
+  birth_ledger.cc
   cell_map.cc
   cpu_solver.cc
   emission_plan.cc
@@ -11,10 +12,11 @@ add_library(smoke_sim STATIC
   simulation.cc
   solver.cc
   thread_pool.cc
+  room_observer.cc
   vertical_profile.cc
 )
 target_include_directories(smoke_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(smoke_sim
-  PUBLIC smoke_proto absl::status absl::statusor absl::strings absl::synchronization
+  PUBLIC smoke_proto smoke_physics absl::status absl::statusor absl::strings absl::synchronization
          Threads::Threads
   PRIVATE smoke_warnings)

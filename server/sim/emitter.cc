@@ -87,6 +87,13 @@ absl::Status Emitter::SetRate(absl::string_view fire, double particles_per_s) {
   return absl::OkStatus();
 }
 
+void Emitter::SetSource(size_t fire, double particles_per_s, bool burning) {
+  Source& src = sources_[fire];
+  src.rate_per_s = particles_per_s;
+  if (src.burning && !burning) src.carry = 0.0;
+  src.burning = burning;
+}
+
 bool Emitter::any_burning() const {
   return std::any_of(sources_.begin(), sources_.end(),
                      [](const Source& s) { return s.burning && s.rate_per_s > 0.0; });

@@ -48,8 +48,15 @@ class Emitter {
   absl::Status Ignite(absl::string_view fire);
   absl::Status Extinguish(absl::string_view fire);
   absl::Status SetRate(absl::string_view fire, double particles_per_s);
+  // The same by the fire's index in the scenario, for a driver that sets every fire's rate each
+  // step (fire physics): `particles_per_s` finite and >= 0, `fire` < the number of fires.
+  void SetSource(size_t fire, double particles_per_s, bool burning);
 
   bool any_burning() const;
+  // Fire `fire` (scenario index) is emitting, and at what rate (particles/s) when it does.
+  bool burning(size_t fire) const { return sources_[fire].burning; }
+  double rate(size_t fire) const { return sources_[fire].rate_per_s; }
+  // Particles emitted so far; also the id serial the next one gets (ids are its low 32 bits).
   int64_t emitted() const { return emitted_; }
   int64_t refused() const { return refused_; }
 

@@ -1,6 +1,11 @@
 #include "server/sim/simulation.h"
 
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
 #include "absl/strings/str_cat.h"
+#include "server/sim/vertical_profile.h"
 
 namespace smoke::sim {
 
@@ -15,8 +20,21 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(
   if (absl::Status st = params->CheckStepLength(scenario.room().cell_size_m()); !st.ok()) {
     return absl::InvalidArgumentError(absl::StrCat("settings.", st.message()));
   }
-
   std::unique_ptr<Simulation> sim(new Simulation());
+  for (int f = 0; f < scenario.fires_size(); ++f) {
+    const smoke::v1::Fire& fire = scenario.fires(f);
+    absl::StatusOr<std::optional<physics::FireSpec>> spec = physics::FireSpecFromProto(fire);
+    if (!spec.ok()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("fires[", f, "].", spec.status().message()));
+    }
+    FireState state;
+    state.name = fire.name();
+    state.base_y_m = fire.position_m().y();
+    state.spec = *std::move(spec);
+    if (state.spec.has_value() && fire.ignited()) state.curve = state.spec->curve;
+    sim->fires_.push_back(std::move(state));
+  }
   sim->params_ = *params;
   sim->cells_ = std::make_unique<CellMap>(*std::move(cells));
   sim->emitter_ = std::make_unique<Emitter>(*sim->cells_, sim->params_.seed, scenario.fires());
@@ -26,24 +44,145 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(
   if (!solver.ok()) return solver.status();
   sim->solver_ = *std::move(solver);
   sim->events_.assign(scenario.events().begin(), scenario.events().end());
+  sim->interface_every_steps_ = std::max<uint64_t>(
+      1, static_cast<uint64_t>(std::llround(kInterfaceEvery_s / sim->params_.dt_s)));
+  sim->interface_m_ = scenario.room().size_m().y();
   return sim;
+}
+
+absl::StatusOr<Simulation::FireState*> Simulation::FindPhysical(absl::string_view fire,
+                                                                absl::string_view control) {
+  for (FireState& state : fires_) {
+    if (state.name != fire) continue;
+    if (!state.spec.has_value()) {
+      return absl::FailedPreconditionError(absl::StrCat(
+          control, ": fire \"", fire, "\" is a bare model source without an hrr curve"));
+    }
+    return &state;
+  }
+  return absl::NotFoundError(absl::StrCat("no fire named \"", fire, "\""));
+}
+
+absl::Status Simulation::IgniteFire(absl::string_view fire) {
+  absl::StatusOr<FireState*> state = FindPhysical(fire, "ignite");
+  if (absl::IsFailedPrecondition(state.status())) return emitter_->Ignite(fire);
+  if (!state.ok()) return state.status();
+  FireState& f = **state;
+  if (!f.curve.has_value()) {
+    f.curve = f.spec->curve;
+    f.origin_s = time_s();
+    return absl::OkStatus();
+  }
+  if (!f.curve->extinguished()) return absl::OkStatus();
+  absl::StatusOr<physics::HrrCurve> relit = f.curve->Reignite(time_s() - f.origin_s);
+  if (!relit.ok()) return relit.status();
+  f.curve = *std::move(relit);
+  return absl::OkStatus();
+}
+
+absl::Status Simulation::ExtinguishFire(absl::string_view fire, std::optional<double> decay_s) {
+  if (decay_s.has_value() && !(std::isfinite(*decay_s) && *decay_s >= 0.0)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("decay_s: must be finite and >= 0, got ", *decay_s));
+  }
+  absl::StatusOr<FireState*> state = FindPhysical(fire, "extinguish");
+  if (absl::IsFailedPrecondition(state.status())) return emitter_->Extinguish(fire);
+  if (!state.ok()) return state.status();
+  FireState& f = **state;
+  if (!f.curve.has_value() || f.curve->extinguished()) return absl::OkStatus();
+  absl::StatusOr<physics::HrrCurve> out =
+      f.curve->Extinguish(time_s() - f.origin_s, decay_s.value_or(f.spec->extinguish_decay_s));
+  if (!out.ok()) return out.status();
+  f.curve = *std::move(out);
+  return absl::OkStatus();
+}
+
+absl::Status Simulation::SetFireHrr(absl::string_view fire, double hrr_kw) {
+  absl::StatusOr<FireState*> state = FindPhysical(fire, "hrr_kw");
+  if (!state.ok()) return state.status();
+  absl::StatusOr<physics::HrrCurve> steady = physics::HrrCurve::Steady(hrr_kw);
+  if (!steady.ok()) return steady.status();
+  FireState& f = **state;
+  // The new HRR is the fire's curve from now on: at once while it burns, from its next
+  // ignition while it is out.
+  f.spec->curve = *steady;
+  if (f.curve.has_value()) {
+    if (f.curve->extinguished()) {
+      absl::StatusOr<physics::HrrCurve> out = steady->Extinguish(0.0, 0.0);
+      if (!out.ok()) return out.status();
+      f.curve = *std::move(out);
+    } else {
+      f.curve = *std::move(steady);
+    }
+    f.origin_s = time_s();
+  }
+  return absl::OkStatus();
+}
+
+absl::Status Simulation::SetFireRate(absl::string_view fire, double particles_per_s) {
+  for (const FireState& state : fires_) {
+    if (state.name == fire && state.spec.has_value()) {
+      return absl::FailedPreconditionError(
+          absl::StrCat("emission_particles_per_s: fire \"", fire,
+                       "\" has an hrr curve; its emission follows from the plume"));
+    }
+  }
+  return emitter_->SetRate(fire, particles_per_s);
 }
 
 absl::Status Simulation::ApplyEvent(const smoke::v1::Event& event) {
   switch (event.action_case()) {
     case smoke::v1::Event::kIgniteFire:
-      return emitter_->Ignite(event.ignite_fire().fire());
-    case smoke::v1::Event::kChangeFire:
-      return emitter_->SetRate(event.change_fire().fire(),
-                               event.change_fire().emission_particles_per_s());
-    case smoke::v1::Event::kExtinguishFire:
-      return emitter_->Extinguish(event.extinguish_fire().fire());
+      return IgniteFire(event.ignite_fire().fire());
+    case smoke::v1::Event::kChangeFire: {
+      const smoke::v1::ChangeFire& change = event.change_fire();
+      if (change.has_hrr_kw()) return SetFireHrr(change.fire(), change.hrr_kw());
+      return SetFireRate(change.fire(), change.emission_particles_per_s());
+    }
+    case smoke::v1::Event::kExtinguishFire: {
+      const smoke::v1::ExtinguishFire& out = event.extinguish_fire();
+      return ExtinguishFire(out.fire(),
+                            out.has_decay_s() ? std::optional<double>(out.decay_s()) : std::nullopt);
+    }
     case smoke::v1::Event::kSetOpening:
       return cells_->SetOpening(event.set_opening().opening(), event.set_opening().open());
     case smoke::v1::Event::ACTION_NOT_SET:
       break;
   }
   return absl::InvalidArgumentError("event without an action");
+}
+
+double Simulation::DriveFires() {
+  const double t_mid = time_s() + 0.5 * params_.dt_s;
+  const double h = cells_->cell_size_m();
+  const double particles_per_m3 = params_.target_particles_per_cell / (h * h * h);
+  double soot_kg = 0.0;
+  for (size_t f = 0; f < fires_.size(); ++f) {
+    FireState& fire = fires_[f];
+    if (!fire.spec.has_value()) continue;
+    fire.hrr_kw = fire.curve.has_value() ? fire.curve->HrrKw(t_mid - fire.origin_s) : 0.0;
+    fire.production = physics::PlumeSmokeProduction(fire.hrr_kw, fire.spec->fuel,
+                                                    interface_m_ - fire.base_y_m);
+    fire.rate_per_s = fire.production.volume_flow_m3_per_s * particles_per_m3;
+    emitter_->SetSource(f, fire.rate_per_s, fire.hrr_kw > 0.0);
+    soot_kg += fire.production.soot_kg_per_s * params_.dt_s;
+  }
+  return soot_kg;
+}
+
+absl::Status Simulation::RefreshInterface() {
+  const double room_m = cells_->cell_size_m() * cells_->ny();
+  const int64_t alive = solver_->alive();
+  if (alive == 0) {
+    interface_m_ = room_m;
+    return absl::OkStatus();
+  }
+  if (absl::Status st = solver_->ReadDensity(&counts_); !st.ok()) return st;
+  // The smoke's own extent: a cell with rho0 particles is full of smoke, so the region the
+  // plume has filled ends where the cells fall below half full.
+  interface_m_ = LayerHeight(VerticalProfile(*cells_, counts_), cells_->cell_size_m(),
+                             kLayerThresholdOfTarget * params_.target_particles_per_cell);
+  return absl::OkStatus();
 }
 
 absl::Status Simulation::Step() {
@@ -58,9 +197,39 @@ absl::Status Simulation::Step() {
     }
     ++next_event_;
   }
+  if (step_ % interface_every_steps_ == 0) {
+    if (absl::Status st = RefreshInterface(); !st.ok()) return st;
+  }
+  const double soot_kg = DriveFires();
   if (solver_->alive() > 0 || emitter_->any_burning()) {
-    emitter_->Plan(step_, params_.dt_s, params_.particle_budget - solver_->alive(), &births_);
+    const int64_t alive_before = solver_->alive();
+    const int64_t exited_before = solver_->exited();
+    emitter_->Plan(step_, params_.dt_s, params_.particle_budget - alive_before, &births_);
+    const int64_t born = births_.total();
     if (absl::Status st = solver_->Step(births_); !st.ok()) return st;
+    for (const EmissionPlan::Burst& burst : births_.bursts) {
+      const FireState& fire = fires_[burst.fire];
+      // first_id is the serial's low 32 bits; the bursts of a step are numbered after the
+      // serials emitted before it.
+      const int64_t first_serial =
+          emitter_->emitted() - born +
+          static_cast<int64_t>(burst.first_id - static_cast<uint32_t>(emitter_->emitted() - born));
+      ledger_.Add(first_serial, burst.count,
+                  static_cast<float>(fire.production.temperature_rise_k));
+    }
+    soot_.produced_kg += soot_kg;
+    soot_.in_room_kg += soot_kg;
+    const int64_t left = solver_->exited() - exited_before;
+    const int64_t present = alive_before + born;
+    if (left > 0 && present > 0) {
+      const double out_kg = soot_.in_room_kg * static_cast<double>(left) /
+                            static_cast<double>(present);
+      soot_.in_room_kg -= out_kg;
+      soot_.exited_kg += out_kg;
+    }
+  } else {
+    soot_.produced_kg += soot_kg;
+    soot_.in_room_kg += soot_kg;
   }
   ++step_;
   return absl::OkStatus();
@@ -75,6 +244,33 @@ absl::Status Simulation::RunUntil(double t_s) {
 
 SimCounters Simulation::counters() const {
   return {emitter_->emitted(), solver_->alive(), solver_->exited(), emitter_->refused()};
+}
+
+double Simulation::soot_per_particle_kg() const {
+  const int64_t alive = solver_->alive();
+  return alive > 0 ? soot_.in_room_kg / static_cast<double>(alive) : 0.0;
+}
+
+std::vector<FireReading> Simulation::fires() const {
+  std::vector<FireReading> out;
+  out.reserve(fires_.size());
+  for (size_t f = 0; f < fires_.size(); ++f) {
+    const FireState& fire = fires_[f];
+    FireReading r;
+    r.name = fire.name;
+    r.physical = fire.spec.has_value();
+    if (r.physical) {
+      r.hrr_kw = fire.hrr_kw;
+      r.burning = fire.hrr_kw > 0.0;
+      r.emission_particles_per_s = fire.rate_per_s;
+      r.production = fire.production;
+    } else {
+      r.burning = emitter_->burning(f);
+      r.emission_particles_per_s = r.burning ? emitter_->rate(f) : 0.0;
+    }
+    out.push_back(std::move(r));
+  }
+  return out;
 }
 
 }  // namespace smoke::sim

@@ -1,23 +1,44 @@
 // Simulation: one room's smoke, stepped on simulated time. Owns the cell map, the emitter and a
-// solver backend, plays the scenario's timed events, and offers the live controls the server
-// and the scenario scripts use (fires, openings).
+// solver backend, drives the fires' physics, plays the scenario's timed events, and offers the
+// live controls the server and the scenario scripts use (fires, openings).
 //
 //   absl::StatusOr<std::unique_ptr<Simulation>> sim = Simulation::Create(scenario);
 //   while ((*sim)->time_s() < 60.0) RETURN_IF_ERROR((*sim)->Step());
 //
-// Step order: events due by the start of the step are applied (in file order), the fires emit,
-// the solver steps, time advances by dt. A room with no particles and no burning fire skips the
-// solver entirely. Not thread-safe: one owner at a time (the server gives each room one).
+// Step order: events due by the start of the step are applied (in file order); each physical
+// fire's HRR at the middle of the step sets, through its plume (physics/smoke_source.h), how
+// many particles it emits (volume flow * rho0 / h^3), the temperature they are born with and
+// the soot it adds; the solver steps; time advances by dt. Every few steps (kInterfaceEvery_s)
+// the smoke-layer interface the plumes entrain up to is re-read from the density grid. A room
+// with no particles and no burning fire skips the solver entirely.
+//
+// The interface the plumes entrain up to is the smoke's own extent, the model's layer height at
+// half the target density (vertical_profile.h): a particle stands for h^3 / rho0 of smoke, so
+// above it the cells are at least half full. (The reported, FDS-comparable interface is the
+// soot half-max height of RoomObserver.)
+//
+// Soot: the room's soot is one well-mixed pool shared equally by its particles (the plume
+// stirs the layer it rises into, as a two-zone model assumes), so a cell holds
+// count * soot_per_particle_kg() of it. The bookkeeping is exact: soot produced = soot in the
+// room + soot that left, where each particle that leaves takes its share. Soot produced while
+// no particle is alive waits in the pool for the next ones.
+//
+// Not thread-safe: one owner at a time (the server gives each room one).
 #ifndef SMOKE_SERVER_SIM_SIMULATION_H_
 #define SMOKE_SERVER_SIM_SIMULATION_H_
 
 #include <cstdint>
 #include <memory>
-#include "absl/strings/string_view.h"
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
+#include "server/physics/fire_spec.h"
+#include "server/physics/smoke_source.h"
+#include "server/sim/birth_ledger.h"
 #include "server/sim/cell_map.h"
 #include "server/sim/emitter.h"
 #include "server/sim/model_params.h"
@@ -32,6 +53,25 @@ struct SimCounters {
   int64_t exited = 0;
   int64_t refused = 0;  // not emitted because the room was at its particle budget
 };
+
+struct SootBudget {
+  double produced_kg = 0.0;  // by every fire since the start
+  double in_room_kg = 0.0;   // carried by the particles alive (or waiting for some)
+  double exited_kg = 0.0;    // taken out through openings by the particles that left
+};
+
+// One fire at the current instant.
+struct FireReading {
+  std::string name;
+  bool physical = false;  // has an HRR curve (else a bare model source)
+  bool burning = false;
+  double hrr_kw = 0.0;     // 0 for a bare source
+  double emission_particles_per_s = 0.0;
+  physics::SmokeProduction production;  // the last step's (zeros for a bare source)
+};
+
+// The smoke-layer interface the plumes entrain up to is re-read this often (simulated seconds).
+inline constexpr double kInterfaceEvery_s = 0.5;
 
 class Simulation {
  public:
@@ -50,34 +90,70 @@ class Simulation {
   double time_s() const { return static_cast<double>(step_) * params_.dt_s; }
   uint64_t step_index() const { return step_; }
   SimCounters counters() const;
+  const SootBudget& soot() const { return soot_; }
+  // The soot each living particle carries (kg); 0 with no particles.
+  double soot_per_particle_kg() const;
+  // The interface the plumes currently entrain up to (m above the floor), as of the last
+  // re-read; the room height before there is a layer.
+  double interface_height_m() const { return interface_m_; }
+  // Temperature rise (K) each particle was born with, by id (see birth_ledger.h).
+  const BirthLedger& births() const { return ledger_; }
+  int64_t next_serial() const { return emitter_->emitted(); }
+  std::vector<FireReading> fires() const;
 
   const CellMap& cells() const { return *cells_; }
   const ModelParams& params() const { return params_; }
   const Solver& solver() const { return *solver_; }
   Solver& solver() { return *solver_; }
 
-  // Live controls; NotFound for unknown names, InvalidArgument for bad values.
-  absl::Status IgniteFire(absl::string_view fire) { return emitter_->Ignite(fire); }
-  absl::Status ExtinguishFire(absl::string_view fire) { return emitter_->Extinguish(fire); }
-  absl::Status SetFireRate(absl::string_view fire, double particles_per_s) {
-    return emitter_->SetRate(fire, particles_per_s);
-  }
+  // Live controls, effective from the current time; NotFound for unknown names,
+  // InvalidArgument for bad values, FailedPrecondition for a control that does not fit the fire
+  // (an HRR for a bare source, a particle rate for a physical fire). Igniting a burning fire or
+  // extinguishing an extinguished one changes nothing. A re-ignited physical fire restarts its
+  // curve; an extinguished one decays over `decay_s` (default: the fire's extinguish_decay_s).
+  absl::Status IgniteFire(absl::string_view fire);
+  absl::Status ExtinguishFire(absl::string_view fire, std::optional<double> decay_s = {});
+  absl::Status SetFireHrr(absl::string_view fire, double hrr_kw);
+  absl::Status SetFireRate(absl::string_view fire, double particles_per_s);
   absl::Status SetOpening(absl::string_view opening, bool open) {
     return cells_->SetOpening(opening, open);
   }
 
  private:
+  // A fire's physics state; bare sources have no spec.
+  struct FireState {
+    std::string name;
+    double base_y_m = 0.0;
+    std::optional<physics::FireSpec> spec;
+    // The curve in force, in its own time (t - origin_s); nullopt until first ignited.
+    std::optional<physics::HrrCurve> curve;
+    double origin_s = 0.0;
+    double hrr_kw = 0.0;  // at the middle of the last step
+    double rate_per_s = 0.0;
+    physics::SmokeProduction production;
+  };
+
   Simulation() = default;
   absl::Status ApplyEvent(const smoke::v1::Event& event);
+  absl::StatusOr<FireState*> FindPhysical(absl::string_view fire, absl::string_view control);
+  // Sets every physical fire's emission for the step that starts now; returns the soot made.
+  double DriveFires();
+  absl::Status RefreshInterface();
 
   ModelParams params_;
   std::unique_ptr<CellMap> cells_;  // heap-held: the solver and emitter keep references
   std::unique_ptr<Emitter> emitter_;
   std::unique_ptr<Solver> solver_;
+  std::vector<FireState> fires_;  // scenario order, as the emitter's sources
   std::vector<smoke::v1::Event> events_;
   size_t next_event_ = 0;
   uint64_t step_ = 0;
+  uint64_t interface_every_steps_ = 1;
+  double interface_m_ = 0.0;
+  SootBudget soot_;
+  BirthLedger ledger_;
   EmissionPlan births_;  // the step's plan, reused
+  std::vector<uint32_t> counts_;  // RefreshInterface's scratch
 };
 
 }  // namespace smoke::sim

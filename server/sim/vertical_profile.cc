@@ -1,5 +1,7 @@
 #include "server/sim/vertical_profile.h"
 
+#include <algorithm>
+
 namespace smoke::sim {
 
 std::vector<double> VerticalProfile(const CellMap& cells, const std::vector<uint32_t>& counts) {
@@ -37,6 +39,16 @@ double LayerHeight(const std::vector<double>& profile, double cell_size_m, doubl
     }
   }
   return 0.0;
+}
+
+double FractionOfMaxHeight(const std::vector<double>& profile, double cell_size_m,
+                           double fraction, double min_maximum) {
+  double maximum = 0.0;
+  for (const double v : profile) maximum = std::max(maximum, v);
+  if (profile.empty() || !(maximum >= min_maximum) || !(maximum > 0.0)) {
+    return cell_size_m * static_cast<double>(profile.size());
+  }
+  return LayerHeight(profile, cell_size_m, fraction * maximum);
 }
 
 }  // namespace smoke::sim

@@ -11,8 +11,9 @@
 // (the row right under a ceiling jet, say) are skipped, so they do not hide the layer below.
 //
 // The model's own interface uses half the target density, kLayerThresholdOfTarget * rho0: a
-// cell at rho0 is full of smoke, so this is where the cells are half full. (Fire physics adds
-// the soot-based interface of the FDS reference, the same scan at half the soot maximum.)
+// cell at rho0 is full of smoke, so this is where the cells are half full. The fire-physics
+// interface (the FDS reference's z_soot50_mean_profile_m) is the same scan at a fraction of the
+// profile's own maximum: FractionOfMaxHeight.
 #ifndef SMOKE_SERVER_SIM_VERTICAL_PROFILE_H_
 #define SMOKE_SERVER_SIM_VERTICAL_PROFILE_H_
 
@@ -30,6 +31,11 @@ std::vector<double> VerticalProfile(const CellMap& cells, const std::vector<uint
 
 // Height in metres (0 .. room height) where `profile` falls below `threshold`; see above.
 double LayerHeight(const std::vector<double>& profile, double cell_size_m, double threshold);
+
+// LayerHeight at `fraction` of the profile's maximum; the room height while that maximum is
+// below `min_maximum` (no smoke worth a layer yet).
+double FractionOfMaxHeight(const std::vector<double>& profile, double cell_size_m,
+                           double fraction, double min_maximum);
 
 }  // namespace smoke::sim
 

@@ -72,14 +72,30 @@ absl::StatusOr<SimRunner> SimRunner::Create(const SimRunOptions& options) {
                                absl::StrCat(options.out_dir, ": cannot create the directory"));
   }
   const std::filesystem::path out(options.out_dir);
-  absl::StatusOr<report::CsvWriter> layer_csv = report::CsvWriter::Open(
-      (out / "layer.csv").string(), {"time_s", "particles", "exited", "layer_height_m"});
+  std::vector<std::string> layer_columns = {
+      "time_s",         "particles",           "exited",
+      "layer_height_m", "layer_height_thermal_m", "upper_temperature_c",
+      "lower_temperature_c", "soot_in_room_kg", "soot_exited_kg"};
+  for (const smoke::v1::Fire& fire : scenario->fires()) {
+    layer_columns.push_back(absl::StrCat(fire.name(), "_hrr_kw"));
+  }
+  for (const smoke::v1::Probe& probe : scenario->probes()) {
+    for (const char* column : {"_soot_kg_m3", "_visibility_m", "_optical_density_per_m",
+                               "_temperature_c", "_detector"}) {
+      layer_columns.push_back(absl::StrCat(probe.name(), column));
+    }
+  }
+  absl::StatusOr<report::CsvWriter> layer_csv =
+      report::CsvWriter::Open((out / "layer.csv").string(), layer_columns);
   if (!layer_csv.ok()) return layer_csv.status();
   absl::StatusOr<report::CsvWriter> profile_csv = report::CsvWriter::Open(
-      (out / "profile.csv").string(), {"time_s", "y_m", "particles_per_cell"});
+      (out / "profile.csv").string(),
+      {"time_s", "y_m", "particles_per_cell", "soot_kg_m3", "temperature_c"});
   if (!profile_csv.ok()) return profile_csv.status();
 
-  SimRunner runner(options, *std::move(sim), *std::move(layer_csv), *std::move(profile_csv));
+  auto observer = std::make_unique<sim::RoomObserver>(scenario->probes(), (*sim)->cells());
+  SimRunner runner(options, *std::move(sim), std::move(observer), *std::move(layer_csv),
+                   *std::move(profile_csv));
   runner.series_.cell_size_m = runner.sim_->cells().cell_size_m();
   return runner;
 }
@@ -100,36 +116,47 @@ std::vector<uint64_t> SimRunner::SampleSteps() const {
 }
 
 absl::Status SimRunner::TakeSample() {
-  std::vector<uint32_t> counts;
-  if (absl::Status s = sim_->solver().ReadDensity(&counts); !s.ok()) return s;
-  const sim::CellMap& cells = sim_->cells();
-  std::vector<double> profile = sim::VerticalProfile(cells, counts);
-  const double cell_m = cells.cell_size_m();
-  const double layer_m =
-      sim::LayerHeight(profile, cell_m,
-                       sim::kLayerThresholdOfTarget * sim_->params().target_particles_per_cell);
-  const sim::SimCounters counters = sim_->counters();
-  const Sample sample{sim_->time_s(), counters.alive, counters.exited, layer_m};
-
-  const std::string time = absl::StrFormat("%.3f", sample.time_s);
-  if (absl::Status s = layer_csv_.WriteRow({time, absl::StrCat(sample.particles),
-                                            absl::StrCat(sample.exited),
-                                            absl::StrFormat("%.4f", sample.layer_height_m)});
-      !s.ok()) {
-    return s;
+  absl::StatusOr<sim::RoomObservation> seen = observer_->Observe(*sim_);
+  if (!seen.ok()) return seen.status();
+  const std::string time = absl::StrFormat("%.3f", seen->time_s);
+  std::vector<std::string> row = {time,
+                                  absl::StrCat(seen->counters.alive),
+                                  absl::StrCat(seen->counters.exited),
+                                  absl::StrFormat("%.4f", seen->layer_height_m),
+                                  absl::StrFormat("%.4f", seen->layer_height_thermal_m),
+                                  absl::StrFormat("%.2f", seen->upper_temperature_c),
+                                  absl::StrFormat("%.2f", seen->lower_temperature_c),
+                                  absl::StrFormat("%.6g", seen->soot.in_room_kg),
+                                  absl::StrFormat("%.6g", seen->soot.exited_kg)};
+  for (const sim::FireReading& fire : seen->fires) {
+    row.push_back(absl::StrFormat("%.2f", fire.hrr_kw));
   }
-  for (size_t j = 0; j < profile.size(); ++j) {
-    const double y_m = (static_cast<double>(j) + 0.5) * cell_m;
+  for (const sim::ProbeObservation& probe : seen->probes) {
+    row.push_back(absl::StrFormat("%.6g", probe.soot_kg_m3));
+    row.push_back(absl::StrFormat("%.4f", probe.visibility_m));
+    row.push_back(absl::StrFormat("%.6g", probe.optical_density_per_m));
+    row.push_back(absl::StrFormat("%.2f", probe.temperature_c));
+    row.push_back(probe.detector_activated ? "1" : "0");
+  }
+  if (absl::Status s = layer_csv_.WriteRow(row); !s.ok()) return s;
+  std::vector<double> profile;
+  profile.reserve(seen->profile.size());
+  for (const sim::ProfileLayer& layer : seen->profile) {
     if (absl::Status s = profile_csv_.WriteRow(
-            {time, absl::StrFormat("%.4f", y_m), absl::StrFormat("%.4f", profile[j])});
+            {time, absl::StrFormat("%.4f", layer.y_m),
+             absl::StrFormat("%.4f", layer.particles_per_cell),
+             absl::StrFormat("%.6g", layer.soot_kg_m3),
+             absl::StrFormat("%.2f", layer.temperature_c)});
         !s.ok()) {
       return s;
     }
+    profile.push_back(layer.particles_per_cell);
   }
-  series_.times_s.push_back(sample.time_s);
+  series_.times_s.push_back(seen->time_s);
   series_.profiles.push_back(std::move(profile));
-  series_.layer_height_m.push_back(sample.layer_height_m);
-  samples_.push_back(sample);
+  series_.layer_height_m.push_back(seen->layer_height_m);
+  seen->profile.clear();
+  samples_.push_back(*std::move(seen));
   return absl::OkStatus();
 }
 
@@ -175,14 +202,34 @@ absl::Status SimRunner::Run(std::ostream& table, std::ostream& progress) {
   if (absl::Status s = report::WriteProfilePlotPng(series_, png_path); !s.ok()) return s;
   const double wall_s = SecondsSince(start);
 
-  table << absl::StreamFormat("%10s %10s %10s %16s\n", "time_s", "particles", "exited",
-                              "layer_height_m");
+  table << absl::StreamFormat("%8s %9s %8s %9s %9s %8s", "time_s", "particles", "exited",
+                              "layer_m", "thermal_m", "upper_c");
+  for (const sim::ProbeObservation& probe : samples_.front().probes) {
+    table << absl::StreamFormat(" %16s", absl::StrCat(probe.name, "_vis_m"));
+  }
+  table << "\n";
   for (size_t i = 0; i < samples_.size(); ++i) {
     if (i % 10 != 0 && i + 1 != samples_.size()) continue;
-    const Sample& s = samples_[i];
-    table << absl::StreamFormat("%10.1f %10d %10d %16.3f\n", s.time_s, s.particles, s.exited,
-                                s.layer_height_m);
+    const sim::RoomObservation& s = samples_[i];
+    table << absl::StreamFormat("%8.1f %9d %8d %9.3f %9.3f %8.1f", s.time_s, s.counters.alive,
+                                s.counters.exited, s.layer_height_m, s.layer_height_thermal_m,
+                                s.upper_temperature_c);
+    for (const sim::ProbeObservation& probe : s.probes) {
+      table << absl::StreamFormat(" %16.2f", probe.visibility_m);
+    }
+    table << "\n";
   }
+  for (const sim::ProbeObservation& probe : samples_.back().probes) {
+    if (probe.detector_activated_s.has_value()) {
+      table << absl::StreamFormat("detector at %s activated at %.1f s\n", probe.name,
+                                  *probe.detector_activated_s);
+    } else {
+      table << absl::StreamFormat("detector at %s did not activate\n", probe.name);
+    }
+  }
+  const sim::SootBudget& soot = samples_.back().soot;
+  table << absl::StreamFormat("soot: %.4g kg produced, %.4g kg in the room, %.4g kg left\n",
+                              soot.produced_kg, soot.in_room_kg, soot.exited_kg);
   table << absl::StreamFormat(
       "simulated %.1f s in %.2f s wall (stepping %.2f s): %.2f simulated s per wall s, "
       "%.3g particle-steps/s, backend %s; outputs in %s\n",

@@ -1,14 +1,21 @@
 // SimRunner: the body of the `smoke-sim` tool. Plays one scenario file offline for a given
 // simulated time and writes what an instructor or a model developer looks at:
 //
-//   <out>/layer.csv    time_s,particles,exited,layer_height_m          one row per sample
-//   <out>/profile.csv  time_s,y_m,particles_per_cell                   one row per layer per sample
-//   <out>/profile.png  the profile over time as a heat map (png_plot.h)
+//   <out>/layer.csv    one row per sample:
+//       time_s, particles, exited, layer_height_m, layer_height_thermal_m,
+//       upper_temperature_c, lower_temperature_c, soot_in_room_kg, soot_exited_kg,
+//       <fire>_hrr_kw for each fire, then for each probe <probe>_soot_kg_m3,
+//       <probe>_visibility_m, <probe>_optical_density_per_m, <probe>_temperature_c,
+//       <probe>_detector (0 or 1)
+//   <out>/profile.csv  time_s,y_m,particles_per_cell,soot_kg_m3,temperature_c   one row per
+//                      cell layer per sample
+//   <out>/profile.png  the particle profile over time as a heat map (png_plot.h)
 //
 // Samples are taken at t = 0, every sample_every_s (rounded to the nearest step) and at the end.
 // particles is the number alive in the room, exited the number that left through openings so
-// far, y_m a layer's cell-centre height, particles_per_cell its mean count per free cell
-// (sim::VerticalProfile) and layer_height_m sim::LayerHeight of that profile.
+// far; every other column is a sim::RoomObservation field (room_observer.h defines them: the
+// soot half-max interface, the Janssens-Tran thermal interface, horizontal means per layer,
+// probe readings over the 3x3x3 cells around the probe).
 //
 //   absl::StatusOr<SimRunner> runner = SimRunner::Create(options);   // input errors
 //   if (!runner.ok()) ...exit 2...
@@ -30,6 +37,7 @@
 #include "absl/strings/string_view.h"
 #include "server/report/csv_writer.h"
 #include "server/report/png_plot.h"
+#include "server/sim/room_observer.h"
 #include "server/sim/simulation.h"
 #include "smoke/v1/scenario.pb.h"
 
@@ -66,17 +74,13 @@ class SimRunner {
   absl::Status Run(std::ostream& table, std::ostream& progress);
 
  private:
-  struct Sample {
-    double time_s;
-    int64_t particles;
-    int64_t exited;
-    double layer_height_m;
-  };
 
   SimRunner(SimRunOptions options, std::unique_ptr<sim::Simulation> sim,
-            report::CsvWriter layer_csv, report::CsvWriter profile_csv)
+            std::unique_ptr<sim::RoomObserver> observer, report::CsvWriter layer_csv,
+            report::CsvWriter profile_csv)
       : options_(std::move(options)),
         sim_(std::move(sim)),
+        observer_(std::move(observer)),
         layer_csv_(std::move(layer_csv)),
         profile_csv_(std::move(profile_csv)) {}
 
@@ -86,10 +90,11 @@ class SimRunner {
 
   SimRunOptions options_;
   std::unique_ptr<sim::Simulation> sim_;
+  std::unique_ptr<sim::RoomObserver> observer_;  // reads sim_'s cells
   report::CsvWriter layer_csv_;
   report::CsvWriter profile_csv_;
   report::ProfileSeries series_;
-  std::vector<Sample> samples_;
+  std::vector<sim::RoomObservation> samples_;  // profiles dropped (they are in series_)
 };
 
 }  // namespace smoke::tools

@@ -191,12 +191,13 @@ TEST(HrrCurveTest, EventsRejectBadTimesAndWrongState) {
 
   SMOKE_ASSERT_OK_AND_ASSIGN(HrrCurve out, burning.Extinguish(10.0, 5.0));
   EXPECT_THAT(out.Extinguish(20.0, 5.0), StatusIs(kState, "already extinguished"));
-  EXPECT_THAT(out.Reignite(10.0), StatusIs(kBad, "reignite_s"));
+  EXPECT_THAT(out.Reignite(10.0), IsOk());  // an equal time takes effect right after
   EXPECT_THAT(out.Reignite(5.0), StatusIs(kBad, "reignite_s"));
   EXPECT_THAT(out.Reignite(kNaN), StatusIs(kBad, "reignite_s"));
 
   SMOKE_ASSERT_OK_AND_ASSIGN(HrrCurve again, out.Reignite(30.0));
-  EXPECT_THAT(again.Extinguish(30.0, 1.0), StatusIs(kBad, "extinguish_s"));
+  EXPECT_THAT(again.Extinguish(29.0, 1.0), StatusIs(kBad, "extinguish_s"));
+  EXPECT_THAT(again.Extinguish(30.0, 1.0), IsOk());
   EXPECT_THAT(again.Extinguish(31.0, 1.0), IsOk());
 }
 

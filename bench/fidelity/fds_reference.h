@@ -1,0 +1,52 @@
+// FdsReference: the FDS results of one reference case (shared/reference/fds/<case>/, whose
+// README defines every column), read from its CSV files, as time series to compare with.
+//
+//   absl::StatusOr<FdsReference> fds = FdsReference::Load("../shared/reference/fds/door");
+//   double z = fds->soot50_m.At(60.0);  // linear between the FDS output times
+//
+// Errors: NotFound for a missing file, DataLoss for a malformed one (file:line and the column).
+#ifndef SMOKE_BENCH_FIDELITY_FDS_REFERENCE_H_
+#define SMOKE_BENCH_FIDELITY_FDS_REFERENCE_H_
+
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+
+namespace smoke::bench {
+
+// A sampled time series, times strictly increasing.
+struct Series {
+  std::vector<double> t_s;
+  std::vector<double> value;
+  // Linear interpolation; the end values hold outside the range. NaN when empty.
+  double At(double t) const;
+  // The first time the series falls below `threshold` (linear between samples); NaN if never.
+  double FirstBelow(double threshold) const;
+};
+
+struct FdsReference {
+  std::string name;
+  Series soot50_m;        // layer_height.csv z_soot50_mean_profile_m
+  Series zint_locmean_m;  // layer_height.csv z_int_locmean_m (FDS LAYER HEIGHT, mean of 3)
+  Series zint_mean_t_m;   // layer_height.csv z_int_of_mean_T_profile_m
+  Series upper_c;         // layer_temperature.csv, mean of T_upper_loc1..3_C
+  Series visibility_m[2];  // visibility.csv visibility_loc1_m, visibility_loc2_m
+  Series soot_head_kg_m3[2];  // visibility.csv soot_head_loc1_kg_m3, soot_head_loc2_kg_m3
+  Series soot_in_room_kg;  // room_totals.csv soot_mass_in_room_kg
+
+  static absl::StatusOr<FdsReference> Load(const std::string& case_dir);
+};
+
+// A numeric CSV file: a header line of column names, then rows of numbers.
+struct NumericCsv {
+  std::vector<std::string> columns;
+  std::vector<std::vector<double>> rows;
+  static absl::StatusOr<NumericCsv> Read(const std::string& path);
+  // The column called `name`; NotFound if absent.
+  absl::StatusOr<std::vector<double>> Column(const std::string& name) const;
+};
+
+}  // namespace smoke::bench
+
+#endif  // SMOKE_BENCH_FIDELITY_FDS_REFERENCE_H_

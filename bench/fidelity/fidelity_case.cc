@@ -1,0 +1,93 @@
+#include "bench/fidelity/fidelity_case.h"
+
+#include <chrono>
+#include <cmath>
+#include <memory>
+
+#include "server/backends/backend_factory.h"
+#include "server/scenario/scenario_validator.h"
+#include "server/sim/room_observer.h"
+#include "server/sim/simulation.h"
+
+namespace smoke::bench {
+namespace {
+
+double FirstBelow(const std::vector<FidelitySample>& samples, int probe, double threshold) {
+  Series s;
+  for (const FidelitySample& x : samples) {
+    s.t_s.push_back(x.t_s);
+    s.value.push_back(x.visibility_m[probe]);
+  }
+  return s.FirstBelow(threshold);
+}
+
+}  // namespace
+
+absl::StatusOr<FidelityResult> RunFidelityCase(const smoke::v1::Scenario& scenario,
+                                               const FdsReference& fds,
+                                               const FidelityOptions& options) {
+  if (absl::Status st = scenario::ValidateScenario(scenario); !st.ok()) return st;
+  int probe_index[2] = {-1, -1};
+  for (int p = 0; p < scenario.probes_size(); ++p) {
+    if (scenario.probes(p).name() == "head_loc1") probe_index[0] = p;
+    if (scenario.probes(p).name() == "head_loc2") probe_index[1] = p;
+  }
+  if (probe_index[0] < 0 || probe_index[1] < 0) {
+    return absl::FailedPreconditionError(
+        "the scenario needs probes named head_loc1 and head_loc2 (the FDS visibility devices)");
+  }
+  sim::SolverOptions solver_options(options.threads);
+  solver_options.factory = backends::AnySolverFactory();
+  absl::StatusOr<std::unique_ptr<sim::Simulation>> sim =
+      sim::Simulation::Create(scenario, solver_options);
+  if (!sim.ok()) return sim.status();
+  sim::RoomObserver observer(scenario.probes(), (*sim)->cells());
+
+  FidelityResult result;
+  result.backend = (*sim)->solver().name().data();
+  result.room_height_m = (*sim)->cells().ny() * static_cast<double>((*sim)->cells().cell_size_m());
+  const auto start = std::chrono::steady_clock::now();
+  for (double t = 0.0;; t += options.sample_every_s) {
+    if (absl::Status st = (*sim)->RunUntil(t); !st.ok()) return st;
+    absl::StatusOr<sim::RoomObservation> seen = observer.Observe(**sim);
+    if (!seen.ok()) return seen.status();
+    FidelitySample s;
+    s.t_s = seen->time_s;
+    s.layer_m = seen->layer_height_m;
+    s.thermal_m = seen->layer_height_thermal_m;
+    s.upper_c = seen->upper_temperature_c;
+    for (int i = 0; i < 2; ++i) {
+      const sim::ProbeObservation& probe = seen->probes[static_cast<size_t>(probe_index[i])];
+      s.visibility_m[i] = probe.visibility_m;
+      s.soot_head_kg_m3[i] = probe.soot_kg_m3;
+    }
+    s.soot_in_room_kg = seen->soot.in_room_kg;
+    s.particles = seen->counters.alive;
+    result.samples.push_back(s);
+    if (t + 0.5 * options.sample_every_s > options.duration_s) break;
+  }
+  result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.speed = result.samples.back().t_s / result.wall_s;
+
+  double layer_sq = 0.0, thermal_sq = 0.0;
+  int n = 0;
+  for (const FidelitySample& s : result.samples) {
+    if (s.t_s < 1.0) continue;
+    layer_sq += std::pow(s.layer_m - fds.soot50_m.At(s.t_s), 2.0);
+    thermal_sq += std::pow(s.thermal_m - fds.zint_locmean_m.At(s.t_s), 2.0);
+    ++n;
+  }
+  result.layer_rmse_m = n > 0 ? std::sqrt(layer_sq / n) : 0.0;
+  result.thermal_rmse_m = n > 0 ? std::sqrt(thermal_sq / n) : 0.0;
+  for (int i = 0; i < 2; ++i) {
+    result.ours_vis10_s[i] = FirstBelow(result.samples, i, 10.0);
+    result.fds_vis10_s[i] = fds.visibility_m[i].FirstBelow(10.0);
+  }
+  const FidelitySample& last = result.samples.back();
+  result.ours_end_soot_kg_m3 = 0.5 * (last.soot_head_kg_m3[0] + last.soot_head_kg_m3[1]);
+  result.fds_end_soot_kg_m3 =
+      0.5 * (fds.soot_head_kg_m3[0].At(last.t_s) + fds.soot_head_kg_m3[1].At(last.t_s));
+  return result;
+}
+
+}  // namespace smoke::bench

@@ -1,0 +1,67 @@
+// Fidelity case: one FDS reference case run by our model and scored against FDS, the body of
+// bench_fidelity and of bench_pareto's error axis.
+//
+//   absl::StatusOr<FidelityResult> r = RunFidelityCase(scenario, fds, {.duration_s = 180});
+//   r->layer_rmse_m ...
+//
+// The scenario's probes named head_loc1 and head_loc2 stand for the FDS visibility devices
+// (visibility.csv loc1, loc2); each is read as sim::RoomObserver reads probes.
+//
+// Scores (the targets in brackets):
+//   * layer_rmse_m: RMSE of our layer_height_m against FDS z_soot50_mean_profile_m, over the
+//     samples from the first second to the end [<= 10 % of the room height];
+//   * vis10_s[i]: the first time visibility at probe i falls below 10 m, ours and FDS's
+//     [within 15 %];
+//   * end soot at 1.8 m: the mean of the two probes at the end [within 25 %];
+//   * speed: simulated seconds per wall second of stepping and observing [>= 100].
+#ifndef SMOKE_BENCH_FIDELITY_FIDELITY_CASE_H_
+#define SMOKE_BENCH_FIDELITY_FIDELITY_CASE_H_
+
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "bench/fidelity/fds_reference.h"
+#include "smoke/v1/scenario.pb.h"
+
+namespace smoke::bench {
+
+struct FidelityOptions {
+  double duration_s = 180.0;
+  double sample_every_s = 1.0;
+  int threads = 0;
+};
+
+struct FidelitySample {
+  double t_s = 0.0;
+  double layer_m = 0.0;
+  double thermal_m = 0.0;
+  double upper_c = 0.0;
+  double visibility_m[2] = {0.0, 0.0};
+  double soot_head_kg_m3[2] = {0.0, 0.0};
+  double soot_in_room_kg = 0.0;
+  int64_t particles = 0;
+};
+
+struct FidelityResult {
+  std::vector<FidelitySample> samples;
+  double room_height_m = 0.0;
+  double layer_rmse_m = 0.0;
+  double thermal_rmse_m = 0.0;  // against FDS z_int_locmean_m
+  double ours_vis10_s[2] = {0.0, 0.0};  // NaN: never below 10 m
+  double fds_vis10_s[2] = {0.0, 0.0};
+  double ours_end_soot_kg_m3 = 0.0;
+  double fds_end_soot_kg_m3 = 0.0;
+  double wall_s = 0.0;
+  double speed = 0.0;  // simulated s per wall s
+  const char* backend = "";
+};
+
+// Errors: an invalid scenario (InvalidArgument), a backend this machine lacks (Unavailable), a
+// solver failure; FailedPrecondition when the scenario lacks the head_loc1 / head_loc2 probes.
+absl::StatusOr<FidelityResult> RunFidelityCase(const smoke::v1::Scenario& scenario,
+                                               const FdsReference& fds,
+                                               const FidelityOptions& options);
+
+}  // namespace smoke::bench
+
+#endif  // SMOKE_BENCH_FIDELITY_FIDELITY_CASE_H_

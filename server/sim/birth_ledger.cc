@@ -1,0 +1,42 @@
+#include "server/sim/birth_ledger.h"
+
+#include <algorithm>
+
+namespace smoke::sim {
+
+void BirthLedger::Add(int64_t first_serial, uint32_t count, float value) {
+  if (count == 0) return;
+  // Merge with the previous burst when it continues it with the same value (a steady fire).
+  if (!entries_.empty()) {
+    Entry& last = entries_.back();
+    if (last.value == value && last.first_serial + last.count == first_serial &&
+        last.count <= UINT32_MAX - count) {
+      last.count += count;
+      return;
+    }
+  }
+  entries_.push_back({first_serial, count, value});
+}
+
+int64_t BirthLedger::Serial(uint32_t id, int64_t next_serial) {
+  const uint32_t back = static_cast<uint32_t>(next_serial) - id;  // mod 2^32
+  return next_serial - static_cast<int64_t>(back == 0 ? (uint64_t{1} << 32) : back);
+}
+
+float BirthLedger::Lookup(uint32_t id, int64_t next_serial) const {
+  const int64_t serial = Serial(id, next_serial);
+  auto it = std::upper_bound(entries_.begin(), entries_.end(), serial,
+                             [](int64_t s, const Entry& e) { return s < e.first_serial; });
+  if (it == entries_.begin()) return 0.0f;
+  --it;
+  return serial < it->first_serial + it->count ? it->value : 0.0f;
+}
+
+void BirthLedger::Prune(int64_t oldest_alive_serial) {
+  auto keep = std::find_if(entries_.begin(), entries_.end(), [&](const Entry& e) {
+    return e.first_serial + e.count > oldest_alive_serial;
+  });
+  entries_.erase(entries_.begin(), keep);
+}
+
+}  // namespace smoke::sim

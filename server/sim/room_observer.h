@@ -1,0 +1,106 @@
+// RoomObserver: what a room's smoke means to the people in it, read from a Simulation at one
+// instant: soot and temperature per cell layer, the layer interface (soot-based, as the FDS
+// reference's z_soot50, and thermal, as FDS's LAYER HEIGHT), the upper-layer temperature, and
+// per probe soot, visibility, optical density, temperature and smoke-detector state.
+//
+//   RoomObserver observer(scenario.probes(), sim->cells());
+//   absl::StatusOr<RoomObservation> now = observer.Observe(*sim);
+//
+// Fields, from the particles (docs/physics.md has the derivations):
+//   * soot of a cell = count * soot_per_particle / h^3 (the room's pool shared equally);
+//   * temperature rise of a cell = sum over its particles of (birth rise * heat) / max(count,
+//     rho0): a particle carries its share of the plume's heat and cools as its heat decays, and
+//     a cell with fewer than rho0 particles is partly clear ambient air;
+//   * profiles are horizontal means over the free cells of each cell layer;
+//   * layer_height_m: the soot profile scanned down from the ceiling, where it first falls below
+//     half its maximum (linear between cell centres); the room height until the densest layer
+//     holds kLayerMinSootKgM3; 0 once even the lowest layer is above half;
+//   * layer_height_thermal_m / upper / lower temperature: Janssens-Tran (physics/two_zone.h) on
+//     the mean temperature profile;
+//   * a probe reads the mean over the free cells of the 3x3x3 block around its cell: at rho0 = 8
+//     a single cell's count has ~35 % Poisson noise, the block's ~7 %.
+// Detector activation is latched: the first observation at or over the threshold gives its
+// time, so its resolution is the interval between observations.
+//
+// Not thread-safe; Observe reads the solver (a GPU readback on the GPU backend).
+#ifndef SMOKE_SERVER_SIM_ROOM_OBSERVER_H_
+#define SMOKE_SERVER_SIM_ROOM_OBSERVER_H_
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "google/protobuf/repeated_field.h"
+#include "server/sim/cell_map.h"
+#include "server/sim/particle_set.h"
+#include "server/sim/simulation.h"
+#include "smoke/v1/scenario.pb.h"
+
+namespace smoke::sim {
+
+inline constexpr double kAmbientTemperatureC = 20.0;
+// A layer counts once its densest cell layer holds this much soot on average (kg/m^3): the FDS
+// reference's threshold for z_soot50 (below it FDS visibility sits at its 30 m cap).
+inline constexpr double kLayerMinSootKgM3 = 1e-5;
+
+struct ProfileLayer {
+  double y_m = 0.0;  // cell-centre height
+  double particles_per_cell = 0.0;
+  double soot_kg_m3 = 0.0;
+  double temperature_c = kAmbientTemperatureC;
+};
+
+struct ProbeObservation {
+  std::string name;
+  double particles_per_cell = 0.0;
+  double soot_kg_m3 = 0.0;
+  double temperature_c = kAmbientTemperatureC;
+  double visibility_m = 0.0;
+  double optical_density_per_m = 0.0;
+  double obscuration_percent_per_m = 0.0;
+  bool detector_activated = false;
+  std::optional<double> detector_activated_s;  // first observation at or over the threshold
+};
+
+struct RoomObservation {
+  double time_s = 0.0;
+  SimCounters counters;
+  SootBudget soot;
+  double layer_height_m = 0.0;
+  double layer_height_thermal_m = 0.0;
+  double upper_temperature_c = kAmbientTemperatureC;
+  double lower_temperature_c = kAmbientTemperatureC;
+  std::vector<ProfileLayer> profile;  // bottom first
+  std::vector<ProbeObservation> probes;  // scenario order
+  std::vector<FireReading> fires;
+};
+
+class RoomObserver {
+ public:
+  // `probes` (validated: inside the room, in free cells) are copied; `cells` is borrowed.
+  RoomObserver(const google::protobuf::RepeatedPtrField<smoke::v1::Probe>& probes,
+               const CellMap& cells);
+
+  // Errors: those of the solver's reads.
+  absl::StatusOr<RoomObservation> Observe(const Simulation& sim);
+
+ private:
+  struct Probe {
+    std::string name;
+    CellCoord cell;
+    double visibility_factor;
+    double detector_threshold_percent_per_m;
+    std::optional<double> activated_s;
+  };
+  const CellMap& cells_;
+  std::vector<Probe> probes_;
+  std::vector<uint32_t> counts_;  // scratch
+  ParticleSet particles_;         // scratch
+  std::vector<float> heat_sum_;   // scratch: per interior cell, sum of birth rise * heat
+};
+
+}  // namespace smoke::sim
+
+#endif  // SMOKE_SERVER_SIM_ROOM_OBSERVER_H_
