@@ -377,6 +377,7 @@ class GlesSolver final : public GpuSolver {
       const ShaderDefines defines = {
           {"SMOKE_SAMPLE_COUNT", absl::StrCat(tables_.sample_count)},
           {"SMOKE_NO_FLUX_WALLS", tables_.no_flux_walls ? "1" : "0"},
+          {"SMOKE_MIRROR_WALLS", tables_.mirror_walls ? "1" : "0"},
           {"SMOKE_HAS_OPENINGS", open ? "1" : "0"},
           {"SMOKE_HAS_OBSTACLES", obstacles ? "1" : "0"}};
       SMOKE_GPU_RETURN_IF_ERROR(Load("sim/particle_update.comp", defines, &variant));

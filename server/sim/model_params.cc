@@ -95,9 +95,12 @@ absl::StatusOr<ModelParams> ModelParams::FromSettings(const smoke::v1::SimSettin
     case smoke::v1::WALL_MODE_SATURATED:
       p.wall_mode = WallMode::kSaturated;
       break;
-    case smoke::v1::WALL_MODE_UNSPECIFIED:
     case smoke::v1::WALL_MODE_NO_FLUX:
       p.wall_mode = WallMode::kNoFlux;
+      break;
+    case smoke::v1::WALL_MODE_UNSPECIFIED:
+    case smoke::v1::WALL_MODE_MIRROR:
+      p.wall_mode = WallMode::kMirror;
       break;
     default:
       return Bad("wall_mode", "a known WallMode", s.wall_mode());

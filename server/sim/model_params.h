@@ -11,7 +11,7 @@
 namespace smoke::sim {
 
 enum class BiasMode { kMultiply, kBuoyant };
-enum class WallMode { kSaturated, kNoFlux };
+enum class WallMode { kSaturated, kNoFlux, kMirror };
 
 struct ModelParams {
   double dt_s = 0.05;
@@ -28,7 +28,7 @@ struct ModelParams {
   double sink_bias = 0.1;
   BiasMode bias_mode = BiasMode::kBuoyant;
   double overdense_slope = 1.0;
-  WallMode wall_mode = WallMode::kNoFlux;
+  WallMode wall_mode = WallMode::kMirror;
 
   static constexpr int64_t kMaxParticleBudget = 100'000'000;
   static constexpr double kMaxTargetParticlesPerCell = 1000.0;

@@ -25,7 +25,8 @@ ModelTables ModelTables::Build(const ModelParams& params) {
     }
     t.attraction[c] = static_cast<float>(f);
   }
-  t.no_flux_walls = params.wall_mode == WallMode::kNoFlux;
+  t.no_flux_walls = params.wall_mode != WallMode::kSaturated;
+  t.mirror_walls = params.wall_mode == WallMode::kMirror;
 
   t.sample_count = SampleCountForLevels(params.sample_levels);
   const double rise = params.rise_bias;

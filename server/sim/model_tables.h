@@ -14,6 +14,11 @@
 //   WallMode::kNoFlux: the last free cell on the sample's way into the wall (c + m s / level,
 //     m = level - 1 .. 0; at worst the particle's own cell): a zero-gradient wall that blocks
 //     smoke without pushing or pulling it, so a layer spreads along a ceiling at its own density.
+//   WallMode::kMirror (default): the mirror image in the wall. With the first solid step w
+//     (the wall between steps w - 1 and w), step `level` reads step 2w - 1 - level, which lies
+//     behind the particle's own cell when negative; if that cell is solid too, the last free
+//     one (w - 1). Also zero-gradient, and the rows next to a wall read their own density
+//     through it: with kNoFlux the second row from a ceiling never sees itself and packs.
 //
 // Bias, linear in heat h in [0, 1] for each sample j (up_j, down_j from SamplePattern):
 //   attract_j(h) = 1 + rise h up_j - rise/(1+rise) h down_j + sink (1 - h) down_j
@@ -41,7 +46,8 @@ struct ModelTables {
   static constexpr uint32_t kSolidCount = 0xFFFFFFFFu;
 
   std::vector<float> attraction;  // f by particle count; never empty
-  bool no_flux_walls = true;      // WallMode::kNoFlux
+  bool no_flux_walls = true;      // WallMode::kNoFlux or kMirror
+  bool mirror_walls = true;       // WallMode::kMirror
   std::array<float, kSampleCount> attract_base{};
   std::array<float, kSampleCount> attract_slope{};
   std::array<float, kSampleCount> repel_base{};
@@ -56,17 +62,22 @@ struct ModelTables {
     return attraction[count < attraction.size() ? count : attraction.size() - 1];
   }
   // f of sample j of a particle whose cell has grid value grid[0], for any grid layout:
-  // `at(m)` returns the grid value m steps of the sample's direction away from that cell.
+  // `at(m)` returns the grid value m steps of the sample's direction away from that cell, for m
+  // in [1 - level, level] (negative: the opposite direction; the 3-cell halo holds them).
   template <typename At>
   float SampleF(int level, const At& at) const {
     uint32_t count = at(level);
     if (count != kSolidCount) return F(count);
     if (!no_flux_walls) return -1.0f;
-    for (int m = level - 1; m > 0; --m) {
-      count = at(m);
+    // The first solid step; the wall lies just before it.
+    int wall = 1;
+    while (at(wall) != kSolidCount) ++wall;
+    if (mirror_walls) {
+      // The mirror image of step `level` in that wall; may lie behind the own cell (m < 0).
+      count = at(2 * wall - 1 - level);
       if (count != kSolidCount) return F(count);
     }
-    return F(at(0));
+    return F(at(wall - 1));
   }
 };
 

@@ -6,8 +6,10 @@
 //
 // Variants (defined by the loader after #version):
 //   SMOKE_SAMPLE_COUNT    26, 40 or 46 (sample levels 1, 2, 3)
-//   SMOKE_NO_FLUX_WALLS   1: a sample in a solid cell reads the last free cell on its ray
+//   SMOKE_NO_FLUX_WALLS   1: a sample in a solid cell reads a free cell (the wall rules below)
 //                         0: it reads f = -1 (WallMode::kSaturated)
+//   SMOKE_MIRROR_WALLS    1: the mirror image in the wall (WallMode::kMirror), else the last
+//                         free cell before the wall (WallMode::kNoFlux)
 //   SMOKE_HAS_OPENINGS    0: the map has no open cell, so no move can exit (and the host
 //                         skips the compaction)
 //   SMOKE_HAS_OBSTACLES   0: every interior cell is free, so a move's cell type follows from its
@@ -21,6 +23,9 @@
 #endif
 #ifndef SMOKE_NO_FLUX_WALLS
 #define SMOKE_NO_FLUX_WALLS 1
+#endif
+#ifndef SMOKE_MIRROR_WALLS
+#define SMOKE_MIRROR_WALLS 1
 #endif
 #ifndef SMOKE_HAS_OPENINGS
 #define SMOKE_HAS_OPENINGS 1
@@ -48,11 +53,13 @@ float SampleF(int own, int level, int step) {
   uint count = grid[own + level * step];
   if (count != SMOKE_SOLID_COUNT) return F(count);
 #if SMOKE_NO_FLUX_WALLS
-  for (int m = level - 1; m > 0; --m) {
-    count = grid[own + m * step];
-    if (count != SMOKE_SOLID_COUNT) return F(count);
-  }
-  return F(grid[own]);
+  int wall = 1;
+  while (grid[own + wall * step] != SMOKE_SOLID_COUNT) ++wall;
+#if SMOKE_MIRROR_WALLS
+  count = grid[own + (2 * wall - 1 - level) * step];
+  if (count != SMOKE_SOLID_COUNT) return F(count);
+#endif
+  return F(grid[own + (wall - 1) * step]);
 #else
   return -1.0;
 #endif
