@@ -9,6 +9,7 @@ packages=(
   libabsl-dev libzstd-dev libspng-dev
   libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri
   libgtest-dev libgmock-dev libbenchmark-dev
+  openssl
 )
 # Extra packages a caller needs on top (for example the fuzzing toolchain).
 if [[ $# -gt 0 ]]; then packages+=("$@"); fi

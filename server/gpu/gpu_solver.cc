@@ -100,6 +100,7 @@ class GlesSolver final : public GpuSolver {
     params_block_.cell_size_m = cells_.cell_size_m();
     params_block_.u_dt_m = static_cast<float>(params_.speed_scale_m_per_s * params_.dt_s);
     params_block_.dt_over_tau = static_cast<float>(params_.dt_s / params_.heat_decay_s);
+    params_block_.kick_m = static_cast<float>(params_.TurbulentKickM());
     params_block_.thin_factor = static_cast<float>(params_.thin_cooling_factor);
     params_block_.inv_rho0 = 1.0f / tables_.target_density;
     params_block_.padded_cells = static_cast<int>(cells_.padded_cells());
@@ -160,8 +161,12 @@ class GlesSolver final : public GpuSolver {
     const double splat_births_s = clock.Lap();
 
     BindAll();
+    params_block_.rng_seed_lo = static_cast<uint32_t>(params_.seed);
+    params_block_.rng_seed_hi = static_cast<uint32_t>(params_.seed >> 32);
+    params_block_.rng_a = static_cast<uint32_t>(steps_);
     SMOKE_GPU_RETURN_IF_ERROR(
         Run(update_programs_[has_openings_ ? 1 : 0][has_obstacles_ ? 1 : 0], 0, count, count));
+    ++steps_;
     const double update_s = clock.Lap();
 
     int64_t alive = count;
@@ -271,6 +276,7 @@ class GlesSolver final : public GpuSolver {
     SMOKE_GPU_RETURN_IF_ERROR(counters_.Write(0, &zero, sizeof(zero)));
     count_ = n;
     exited_ = 0;
+    steps_ = 0;
     if (cells_.version() != cells_version_) SMOKE_GPU_RETURN_IF_ERROR(UploadCellTypes());
     return RebuildGrid();
   }
@@ -445,6 +451,7 @@ class GlesSolver final : public GpuSolver {
   GlBuffer grid_, cell_types_, attraction_, samples_, uniforms_, counters_;
   mutable GlBuffer output_;  // read-back scratch
   StepParams params_block_{};
+  uint64_t steps_ = 0;  // Step calls that moved particles: the turbulent kicks' counter
   std::vector<float> staging_;
 
   int64_t capacity_ = 0;

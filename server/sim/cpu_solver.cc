@@ -74,6 +74,8 @@ class CpuSolver final : public Solver {
         tables_(ModelTables::Build(params)),
         pool_(threads),
         u_dt_(static_cast<float>(params.speed_scale_m_per_s * params.dt_s)),
+        kick_m_(static_cast<float>(params.TurbulentKickM())),
+        params_seed_(params.seed),
         dt_over_tau_(static_cast<float>(params.dt_s / params.heat_decay_s)),
         thin_(static_cast<float>(params.thin_cooling_factor)),
         inv_rho0_(1.0f / tables_.target_density) {
@@ -110,6 +112,7 @@ class CpuSolver final : public Solver {
     if (p_.empty()) return absl::OkStatus();  // nothing to move, nothing to recount
 
     Update();
+    ++moves_;
     Compact();
     CountMoved();
     if (++steps_since_sort_ >= kSortInterval) {
@@ -144,6 +147,7 @@ class CpuSolver final : public Solver {
     if (absl::Status st = CheckParticles(cells_, particles); !st.ok()) return st;
     p_ = particles;
     exited_ = 0;
+    moves_ = 0;
     steps_since_sort_ = 0;
     RebuildGrid();
     return absl::OkStatus();
@@ -207,9 +211,10 @@ class CpuSolver final : public Solver {
         const CellField& field = entry.field;
         const float h = p_.heat[i];
         p_.heat[i] = h * field.decay;
-        const float dx = field.a0[0] + h * field.a1[0];
-        const float dy = field.a0[1] + h * field.a1[1];
-        const float dz = field.a0[2] + h * field.a1[2];
+        float d[3] = {field.a0[0] + h * field.a1[0], field.a0[1] + h * field.a1[1],
+                      field.a0[2] + h * field.a1[2]};
+        if (kick_m_ > 0.0f) AddTurbulentKick(params_seed_, moves_, p_.id[i], kick_m_, d);
+        const float dx = d[0], dy = d[1], dz = d[2];
         if (field.clear && std::fabs(dx) <= h_cell && std::fabs(dy) <= h_cell &&
             std::fabs(dz) <= h_cell) {
           // What MoveParticle does in one sub-step through free cells, without the tests.
@@ -383,6 +388,9 @@ class CpuSolver final : public Solver {
   const ModelTables tables_;
   ThreadPool pool_;
   const float u_dt_;
+  const float kick_m_;  // turbulent kick amplitude (particle_motion.h)
+  const uint64_t params_seed_;
+  uint64_t moves_ = 0;  // Step calls that moved particles: the turbulent kicks' counter
   const float dt_over_tau_;
   const float thin_;
   const float inv_rho0_;

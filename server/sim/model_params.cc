@@ -54,6 +54,9 @@ absl::StatusOr<ModelParams> ModelParams::FromSettings(const smoke::v1::SimSettin
       {s.has_sink_bias(), s.sink_bias(), "sink_bias", 0.0, true, kInf, &p.sink_bias},
       {s.has_overdense_slope(), s.overdense_slope(), "overdense_slope", 0.0, true,
        kMaxOverdenseSlope, &p.overdense_slope},
+      {s.has_turbulent_diffusivity_m2_per_s(), s.turbulent_diffusivity_m2_per_s(),
+       "turbulent_diffusivity_m2_per_s", 0.0, true, kMaxTurbulentDiffusivityM2PerS,
+       &p.turbulent_diffusivity_m2_per_s},
   };
   for (const RealField& f : reals) {
     if (!f.has) continue;
@@ -116,6 +119,10 @@ absl::Status ModelParams::CheckStepLength(double cell_size_m) const {
       " a step may move a particle ", cells, " cells (speed_scale_m_per_s * dt_s * ",
       kMaxSampleLengthCells, " / cell_size_m); at most ", kMaxStepCells,
       " are stable: lower the speed scale or dt"));
+}
+
+double ModelParams::TurbulentKickM() const {
+  return std::sqrt(3.0) * std::sqrt(2.0 * turbulent_diffusivity_m2_per_s * dt_s);
 }
 
 }  // namespace smoke::sim

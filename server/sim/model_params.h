@@ -13,6 +13,9 @@ namespace smoke::sim {
 enum class BiasMode { kMultiply, kBuoyant };
 enum class WallMode { kSaturated, kNoFlux, kMirror };
 
+inline constexpr double kDefaultTurbulentDiffusivityM2PerS = 0.005;
+inline constexpr double kMaxTurbulentDiffusivityM2PerS = 1.0;
+
 struct ModelParams {
   double dt_s = 0.05;
   double speed_scale_m_per_s = 0.6;
@@ -29,6 +32,9 @@ struct ModelParams {
   BiasMode bias_mode = BiasMode::kBuoyant;
   double overdense_slope = 1.0;
   WallMode wall_mode = WallMode::kMirror;
+  double turbulent_diffusivity_m2_per_s = kDefaultTurbulentDiffusivityM2PerS;
+  // The per-axis amplitude of the turbulent kick, sqrt(3) sqrt(2 D dt) (particle_motion.h).
+  double TurbulentKickM() const;
 
   static constexpr int64_t kMaxParticleBudget = 100'000'000;
   static constexpr double kMaxTargetParticlesPerCell = 1000.0;

@@ -39,6 +39,7 @@ class ReferenceSolver final : public Solver {
     const float u_dt = static_cast<float>(params_.speed_scale_m_per_s * params_.dt_s);
     const float dt_over_tau = static_cast<float>(params_.dt_s / params_.heat_decay_s);
     const float thin = static_cast<float>(params_.thin_cooling_factor);
+    const auto kick_m = static_cast<float>(params_.TurbulentKickM());
     const float inv_rho0 = 1.0f / tables_.target_density;
     std::vector<Particle> kept;
     kept.reserve(particles_.size());
@@ -63,13 +64,15 @@ class ReferenceSolver final : public Solver {
       }
       const float inv_den = den > 0.0f ? 1.0f / den : 0.0f;
       p.heat *= HeatDecay(dt_over_tau, thin, static_cast<float>(own), inv_rho0);
-      if (MoveParticle(cells_, p.x, p.y, p.z, num[0] * inv_den * u_dt, num[1] * inv_den * u_dt,
-                       num[2] * inv_den * u_dt) == MoveResult::kExited) {
+      float d[3] = {num[0] * inv_den * u_dt, num[1] * inv_den * u_dt, num[2] * inv_den * u_dt};
+      if (kick_m > 0.0f) AddTurbulentKick(params_.seed, steps_, p.id, kick_m, d);
+      if (MoveParticle(cells_, p.x, p.y, p.z, d[0], d[1], d[2]) == MoveResult::kExited) {
         ++exited_;
         continue;
       }
       kept.push_back(p);
     }
+    if (!particles_.empty()) ++steps_;
     particles_.swap(kept);
     Recount();
     return absl::OkStatus();
@@ -104,6 +107,7 @@ class ReferenceSolver final : public Solver {
                             particles.id[i]});
     }
     exited_ = 0;
+    steps_ = 0;
     Recount();
     return absl::OkStatus();
   }
@@ -124,6 +128,7 @@ class ReferenceSolver final : public Solver {
   std::vector<Particle> particles_;
   std::vector<uint32_t> grid_;
   int64_t exited_ = 0;
+  uint64_t steps_ = 0;  // Step calls so far: the turbulent kicks' counter
 };
 
 }  // namespace

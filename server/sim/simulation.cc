@@ -180,8 +180,16 @@ absl::Status Simulation::RefreshInterface() {
   if (absl::Status st = solver_->ReadDensity(&counts_); !st.ok()) return st;
   // The smoke's own extent: a cell with rho0 particles is full of smoke, so the region the
   // plume has filled ends where the cells fall below half full.
-  interface_m_ = LayerHeight(VerticalProfile(*cells_, counts_), cells_->cell_size_m(),
-                             kLayerThresholdOfTarget * params_.target_particles_per_cell);
+  const std::vector<double> profile = VerticalProfile(*cells_, counts_);
+  const double threshold = kLayerThresholdOfTarget * params_.target_particles_per_cell;
+  // Only a layer that hangs from the ceiling (its top row, or the row under a thin ceiling row,
+  // at the threshold) is an interface. LayerHeight alone would take smoke pooled round a burner
+  // before any layer forms for one at the floor: the plume would stop entraining and the
+  // emission would swing ~10x from one re-read to the next.
+  const size_t n = profile.size();
+  const bool hanging =
+      n > 0 && (profile[n - 1] >= threshold || (n > 1 && profile[n - 2] >= threshold));
+  interface_m_ = hanging ? LayerHeight(profile, cells_->cell_size_m(), threshold) : room_m;
   return absl::OkStatus();
 }
 

@@ -14,7 +14,9 @@
 //
 // The interface the plumes entrain up to is the smoke's own extent, the model's layer height at
 // half the target density (vertical_profile.h): a particle stands for h^3 / rho0 of smoke, so
-// above it the cells are at least half full. (The reported, FDS-comparable interface is the
+// above it the cells are at least half full. Only a layer hanging from the ceiling counts (its
+// top row, or the row under a thin ceiling row, at that density): smoke pooled round a burner
+// before a layer forms is not an interface. (The reported, FDS-comparable interface is the
 // soot half-max height of RoomObserver.)
 //
 // Soot: the room's soot is one well-mixed pool shared equally by its particles (the plume

@@ -7,7 +7,9 @@
 //      them bit for bit alike, the GPU in a shader), appended after the living particles with
 //      heat 1 and the plan's ids, and counted into the grid;
 //   2. every particle moves by a = sum_j s_j f(rho_j) w_j(heat) / sum_j |f(rho_j)| (see
-//      model_tables.h), x += a u dt with sub-steps (particle_motion.h), and its heat decays;
+//      model_tables.h) plus a turbulent kick (particle_motion.h, drawn from the params' seed,
+//      the particle id and the number of moving steps since creation or the last
+//      SetParticles), x += a u dt with sub-steps (particle_motion.h), and its heat decays;
 //      particles that reach an open cell are removed and counted as exited;
 //   3. the grid is rebuilt from the particles' new positions.
 // So after a step the grid and the particles describe the same instant, and

@@ -17,6 +17,7 @@
 //                         openings none are)
 #include "sim_bindings.h"
 #include "sim_common.glsl"
+#include "counter_rng.glsl"
 
 #ifndef SMOKE_SAMPLE_COUNT
 #define SMOKE_SAMPLE_COUNT 46
@@ -38,6 +39,7 @@
 
 layout(local_size_x = SMOKE_WORKGROUP_SIZE) in;
 layout(std430, binding = SMOKE_SSBO_PARTICLES) buffer ParticlesBlock { vec4 particles[]; };
+layout(std430, binding = SMOKE_SSBO_IDS) readonly buffer IdsBlock { uint ids[]; };
 layout(std430, binding = SMOKE_SSBO_GRID) readonly buffer GridBlock { uint grid[]; };
 layout(std430, binding = SMOKE_SSBO_CELL_TYPES) readonly buffer TypesBlock { uint cell_types[]; };
 layout(std430, binding = SMOKE_SSBO_ATTRACTION) readonly buffer AttractionBlock { float attraction[]; };
@@ -143,9 +145,19 @@ void main() {
   // HeatDecay: thin surroundings cool faster.
   float thin = max(0.0, 1.0 - own_count * u.inv_rho0);
   float heat = p.w * exp(-u.dt_over_tau * (1.0 + u.thin_factor * thin));
+  vec3 d = vec3(num_x * inv_den * u.u_dt_m, num_y * inv_den * u.u_dt_m,
+                num_z * inv_den * u.u_dt_m);
+  if (u.kick_m > 0.0) {
+    // particle_motion.h: AddTurbulentKick (stream b = kKickStream).
+    uint id = ids[i];
+    for (uint axis = 0u; axis < 3u; ++axis) {
+      float r = UnitFloat(CounterHash(u.rng_seed_lo, u.rng_seed_hi, u.rng_a, 0xFFFFFFFFu,
+                                      3u * id + axis));
+      d[axis] += u.kick_m * (2.0 * r - 1.0);
+    }
+  }
   vec3 pos = p.xyz;
-  bool exited = Move(pos, vec3(num_x * inv_den * u.u_dt_m, num_y * inv_den * u.u_dt_m,
-                               num_z * inv_den * u.u_dt_m));
+  bool exited = Move(pos, d);
   particles[i] = vec4(pos, heat);
   keep[i] = exited ? 0u : 1u;
   if (exited) atomicAdd(counters.exited, 1u);

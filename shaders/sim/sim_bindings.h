@@ -87,7 +87,8 @@ struct StepParams {
   float emit_z_m;
   float emit_base_y_m;
   float emit_half_side_m;
-  int pad0;
+  float kick_m;         // update: turbulent kick amplitude (particle_motion.h); rng_seed and
+                        // rng_a (the step) name its stream
 };
 
 // The sample pattern and the bias table (SamplePattern, ModelTables), one entry per sample.

@@ -213,6 +213,7 @@ TEST(GpuEmissionTest, BirthsPlacedOnTheGpuEqualTheEmittersBitForBit) {
   ModelParams params;
   params.seed = 0x1234567890abcdefu;  // both halves of the seed matter
   params.speed_scale_m_per_s = 0.0;
+  params.turbulent_diffusivity_m2_per_s = 0.0;  // births stay where they were placed
   params.heat_decay_s = std::numeric_limits<double>::infinity();
   SMOKE_ASSERT_OK_AND_ASSIGN(std::unique_ptr<gpu::GpuSolver> solver,
                              gpu::GpuSolver::Create(cells, params));

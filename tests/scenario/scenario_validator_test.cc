@@ -4,6 +4,7 @@
 #include <limits>
 #include <string>
 
+#include "absl/strings/str_cat.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "server/scenario/scenario_loader.h"
@@ -200,6 +201,51 @@ TEST_P(ScenarioValidatorMutationTest, RejectsWithFieldPath) {
 }
 
 smoke::v1::Room& RoomOf(Scenario& s) { return *s.mutable_room(); }
+// Gives fire `i` a steady HRR curve (and no emission rate): a physical fire.
+smoke::v1::Fire& MakePhysical(Scenario& s, int i, double hrr_kw = 50) {
+  smoke::v1::Fire& fire = *s.mutable_fires(i);
+  fire.clear_emission_particles_per_s();
+  fire.mutable_hrr()->mutable_steady()->set_hrr_kw(hrr_kw);
+  return fire;
+}
+// Points events[2] (a change_fire) at the sofa, made physical, with `hrr_kw`.
+smoke::v1::ChangeFire& ChangePhysicalSofa(Scenario& s, double hrr_kw) {
+  MakePhysical(s, 1);
+  smoke::v1::ChangeFire& change = *s.mutable_events(2)->mutable_change_fire();
+  change.set_fire("sofa");
+  change.clear_emission_particles_per_s();
+  change.set_hrr_kw(hrr_kw);
+  return change;
+}
+
+TEST(ScenarioValidatorTest, FirePhysicsFieldsAtTheirLimitsAreValid) {
+  Scenario scenario = Base();
+  smoke::v1::Fire& sofa = MakePhysical(scenario, 1);
+  sofa.set_convective_fraction(1);
+  sofa.set_soot_yield_kg_per_kg(0);
+  sofa.set_heat_of_combustion_kj_per_kg(100000);
+  sofa.set_extinguish_decay_s(0);
+  ChangePhysicalSofa(scenario, 0);  // hrr_kw 0 is a valid change
+  scenario.mutable_events(3)->mutable_extinguish_fire()->set_decay_s(0);
+  scenario.mutable_probes(0)->set_visibility_factor(20);
+  scenario.mutable_probes(1)->set_visibility_factor(8);
+  scenario.mutable_probes(1)->set_detector_obscuration_percent_per_m(99.9);
+  EXPECT_THAT(ValidateScenario(scenario), IsOk());
+  // Every curve shape validates.
+  for (const char* curve :
+       {"steady { hrr_kw: 100 ramp_s: 2 }", "t_squared { growth: FIRE_GROWTH_SLOW peak_kw: 500 }",
+        "t_squared { alpha_kw_per_s2: 0.01 peak_kw: 500 }",
+        "linear_ramp { rate_kw_per_s: 5 peak_kw: 200 }",
+        "table { points { t_s: 0 hrr_kw: 0 } points { t_s: 60 hrr_kw: 300 } }"}) {
+    SCOPED_TRACE(curve);
+    absl::StatusOr<Scenario> parsed = ParseScenarioText(
+        absl::StrCat(kBaseScenario, "fires { name: \"pan\" position_m { x: 2 y: 0 z: 3 } ",
+                     "area_m2: 0.25 hrr { ", curve, " } }"),
+        "curve");
+    ASSERT_THAT(parsed, IsOk());
+    EXPECT_THAT(ValidateScenario(*parsed), IsOk());
+  }
+}
 smoke::v1::Opening& OpeningOf(Scenario& s, int i) { return *s.mutable_room()->mutable_openings(i); }
 smoke::v1::Box& ObstacleOf(Scenario& s, int i) { return *s.mutable_room()->mutable_obstacles(i); }
 
@@ -304,6 +350,48 @@ const MutationCase kMutations[] = {
        p.set_z(0.5);
      },
      "fires[1].position_m: inside obstacle (solid cell)"},
+    // Fire physics: FireSpecFromProto's message, with the fire's path in front.
+    {"FireHrrNegative", [](Scenario& s) { MakePhysical(s, 0, -1); },
+     "fires[0].hrr.steady.hrr_kw must be finite and >= 0, got -1"},
+    {"FireHrrRampNaN",
+     [](Scenario& s) { MakePhysical(s, 0).mutable_hrr()->mutable_steady()->set_ramp_s(kNaN); },
+     "fires[0].hrr.steady.ramp_s must be finite and >= 0, got nan"},
+    {"FireHrrWithoutShape", [](Scenario& s) { s.mutable_fires(1)->mutable_hrr(); },
+     "fires[1].hrr.shape: no curve set"},
+    {"FireHrrTableNotIncreasing",
+     [](Scenario& s) {
+       smoke::v1::HrrTable& table = *s.mutable_fires(1)->mutable_hrr()->mutable_table();
+       table.add_points()->set_t_s(5);
+       table.add_points()->set_t_s(5);
+     },
+     "fires[1].hrr.table.points[1].t_s must be > points[0].t_s (5), got 5"},
+    {"FireHrrTSquaredGrowthAndAlpha",
+     [](Scenario& s) {
+       smoke::v1::TSquaredHrr& t2 = *s.mutable_fires(1)->mutable_hrr()->mutable_t_squared();
+       t2.set_growth(smoke::v1::FIRE_GROWTH_FAST);
+       t2.set_alpha_kw_per_s2(0.05);
+       t2.set_peak_kw(100);
+     },
+     "fires[1].hrr.t_squared: give growth or alpha_kw_per_s2, not both"},
+    {"FireHrrAndEmission",
+     [](Scenario& s) { s.mutable_fires(0)->mutable_hrr()->mutable_steady()->set_hrr_kw(100); },
+     "fires[0].emission_particles_per_s: must be 0 for a fire with an hrr"},
+    {"FireFuelWithoutHrr", [](Scenario& s) { s.mutable_fires(1)->set_soot_yield_kg_per_kg(0.05); },
+     "fires[1].hrr: required when convective_fraction, soot_yield_kg_per_kg, "
+     "heat_of_combustion_kj_per_kg or extinguish_decay_s is set"},
+    {"FireDecayWithoutHrr", [](Scenario& s) { s.mutable_fires(0)->set_extinguish_decay_s(5); },
+     "fires[0].hrr: required when"},
+    {"FireSootYieldAboveOne", [](Scenario& s) { MakePhysical(s, 1).set_soot_yield_kg_per_kg(2); },
+     "fires[1].soot_yield_kg_per_kg: must be in [0, 1], got 2"},
+    {"FireConvectiveFractionZero",
+     [](Scenario& s) { MakePhysical(s, 1).set_convective_fraction(0); },
+     "fires[1].convective_fraction: must be in (0, 1], got 0"},
+    {"FireHeatOfCombustionTooLow",
+     [](Scenario& s) { MakePhysical(s, 1).set_heat_of_combustion_kj_per_kg(10); },
+     "fires[1].heat_of_combustion_kj_per_kg: must be in [1000, 100000], got 10"},
+    {"FireExtinguishDecayNegative",
+     [](Scenario& s) { MakePhysical(s, 1).set_extinguish_decay_s(-1); },
+     "fires[1].extinguish_decay_s: must be in [0, 86400], got -1"},
     // Events.
     {"EventTimeNegative", [](Scenario& s) { s.mutable_events(0)->set_time_s(-1); },
      "events[0].time_s: must be finite and >= 0, got -1"},
@@ -324,6 +412,26 @@ const MutationCase kMutations[] = {
        s.mutable_events(2)->mutable_change_fire()->set_emission_particles_per_s(-3);
      },
      "events[2].change_fire.emission_particles_per_s: must be finite and >= 0, got -3"},
+    {"ChangeFireHrrOnBareSource",
+     [](Scenario& s) { s.mutable_events(2)->mutable_change_fire()->set_hrr_kw(10); },
+     "events[2].change_fire.hrr_kw: fire \"bin\" is a bare model source without an hrr curve"},
+    {"ChangeFireWithoutHrrOnPhysicalFire",
+     [](Scenario& s) { ChangePhysicalSofa(s, 10).clear_hrr_kw(); },
+     "events[2].change_fire.hrr_kw: required for fire \"sofa\", which has an hrr curve"},
+    {"ChangeFireEmissionOnPhysicalFire",
+     [](Scenario& s) { ChangePhysicalSofa(s, 10).set_emission_particles_per_s(50); },
+     "events[2].change_fire.emission_particles_per_s: must be 0 for fire \"sofa\", which has "
+     "an hrr curve (use hrr_kw)"},
+    {"ChangeFireHrrNegative", [](Scenario& s) { ChangePhysicalSofa(s, -5); },
+     "events[2].change_fire.hrr_kw: must be finite and >= 0, got -5"},
+    {"ChangeFireHrrInfinite", [](Scenario& s) { ChangePhysicalSofa(s, kInf); },
+     "events[2].change_fire.hrr_kw: must be finite and >= 0, got inf"},
+    {"ExtinguishDecayNegative",
+     [](Scenario& s) { s.mutable_events(3)->mutable_extinguish_fire()->set_decay_s(-1); },
+     "events[3].extinguish_fire.decay_s: must be finite and >= 0, got -1"},
+    {"ExtinguishDecayNaN",
+     [](Scenario& s) { s.mutable_events(3)->mutable_extinguish_fire()->set_decay_s(kNaN); },
+     "events[3].extinguish_fire.decay_s: must be finite and >= 0, got nan"},
     {"ExtinguishUnknownFire",
      [](Scenario& s) { s.mutable_events(3)->mutable_extinguish_fire()->set_fire("BIN"); },
      "events[3].extinguish_fire.fire: unknown fire \"BIN\""},
@@ -345,6 +453,20 @@ const MutationCase kMutations[] = {
      "probes[0].position_m.z: outside the room interior [0, 4) m, got 4.5"},
     {"ProbeInObstacle", [](Scenario& s) { s.mutable_probes(1)->mutable_position_m()->set_y(0.5); },
      "probes[1].position_m: inside obstacle (solid cell)"},
+    {"ProbeVisibilityFactorZero", [](Scenario& s) { s.mutable_probes(0)->set_visibility_factor(0); },
+     "probes[0].visibility_factor: must be in (0, 20], got 0"},
+    {"ProbeVisibilityFactorTooLarge",
+     [](Scenario& s) { s.mutable_probes(1)->set_visibility_factor(25); },
+     "probes[1].visibility_factor: must be in (0, 20], got 25"},
+    {"ProbeVisibilityFactorNaN",
+     [](Scenario& s) { s.mutable_probes(0)->set_visibility_factor(kNaN); },
+     "probes[0].visibility_factor: must be in (0, 20], got nan"},
+    {"ProbeDetectorThresholdZero",
+     [](Scenario& s) { s.mutable_probes(0)->set_detector_obscuration_percent_per_m(0); },
+     "probes[0].detector_obscuration_percent_per_m: must be in (0, 100), got 0"},
+    {"ProbeDetectorThresholdHundred",
+     [](Scenario& s) { s.mutable_probes(1)->set_detector_obscuration_percent_per_m(100); },
+     "probes[1].detector_obscuration_percent_per_m: must be in (0, 100), got 100"},
 };
 
 INSTANTIATE_TEST_SUITE_P(EveryRule, ScenarioValidatorMutationTest, ::testing::ValuesIn(kMutations),

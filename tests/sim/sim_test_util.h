@@ -57,6 +57,22 @@ inline smoke::v1::Scenario SmallFireScenario(smoke::v1::Backend backend, double 
   return s;
 }
 
+// A 1.5 m cube on 0.125 m cells (12 x 12 x 12) with a physical fire "burner" at floor centre:
+// steady `hrr_kw`, reached over `ramp_s`, default fuel, burning from t = 0. No openings.
+inline smoke::v1::Scenario SmallPhysicalFireScenario(smoke::v1::Backend backend, double hrr_kw,
+                                                     double ramp_s = 0.0) {
+  smoke::v1::Scenario s;
+  s.set_name("small-physical-fire");
+  *s.mutable_room() = MakeRoom(1.5, 1.5, 1.5, 0.125);
+  s.mutable_settings()->set_backend(backend);
+  s.mutable_settings()->set_seed(7);
+  smoke::v1::Fire* fire = AddFire(&s, "burner", 0.75, 0.0, 0.75, 0.0625, 0.0, true);
+  smoke::v1::SteadyHrr* steady = fire->mutable_hrr()->mutable_steady();
+  steady->set_hrr_kw(hrr_kw);
+  steady->set_ramp_s(ramp_s);
+  return s;
+}
+
 }  // namespace smoke::testing
 
 #endif  // SMOKE_TESTS_SIM_SIM_TEST_UTIL_H_

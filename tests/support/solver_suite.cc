@@ -3,6 +3,7 @@
 #include "tests/support/solver_suite.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -68,6 +69,7 @@ TEST_P(SolverSuite, ParticleBetweenDenseAndEmptyMovesTowardTheEmptySide) {
   ModelParams params;
   params.rise_bias = 0.0;
   params.sink_bias = 0.0;
+  params.turbulent_diffusivity_m2_per_s = 0.0;  // the sampled formula alone
   ParticleSet p;
   Fill(cells, 0, 10, 0, 20, 0, 20, 24, 0.0f, &p);
   const auto probe_id = static_cast<uint32_t>(p.size());
@@ -92,6 +94,7 @@ TEST_P(SolverSuite, HotParticleInUniformSmokeRisesAndColdOneSinks) {
   const CellMap cells = Build(MakeRoom(2.0, 2.0, 2.0, 0.1));
   ModelParams params;
   params.sink_bias = 0.5;
+  params.turbulent_diffusivity_m2_per_s = 0.0;  // the sampled formula alone
   ParticleSet p;
   Fill(cells, 0, 20, 0, 20, 0, 20, 4, 0.0f, &p);
   p.push_back(1.05f, 1.05f, 1.05f, 1.0f, 1'000'000);
@@ -106,6 +109,48 @@ TEST_P(SolverSuite, HotParticleInUniformSmokeRisesAndColdOneSinks) {
   for (size_t i = 0; i < after.size(); ++i) y[after.id[i]] = after.y[i];
   EXPECT_GT(y.at(1'000'000), 1.05f + 0.01f);
   EXPECT_LT(y.at(1'000'001), 0.95f);
+}
+
+TEST_P(SolverSuite, TurbulentKicksHaveTheDiffusionVarianceAndNoDrift) {
+  // Particles at exactly rho0 everywhere feel no sampled force (f = 0), so one step moves them
+  // by the kick alone: per axis uniform in [-a, a], a = sqrt(3) sqrt(2 D dt), mean 0, variance
+  // 2 D dt.
+  const CellMap cells = Build(MakeRoom(2.0, 2.0, 2.0, 0.1));
+  ModelParams params;
+  params.turbulent_diffusivity_m2_per_s = 0.01;
+  ParticleSet p;
+  Fill(cells, 0, 20, 0, 20, 0, 20, 8, 0.5f, &p);
+  std::map<uint32_t, std::array<float, 3>> before;
+  for (size_t i = 0; i < p.size(); ++i) before[p.id[i]] = {p.x[i], p.y[i], p.z[i]};
+  std::unique_ptr<Solver> solver = Make(cells, params);
+  ASSERT_NE(solver, nullptr);
+  ASSERT_TRUE(solver->SetParticles(p).ok());
+  ASSERT_TRUE(solver->Step({}).ok());
+  ParticleSet after;
+  ASSERT_TRUE(solver->ReadParticles(&after).ok());
+  const double a = params.TurbulentKickM();
+  double sum[3] = {0, 0, 0}, sq[3] = {0, 0, 0};
+  int64_t n = 0;
+  for (size_t i = 0; i < after.size(); ++i) {
+    const std::array<float, 3>& b = before.at(after.id[i]);
+    // Skip the cells next to a wall, where the sampled field is not zero.
+    if (b[0] < 0.3f || b[0] > 1.7f || b[1] < 0.3f || b[1] > 1.7f || b[2] < 0.3f || b[2] > 1.7f) {
+      continue;
+    }
+    const double d[3] = {after.x[i] - b[0], after.y[i] - b[1], after.z[i] - b[2]};
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_LE(std::fabs(d[c]), a * 1.0001) << "axis " << c;
+      sum[c] += d[c];
+      sq[c] += d[c] * d[c];
+    }
+    ++n;
+  }
+  ASSERT_GT(n, 10'000);
+  const double variance = 2.0 * params.turbulent_diffusivity_m2_per_s * params.dt_s;
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_NEAR(sum[c] / n, 0.0, 0.05 * a) << "axis " << c;
+    EXPECT_NEAR(sq[c] / n, variance, 0.1 * variance) << "axis " << c;
+  }
 }
 
 TEST_P(SolverSuite, FastParticlesNeverTunnelThroughAOneCellWall) {
