@@ -94,6 +94,7 @@ absl::StatusOr<CellMap> CellMap::Build(const smoke::v1::Room& room) {
           c[u_axis] = u;
           c[v_axis] = v;
           cells_of.wall_cells.push_back(map.Index(c[0], c[1], c[2]));
+          cells_of.wall_cell_y.push_back(c[1]);
         }
       }
     }
@@ -101,15 +102,41 @@ absl::StatusOr<CellMap> CellMap::Build(const smoke::v1::Room& room) {
       return absl::InvalidArgumentError(absl::StrCat(
           "room.openings[", o, "]: the rectangle covers no cell centre of its wall"));
     }
+    OpeningGeometry geometry;
+    geometry.name = op.name();
+    geometry.side_wall = v_axis == 1;
+    geometry.open = op.open();
+    if (geometry.side_wall) {
+      const auto [lo, hi] = std::minmax_element(cells_of.wall_cell_y.begin(), cells_of.wall_cell_y.end());
+      geometry.sill_m = *lo * static_cast<double>(map.cell_size_m_);
+      geometry.head_m = (*hi + 1) * static_cast<double>(map.cell_size_m_);
+    }
     map.ApplyOpening(cells_of);
     map.openings_.push_back(std::move(cells_of));
+    map.geometry_.push_back(std::move(geometry));
   }
   return map;
 }
 
 void CellMap::ApplyOpening(const OpeningCells& opening) {
-  for (int64_t index : opening.wall_cells) {
-    types_[static_cast<size_t>(index)] = opening.open ? CellType::kOpen : CellType::kSolid;
+  for (size_t c = 0; c < opening.wall_cells.size(); ++c) {
+    const bool out = opening.open && opening.wall_cell_y[c] >= opening.inflow_below_j;
+    types_[static_cast<size_t>(opening.wall_cells[c])] = out ? CellType::kOpen : CellType::kSolid;
+  }
+}
+
+void CellMap::SetNeutralPlane(size_t index, double neutral_plane_m) {
+  OpeningCells& opening = openings_[index];
+  if (!geometry_[index].side_wall) return;
+  // Cells whose centre, (j + 0.5) h, lies below the plane.
+  const double cells = neutral_plane_m / static_cast<double>(cell_size_m_) - 0.5;
+  const int below = std::isfinite(cells) ? static_cast<int>(std::ceil(std::clamp(cells, -1.0, 1e6)))
+                                         : (cells > 0 ? 1000000 : -1);
+  if (below == opening.inflow_below_j) return;
+  opening.inflow_below_j = below;
+  if (opening.open) {
+    ApplyOpening(opening);
+    ++version_;
   }
 }
 
@@ -126,6 +153,7 @@ absl::Status CellMap::SetOpening(absl::string_view name, bool open) {
     if (opening.name != name) continue;
     if (opening.open != open) {
       opening.open = open;
+      geometry_[static_cast<size_t>(&opening - openings_.data())].open = open;
       ApplyOpening(opening);
       ++version_;
     }

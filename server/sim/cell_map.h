@@ -98,6 +98,22 @@ class CellMap {
   absl::Status SetOpening(absl::string_view name, bool open);
   // Whether the named opening is open; NotFound for an unknown name.
   absl::StatusOr<bool> IsOpen(absl::string_view name) const;
+
+  // Two-way flow through an open opening in a side wall: smoke leaves through the part above
+  // the neutral plane, cool air comes in below it. The model has no air particles, so the
+  // inflow part reads as wall (no smoke leaves there, and no sample is drawn out through it).
+  // Cells of opening `index` whose centre lies below `neutral_plane_m` (room frame, metres) act
+  // as wall while it is open; -infinity (the default) opens it whole. Floor and ceiling
+  // openings ignore it. Bumps version() when a cell changes type.
+  struct OpeningGeometry {
+    std::string name;
+    bool side_wall = false;  // in a wall whose v axis is the height
+    bool open = false;
+    double sill_m = 0.0;     // bottom and top of its cells (side walls)
+    double head_m = 0.0;
+  };
+  const std::vector<OpeningGeometry>& openings() const { return geometry_; }
+  void SetNeutralPlane(size_t index, double neutral_plane_m);
   // Incremented whenever a cell changes type, so that solvers can refresh derived data.
   uint64_t version() const { return version_; }
 
@@ -106,6 +122,8 @@ class CellMap {
     std::string name;
     bool open = false;
     std::vector<int64_t> wall_cells;  // indices of the cells in every halo layer it covers
+    std::vector<int> wall_cell_y;     // each one's interior y index
+    int inflow_below_j = -1;          // cells with y index below this act as wall while open
   };
 
   CellMap() = default;
@@ -118,6 +136,7 @@ class CellMap {
   float inv_cell_size_ = 0.0f;
   std::vector<CellType> types_;
   std::vector<OpeningCells> openings_;
+  std::vector<OpeningGeometry> geometry_;  // parallel to openings_
   uint64_t version_ = 0;
 };
 

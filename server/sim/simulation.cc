@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "server/physics/plume.h"
 #include "server/sim/vertical_profile.h"
 
 namespace smoke::sim {
@@ -190,7 +191,28 @@ absl::Status Simulation::RefreshInterface() {
   const bool hanging =
       n > 0 && (profile[n - 1] >= threshold || (n > 1 && profile[n - 2] >= threshold));
   interface_m_ = hanging ? LayerHeight(profile, cells_->cell_size_m(), threshold) : room_m;
+  SetNeutralPlanes();
   return absl::OkStatus();
+}
+
+void Simulation::SetNeutralPlanes() {
+  // The smoke's temperature: what the hottest burning plume delivers (ambient without a fire).
+  double rise_k = 0.0;
+  for (const FireState& fire : fires_) {
+    if (fire.hrr_kw > 0.0) rise_k = std::max(rise_k, fire.production.temperature_rise_k);
+  }
+  const double ratio = 1.0 + rise_k / physics::kAmbientTemperatureK;
+  const double h = cells_->cell_size_m();
+  const std::vector<CellMap::OpeningGeometry>& openings = cells_->openings();
+  for (size_t o = 0; o < openings.size(); ++o) {
+    const CellMap::OpeningGeometry& g = openings[o];
+    if (!g.side_wall) continue;
+    // A well-mixed hot room venting through one opening (Emmons, SFPE Handbook "Vent flows"):
+    // equal mass in and out puts the neutral plane at (head - N) / (N - sill) = (Tu/Ta)^(1/3).
+    const double plane = g.sill_m + (g.head_m - g.sill_m) / (1.0 + std::cbrt(ratio));
+    // Keep the top cell row open, so that even a one-row vent passes the outflow.
+    cells_->SetNeutralPlane(o, std::min(plane, g.head_m - h));
+  }
 }
 
 absl::Status Simulation::Step() {

@@ -19,6 +19,12 @@
 // before a layer forms is not an interface. (The reported, FDS-comparable interface is the
 // soot half-max height of RoomObserver.)
 //
+// Openings in side walls carry a two-way flow: at each re-read the neutral plane of each one
+// is set from the smoke's temperature (the hottest plume's delivered temperature; ambient
+// without a fire) as for a well-mixed hot room, (head - N) / (N - sill) = (Tu / Ta)^(1/3); smoke
+// leaves above it, and below it the opening reads as wall, where cool air comes in
+// (CellMap::SetNeutralPlane).
+//
 // Soot: the room's soot is one well-mixed pool shared equally by its particles (the plume
 // stirs the layer it rises into, as a two-zone model assumes), so a cell holds
 // count * soot_per_particle_kg() of it. The bookkeeping is exact: soot produced = soot in the
@@ -141,6 +147,8 @@ class Simulation {
   // Sets every physical fire's emission for the step that starts now; returns the soot made.
   double DriveFires();
   absl::Status RefreshInterface();
+  // Splits every open side-wall opening into outflow above its neutral plane and inflow below.
+  void SetNeutralPlanes();
 
   ModelParams params_;
   std::unique_ptr<CellMap> cells_;  // heap-held: the solver and emitter keep references

@@ -1,5 +1,7 @@
 #include "server/sim/cell_map.h"
 
+#include <limits>
+
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "tests/sim/sim_test_util.h"
@@ -73,6 +75,42 @@ TEST(CellMapTest, OpenDoorCarvesThroughEveryHaloLayerAndCloses) {
   ASSERT_TRUE(open.ok());
   EXPECT_FALSE(*open);
   EXPECT_THAT(map.SetOpening("window", true), StatusIs(absl::StatusCode::kNotFound, "window"));
+}
+
+TEST(CellMapTest, NeutralPlaneTurnsTheLowerPartOfASideOpeningIntoInflowWall) {
+  smoke::v1::Room room = MakeRoom(4.0, 3.0, 4.0, 0.125);
+  AddOpening(&room, "door", smoke::v1::WALL_X_MAX, 1.5625, 2.4375, 0.0, 2.0, true);
+  AddOpening(&room, "vent", smoke::v1::WALL_CEILING, 1.0, 1.5, 1.0, 1.5, true);
+  SMOKE_ASSERT_OK_AND_ASSIGN(CellMap map, CellMap::Build(room));
+  ASSERT_EQ(map.openings().size(), 2u);
+  const CellMap::OpeningGeometry& door = map.openings()[0];
+  EXPECT_TRUE(door.side_wall);
+  EXPECT_DOUBLE_EQ(door.sill_m, 0.0);
+  EXPECT_DOUBLE_EQ(door.head_m, 2.0);
+  EXPECT_FALSE(map.openings()[1].side_wall);
+
+  const uint64_t version = map.version();
+  map.SetNeutralPlane(0, 0.9);  // rows 0..6 (centres up to 0.8125 m) take the inflow
+  EXPECT_GT(map.version(), version);
+  for (int layer = 0; layer < CellMap::kHalo; ++layer) {
+    EXPECT_EQ(map.Type(map.Index(32 + layer, 6, 16)), CellType::kSolid);
+    EXPECT_EQ(map.Type(map.Index(32 + layer, 7, 16)), CellType::kOpen);
+    EXPECT_EQ(map.Type(map.Index(32 + layer, 15, 16)), CellType::kOpen);
+  }
+  const uint64_t same = map.version();
+  map.SetNeutralPlane(0, 0.92);  // the same cells: nothing changes
+  EXPECT_EQ(map.version(), same);
+  // Closing and re-opening keeps the split; -infinity opens the whole door again.
+  ASSERT_THAT(map.SetOpening("door", false), IsOk());
+  EXPECT_EQ(map.Type(map.Index(32, 10, 16)), CellType::kSolid);
+  ASSERT_THAT(map.SetOpening("door", true), IsOk());
+  EXPECT_EQ(map.Type(map.Index(32, 3, 16)), CellType::kSolid);
+  EXPECT_EQ(map.Type(map.Index(32, 10, 16)), CellType::kOpen);
+  map.SetNeutralPlane(0, -std::numeric_limits<double>::infinity());
+  EXPECT_EQ(map.Type(map.Index(32, 0, 16)), CellType::kOpen);
+  // A ceiling vent has no neutral plane.
+  map.SetNeutralPlane(1, 10.0);
+  EXPECT_EQ(map.Type(map.Index(8, 24, 8)), CellType::kOpen);
 }
 
 TEST(CellMapTest, CeilingVentUsesXAndZ) {
