@@ -22,6 +22,7 @@
 #include <cstdint>
 #include <cstring>
 #include <string>
+#include <vector>
 
 #include "absl/strings/string_view.h"
 #include "absl/types/span.h"
@@ -135,6 +136,72 @@ inline uint64_t ReadPlaneValue(const uint8_t* planes, size_t n, int width, size_
   uint64_t v = 0;
   for (int p = 0; p < width; ++p) v |= static_cast<uint64_t>(planes[static_cast<size_t>(p) * n + i]) << (8 * p);
   return v;
+}
+
+// Pair bytes, for streams of small codes whose entropy is near or below a bit: zstd's Huffman
+// stage spends at least a bit per byte, so two codes share one. `n` codes are stored as
+// ceil(n / 2) bytes a + 15 b (a, b the codes of a pair, both below 15; the last pair of an odd
+// count has b = 0), or kPairEscape for a pair with a code of 15 or more, whose two codes (each
+// < 256) then follow, in order, in the escape run after all pair bytes.
+inline constexpr uint32_t kPairBase = 15;
+inline constexpr uint8_t kPairEscape = 255;
+
+// Appends the pair bytes of codes[0, n) (each < 256) and then the escape run to `w`, and the end
+// of each of the two runs to `ends` (zstd block boundaries, zstd_block.h).
+template <typename T>
+void WritePairs(const T* codes, size_t n, ByteWriter* w, std::vector<size_t>* ends) {
+  size_t escapes = 0;
+  for (size_t i = 0; i < n; i += 2) {
+    const uint32_t a = static_cast<uint32_t>(codes[i]);
+    const uint32_t b = i + 1 < n ? static_cast<uint32_t>(codes[i + 1]) : 0;
+    if (a < kPairBase && b < kPairBase) {
+      w->PutU8(static_cast<uint8_t>(a + kPairBase * b));
+    } else {
+      w->PutU8(kPairEscape);
+      ++escapes;
+    }
+  }
+  ends->push_back(w->size());
+  for (size_t i = 0; i < n && escapes > 0; i += 2) {
+    const uint32_t a = static_cast<uint32_t>(codes[i]);
+    const uint32_t b = i + 1 < n ? static_cast<uint32_t>(codes[i + 1]) : 0;
+    if (a < kPairBase && b < kPairBase) continue;
+    w->PutU8(static_cast<uint8_t>(a));
+    w->PutU8(static_cast<uint8_t>(b));
+  }
+  ends->push_back(w->size());
+}
+
+// Reads the `n` codes written by WritePairs into out[0, n). False when the bytes are truncated
+// or a pair byte is neither below 225 nor kPairEscape.
+inline bool ReadPairs(ByteReader* r, size_t n, uint8_t* out) {
+  absl::Span<const uint8_t> pairs;
+  if (!r->ReadSpan((n + 1) / 2, &pairs)) return false;
+  size_t escapes = 0;
+  for (uint8_t p : pairs) {
+    if (p == kPairEscape) {
+      ++escapes;
+    } else if (p >= kPairBase * kPairBase) {
+      return false;
+    }
+  }
+  absl::Span<const uint8_t> escaped;
+  if (!r->ReadSpan(2 * escapes, &escaped)) return false;
+  size_t e = 0;
+  for (size_t k = 0; k < pairs.size(); ++k) {
+    uint8_t a;
+    uint8_t b;
+    if (pairs[k] == kPairEscape) {
+      a = escaped[e++];
+      b = escaped[e++];
+    } else {
+      a = static_cast<uint8_t>(pairs[k] % kPairBase);
+      b = static_cast<uint8_t>(pairs[k] / kPairBase);
+    }
+    out[2 * k] = a;
+    if (2 * k + 1 < n) out[2 * k + 1] = b;
+  }
+  return true;
 }
 
 }  // namespace smoke::codec

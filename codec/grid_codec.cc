@@ -15,11 +15,16 @@ namespace {
 // Raw payload layout (docs/codec.md):
 //   mask     ceil(bricks / 8) bytes; bit (b % 8) of byte (b / 8) set: brick b is coded
 //   headers  per coded brick: u8 (mode << 4 | width), varint step, varint lo (intra only)
-//   planes   for p in [0, 5): for each coded brick with width > p: byte p of each cell's value
+//   pairs    format 2: the values of the width-1 bricks, in brick order, as pair bytes (byte_io.h)
+//   planes   for p in [0, 5): for each coded brick with width > p (format 2: and > 1): byte p of
+//            each cell's value
 constexpr uint8_t kModeIntra = 0;
 constexpr uint8_t kModeResidual = 1;
-constexpr int kMaxValueWidth = 5;  // residual codes of 33-bit differences
+constexpr int kMaxValueWidth = 5;  // residual codes of 34-bit differences
 constexpr uint64_t kMaxValue = std::numeric_limits<uint32_t>::max();
+// Reconstructions are kept in half particles (format 2 centres even steps on half-integers).
+constexpr uint64_t kMaxHalves = 2 * kMaxValue;
+constexpr uint64_t kMaxResidualStep = (uint64_t{1} << 33) - 1;  // format 2, in half particles
 constexpr size_t kMaxBrickHeaderBytes = 1 + 5 + 5;
 
 int CeilDiv(int a, int b) { return (a + b - 1) / b; }
@@ -30,21 +35,26 @@ int64_t FloorDiv(int64_t a, int64_t b) {  // b > 0
 
 int BitLength(uint64_t v) { return 64 - std::countl_zero(v); }
 
-uint32_t IntraValue(uint64_t q, uint64_t step, uint64_t lo) {
-  if (q > kMaxValue) return static_cast<uint32_t>(kMaxValue);
-  return static_cast<uint32_t>(std::min(lo + q * step, kMaxValue));
+// Intra: lo + q step particles, plus `offset` half particles (format 2: step - 1, the centre of
+// the step's bin; format 1: 0), saturating. step, lo <= 2^32 - 1. In half particles.
+uint64_t IntraHalves(uint64_t q, uint64_t step, uint64_t lo, uint64_t offset) {
+  if (q > kMaxValue) return kMaxHalves;
+  const uint64_t v = std::min(lo + q * step, kMaxValue);
+  return std::min(2 * v + offset, kMaxHalves);
 }
 
-uint32_t ResidualValue(uint32_t ref, int64_t rq, uint64_t step) {
+// Residual: ref + rq step (all in half particles), clamped to [0, kMaxHalves]. ref <= kMaxHalves,
+// 1 <= step <= kMaxResidualStep.
+uint64_t ResidualHalves(uint64_t ref, int64_t rq, uint64_t step) {
   if (rq >= 0) {
     const uint64_t m = static_cast<uint64_t>(rq);
-    if (m > kMaxValue) return static_cast<uint32_t>(kMaxValue);
-    return static_cast<uint32_t>(std::min(uint64_t{ref} + m * step, kMaxValue));
+    if (m > kMaxHalves / step) return kMaxHalves;
+    return std::min(ref + m * step, kMaxHalves);
   }
-  const uint64_t m = static_cast<uint64_t>(-rq);
-  if (m > kMaxValue) return 0;
+  const uint64_t m = static_cast<uint64_t>(-(rq + 1)) + 1;
+  if (m > kMaxHalves / step) return 0;
   const uint64_t d = m * step;
-  return d >= ref ? 0 : static_cast<uint32_t>(ref - d);
+  return d >= ref ? 0 : ref - d;
 }
 
 struct BrickGrid {
@@ -106,7 +116,7 @@ int GridGeometry::CellsCovered(int i, int j, int k) const {
 float DecodedGrid::Density(int i, int j, int k) const {
   const size_t idx =
       static_cast<size_t>((int64_t{k} * geometry.size[1] + j) * geometry.size[0] + i);
-  return static_cast<float>(values[idx]) / static_cast<float>(geometry.CellsCovered(i, j, k));
+  return values[idx] / static_cast<float>(geometry.CellsCovered(i, j, k));
 }
 
 void DecodedGrid::FillDensity(std::vector<float>* out) const {
@@ -115,7 +125,7 @@ void DecodedGrid::FillDensity(std::vector<float>* out) const {
   for (int k = 0; k < geometry.size[2]; ++k) {
     for (int j = 0; j < geometry.size[1]; ++j) {
       for (int i = 0; i < geometry.size[0]; ++i, ++idx) {
-        const float v = static_cast<float>(values[idx]);
+        const float v = values[idx];
         (*out)[idx] = geometry.lod == 0 ? v : v / static_cast<float>(geometry.CellsCovered(i, j, k));
       }
     }
@@ -268,11 +278,14 @@ absl::Status GridEncoder::Encode(const GridInput& input, uint64_t tick, bool key
 
   for (int64_t b = 0; b < bricks; ++b) {
     const BrickBox box = BoxOf(g, bg, b);
+    // Tolerance in half particles of a coded value: intra bins of `step` counts decode to their
+    // centre (a half-integer for even steps), residual bins of 2 tol + 1 half particles too.
     const int min_cells = g.CellsCovered(box.hi[0] - 1, box.hi[1] - 1, box.hi[2] - 1);
-    const double e_cells = std::floor(e * static_cast<double>(min_cells));
-    const int64_t e_units = static_cast<int64_t>(std::min(e_cells, 2147483647.0));
-    const uint64_t step = static_cast<uint64_t>(2 * e_units + 1);
-    stated_error = std::max(stated_error, static_cast<double>(e_units) / min_cells);
+    const double tol_halves = std::floor(2.0 * e * static_cast<double>(min_cells));
+    const int64_t tol = static_cast<int64_t>(std::min(tol_halves, static_cast<double>(kMaxValue - 1)));
+    const uint64_t step = static_cast<uint64_t>(tol) + 1;
+    const int64_t residual_step = 2 * tol + 1;
+    stated_error = std::max(stated_error, 0.5 * static_cast<double>(tol) / min_cells);
 
     uint32_t vmin = std::numeric_limits<uint32_t>::max();
     uint32_t vmax = 0;
@@ -284,14 +297,14 @@ absl::Status GridEncoder::Encode(const GridInput& input, uint64_t tick, bool key
     CodedBrick cb{b, q_used, box.cells(), kModeIntra, 0, step, lo};
 
     if (keyframe) {
-      if (vmax <= static_cast<uint64_t>(e_units)) continue;  // skipped: decodes as zeros
+      if (2 * uint64_t{vmax} <= static_cast<uint64_t>(tol)) continue;  // skipped: decodes as zeros
       uint64_t qmax = 0;
       size_t at = q_used;
       ForEachCell(g, box, [&](size_t idx) {
-        const uint64_t q = (values_[idx] - lo + static_cast<uint64_t>(e_units)) / step;
+        const uint64_t q = (values_[idx] - lo) / step;
         q_[at++] = q;
         qmax = std::max(qmax, q);
-        recon_[idx] = IntraValue(q, step, lo);
+        recon_[idx] = IntraHalves(q, step, lo, step - 1);
       });
       cb.width = static_cast<uint8_t>(ByteWidth(qmax));
     } else {
@@ -301,12 +314,20 @@ absl::Status GridEncoder::Encode(const GridInput& input, uint64_t tick, bool key
       uint64_t intra_bits = 0;
       uint64_t rmax = 0;
       uint64_t imax = 0;
+      // When the keyframe is whole here and tol even, the (even) differences allow a step of
+      // 2 tol + 2 half particles: the odd value each bin leaves out never occurs.
+      int64_t brick_residual_step = residual_step;
+      if (tol % 2 == 0) {
+        bool whole = true;
+        ForEachCell(g, box, [&](size_t idx) { whole = whole && keyframe_values_[idx] % 2 == 0; });
+        if (whole) brick_residual_step = residual_step + 1;
+      }
       size_t at = q_used;
       ForEachCell(g, box, [&](size_t idx) {
-        const int64_t d = int64_t{values_[idx]} - int64_t{keyframe_values_[idx]};
-        const int64_t rq = FloorDiv(d + e_units, static_cast<int64_t>(step));
+        const int64_t d = 2 * int64_t{values_[idx]} - static_cast<int64_t>(keyframe_values_[idx]);
+        const int64_t rq = FloorDiv(d + tol, brick_residual_step);
         const uint64_t zq = ZigZagEncode(rq);
-        const uint64_t iq = (values_[idx] - lo + static_cast<uint64_t>(e_units)) / step;
+        const uint64_t iq = (values_[idx] - lo) / step;
         all_zero = all_zero && rq == 0;
         residual_bits += static_cast<uint64_t>(BitLength(zq));
         intra_bits += static_cast<uint64_t>(BitLength(iq));
@@ -317,12 +338,11 @@ absl::Status GridEncoder::Encode(const GridInput& input, uint64_t tick, bool key
       if (all_zero) continue;  // skipped: decodes as the keyframe
       if (intra_bits < residual_bits) {
         at = q_used;
-        ForEachCell(g, box, [&](size_t idx) {
-          q_[at++] = (values_[idx] - lo + static_cast<uint64_t>(e_units)) / step;
-        });
+        ForEachCell(g, box, [&](size_t idx) { q_[at++] = (values_[idx] - lo) / step; });
         cb.width = static_cast<uint8_t>(ByteWidth(imax));
       } else {
         cb.mode = kModeResidual;
+        cb.step = static_cast<uint64_t>(brick_residual_step);
         cb.width = static_cast<uint8_t>(ByteWidth(rmax));
       }
     }
@@ -341,9 +361,18 @@ absl::Status GridEncoder::Encode(const GridInput& input, uint64_t tick, bool key
     if (cb.mode == kModeIntra) w.PutVarint(cb.lo);
   }
   ends_.push_back(w.size());
+  // The values of the one-byte bricks as pair bytes (most are small: pairs of cells share a
+  // byte), then the planes of the wider bricks.
+  pair_codes_.clear();
+  for (const CodedBrick& cb : coded_bricks_) {
+    if (cb.width != 1) continue;
+    const uint64_t* src = q_.data() + cb.q_offset;
+    for (int c = 0; c < cb.cells; ++c) pair_codes_.push_back(static_cast<uint8_t>(src[c]));
+  }
+  WritePairs(pair_codes_.data(), pair_codes_.size(), &w, &ends_);
   for (int p = 0; p < kMaxValueWidth; ++p) {
     for (const CodedBrick& cb : coded_bricks_) {
-      if (cb.width <= p) continue;
+      if (cb.width <= p || cb.width == 1) continue;
       uint8_t* dst = w.Extend(static_cast<size_t>(cb.cells));
       const uint64_t* src = q_.data() + cb.q_offset;
       for (int c = 0; c < cb.cells; ++c) dst[c] = static_cast<uint8_t>(src[c] >> (8 * p));
@@ -386,11 +415,12 @@ absl::Status GridEncoder::Encode(const GridInput& input, uint64_t tick, bool key
 // Decoder
 
 absl::Status GridDecoder::Decode(const smoke::v1::EncodedGrid& msg, DecodedGrid* out) {
-  if (msg.format_version() != kGridFormatVersion) {
+  if (msg.format_version() < 1 || msg.format_version() > kGridFormatVersion) {
     return absl::UnimplementedError(absl::StrCat("grid.format_version: ", msg.format_version(),
-                                                 " is not supported (this decoder reads ",
+                                                 " is not supported (this decoder reads 1 to ",
                                                  kGridFormatVersion, ")"));
   }
+  const bool format2 = msg.format_version() >= 2;
   const std::array<uint32_t, 3> n = {msg.nx(), msg.ny(), msg.nz()};
   static constexpr const char* kNames[3] = {"nx", "ny", "nz"};
   for (size_t a = 0; a < 3; ++a) {
@@ -485,7 +515,8 @@ absl::Status GridDecoder::Decode(const smoke::v1::EncodedGrid& msg, DecodedGrid*
   }
   bricks_.clear();
   bricks_.reserve(coded_bricks);
-  size_t value_bytes = 0;
+  size_t value_bytes = 0;  // in the planes
+  size_t paired_cells = 0;  // format 2: one-byte bricks, in the pair bytes
   for (int64_t b = 0; b < bricks; ++b) {
     if ((mask[static_cast<size_t>(b / 8)] >> (b % 8) & 1) == 0) continue;
     uint8_t mode_width = 0;
@@ -505,8 +536,10 @@ absl::Status GridDecoder::Decode(const smoke::v1::EncodedGrid& msg, DecodedGrid*
       return GridDataLoss(absl::StrCat("brick ", b, ": value width ", int{brick.width},
                                        " exceeds ", kMaxValueWidth));
     }
-    if (brick.step < 1 || brick.step > kMaxValue) {
-      return GridDataLoss(absl::StrCat("brick ", b, ": step ", brick.step, " is not in [1, 2^32)"));
+    const bool halves = format2 && brick.mode == kModeResidual;  // step in half particles
+    if (brick.step < 1 || brick.step > (halves ? kMaxResidualStep : kMaxValue)) {
+      return GridDataLoss(absl::StrCat("brick ", b, ": step ", brick.step, " is not in [1, 2^",
+                                       halves ? 33 : 32, ")"));
     }
     if (brick.mode == kModeIntra) {
       if (!r.ReadVarint(&brick.lo)) return GridDataLoss(absl::StrCat("brick ", b, ": truncated header"));
@@ -514,8 +547,17 @@ absl::Status GridDecoder::Decode(const smoke::v1::EncodedGrid& msg, DecodedGrid*
         return GridDataLoss(absl::StrCat("brick ", b, ": offset ", brick.lo, " exceeds 2^32 - 1"));
       }
     }
-    value_bytes += static_cast<size_t>(BoxOf(g, bg, b).cells()) * brick.width;
+    const size_t cells_b = static_cast<size_t>(BoxOf(g, bg, b).cells());
+    if (format2 && brick.width == 1) {
+      paired_cells += cells_b;
+    } else {
+      value_bytes += cells_b * brick.width;
+    }
     bricks_.push_back(brick);
+  }
+  pairs_.resize(paired_cells);
+  if (!ReadPairs(&r, paired_cells, pairs_.data())) {
+    return GridDataLoss(absl::StrCat("truncated or bad in the pair bytes of ", paired_cells, " values"));
   }
   if (r.remaining() != value_bytes) {
     return GridDataLoss(absl::StrCat(r.remaining() < value_bytes ? "truncated: " : "trailing bytes: ",
@@ -530,39 +572,57 @@ absl::Status GridDecoder::Decode(const smoke::v1::EncodedGrid& msg, DecodedGrid*
     for (int p = 0; p < kMaxValueWidth; ++p) {
       plane_start[static_cast<size_t>(p)] = at;
       for (const Brick& brick : bricks_) {
-        if (brick.width > p) at += static_cast<size_t>(BoxOf(g, bg, brick.index).cells());
+        if (brick.width > p && !(format2 && brick.width == 1)) {
+          at += static_cast<size_t>(BoxOf(g, bg, brick.index).cells());
+        }
       }
     }
   }
 
+  // Reconstruct in half particles (halves_), starting from zeros or the keyframe.
   const size_t coded = static_cast<size_t>(g.coded_cells());
   if (msg.keyframe()) {
-    out->values.assign(coded, 0);
+    halves_.assign(coded, 0);
   } else {
-    out->values.assign(keyframe_values_.begin(), keyframe_values_.end());
+    halves_.assign(keyframe_values_.begin(), keyframe_values_.end());
   }
   std::array<size_t, kMaxValueWidth> cursor = plane_start;
-  uint32_t* values = out->values.data();
+  uint64_t* values = halves_.data();
+  size_t pair_at = 0;
   for (const Brick& brick : bricks_) {
     const BrickBox box = BoxOf(g, bg, brick.index);
-    const int width = brick.width;
+    const bool paired = format2 && brick.width == 1;
+    // One-byte bricks of format 2 read their values from the pair bytes: width 0 in the planes.
+    const int width = paired ? 0 : brick.width;
+    auto code = [&](size_t c) {
+      if (paired) return uint64_t{pairs_[pair_at + c]};
+      uint64_t q = 0;
+      for (int p = 0; p < width; ++p) q |= uint64_t{planes[cursor[static_cast<size_t>(p)] + c]} << (8 * p);
+      return q;
+    };
     size_t c = 0;
     if (brick.mode == kModeIntra) {
+      const uint64_t offset = format2 ? brick.step - 1 : 0;
       ForEachCell(g, box, [&](size_t idx) {
-        uint64_t q = 0;
-        for (int p = 0; p < width; ++p) q |= uint64_t{planes[cursor[static_cast<size_t>(p)] + c]} << (8 * p);
-        values[idx] = IntraValue(q, brick.step, brick.lo);
+        values[idx] = IntraHalves(code(c), brick.step, brick.lo, offset);
         ++c;
       });
     } else {
+      const uint64_t step = format2 ? brick.step : 2 * brick.step;
       ForEachCell(g, box, [&](size_t idx) {
-        uint64_t q = 0;
-        for (int p = 0; p < width; ++p) q |= uint64_t{planes[cursor[static_cast<size_t>(p)] + c]} << (8 * p);
-        values[idx] = ResidualValue(values[idx], ZigZagDecode(q), brick.step);
+        values[idx] = ResidualHalves(values[idx], ZigZagDecode(code(c)), step);
         ++c;
       });
     }
     for (int p = 0; p < width; ++p) cursor[static_cast<size_t>(p)] += c;
+    if (paired) pair_at += c;
+  }
+  out->values.resize(coded);
+  {
+    float* dst = out->values.data();
+    const uint64_t* src = halves_.data();
+    // Signed conversion (values <= 2^33): one instruction, where uint64 -> float branches.
+    for (size_t i = 0; i < coded; ++i) dst[i] = 0.5f * static_cast<float>(static_cast<int64_t>(src[i]));
   }
 
   out->geometry = g;
@@ -573,7 +633,7 @@ absl::Status GridDecoder::Decode(const smoke::v1::EncodedGrid& msg, DecodedGrid*
     has_keyframe_ = true;
     keyframe_tick_ = msg.keyframe_tick();
     keyframe_geometry_ = g;
-    keyframe_values_.assign(out->values.begin(), out->values.end());
+    keyframe_values_.swap(halves_);
   }
   return absl::OkStatus();
 }

@@ -14,12 +14,14 @@
 // What is coded. The grid is cut into 8x8x8-cell bricks. At level of detail `lod` a coded cell
 // is the sum of the 2^lod cubed grid cells it covers; only a region of interest (a box) may be
 // coded. Each brick is skipped (all zero in a keyframe, unchanged from the keyframe in a delta)
-// or quantised on its own with an integer step chosen from the error bound, then zstd on top.
+// or quantised on its own with a step chosen from the error bound (values decode to the centre
+// of their quantisation bin: an even step gives half-integers), then zstd on top.
 //
 // Error bound. For every coded cell, |decoded density - true density| <= e particles per cell,
 // e = max(max_abs_error, max_error_fraction * the largest density of the coded grid), and every
-// EncodedGrid states the bound it achieves (<= e) in max_abs_error. With e < 1 / (cells a coded
-// cell covers) the grid is exact. Deltas are taken against the keyframe *as decoded*, so errors
+// EncodedGrid states the bound it achieves (<= e) in max_abs_error. With e < 1 / (2 x the cells a
+// coded cell covers) the grid is exact; from 1/2 particle per cell on, pairs of counts share a
+// value. Deltas are taken against the keyframe *as decoded*, so errors
 // never accumulate along a delta chain.
 //
 // Keyframes. A keyframe decodes on its own; every other frame is a delta against the last
@@ -28,7 +30,7 @@
 // (dimensions, lod, region of interest) changed since its keyframe.
 //
 // Errors (decoder): every problem with the bytes is DataLoss and names the field or the payload
-// part ("grid.lod: ...", "grid payload: brick 3: ..."); a format_version other than 1 is
+// part ("grid.lod: ...", "grid payload: brick 3: ..."); a format_version other than 1 or 2 is
 // Unimplemented; a grid larger than the decoder's limits is ResourceExhausted; a delta whose
 // keyframe the decoder does not hold is FailedPrecondition naming the keyframe tick it needs.
 // Decode never reads out of bounds and allocates only within its limits, whatever the input.
@@ -54,7 +56,10 @@
 
 namespace smoke::codec {
 
-inline constexpr int kGridFormatVersion = 1;
+// Format 1: integer reconstructions (odd steps only). Format 2: bins decode to their centre, so
+// an error bound of half a particle already halves the values to send. The encoder writes 2; the
+// decoder reads both.
+inline constexpr int kGridFormatVersion = 2;
 inline constexpr int kBrickSize = 8;  // coded cells per brick edge
 inline constexpr int kMaxLod = 2;  // 4x downsampling
 inline constexpr int kMaxGridDim = 4096;  // cells per axis
@@ -103,8 +108,9 @@ struct DecodedGrid {
   bool keyframe = false;
   uint64_t keyframe_tick = 0;
   double max_abs_error = 0.0;  // the bound the encoder stated, particles per cell
-  // Particles in each coded cell of the region, geometry.size[0] fastest, then [1], then [2].
-  std::vector<uint32_t> values;
+  // Particles in each coded cell of the region, geometry.size[0] fastest, then [1], then [2]:
+  // multiples of 1/2 (a quantisation bin's centre), exact as floats up to 2^23 particles.
+  std::vector<float> values;
 
   // Density in particles per grid cell of coded cell (i, j, k) of the region.
   float Density(int i, int j, int k) const;
@@ -142,7 +148,7 @@ class GridEncoder {
   bool has_keyframe_ = false;
   uint64_t keyframe_tick_ = 0;
   GridGeometry keyframe_geometry_;
-  std::vector<uint32_t> keyframe_values_;  // the keyframe as a decoder reconstructs it
+  std::vector<uint64_t> keyframe_values_;  // the keyframe as a decoder holds it, half particles
   struct CodedBrick {  // one brick of the payload being written
     int64_t index;  // in brick order
     size_t q_offset;  // of its values in q_
@@ -156,8 +162,9 @@ class GridEncoder {
   std::vector<CodedBrick> coded_bricks_;
   std::vector<uint8_t> mask_;
   std::vector<uint32_t> values_;
-  std::vector<uint32_t> recon_;
+  std::vector<uint64_t> recon_;  // half particles
   std::vector<uint64_t> q_;
+  std::vector<uint8_t> pair_codes_;
   std::vector<size_t> ends_;  // stream boundaries in raw_ (zstd_block.h)
   std::string raw_;
 };
@@ -192,7 +199,9 @@ class GridDecoder {
   bool has_keyframe_ = false;
   uint64_t keyframe_tick_ = 0;
   GridGeometry keyframe_geometry_;
-  std::vector<uint32_t> keyframe_values_;
+  std::vector<uint64_t> keyframe_values_;  // half particles
+  std::vector<uint64_t> halves_;  // the grid being decoded, half particles
+  std::vector<uint8_t> pairs_;  // values of the one-byte bricks (format 2)
   std::string raw_;
   std::vector<Brick> bricks_;
 };

@@ -1,6 +1,7 @@
 #include "codec/particle_codec.h"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -28,6 +29,10 @@ namespace {
 constexpr int kMaxResidualWidth = 3;  // zigzag of a difference of two 20-bit residuals
 constexpr uint8_t kResidualPlain = 0;  // q - keyframe q
 constexpr uint8_t kResidualNeighbour = 1;  // that minus the previous kept particle's
+// Format 2 deltas: one byte per kept particle, x + 6 (y + 6 z) of the three zigzag codes when
+// each is below 6, else kJointEscape and the codes follow in the escape planes.
+constexpr uint32_t kJointBase = 6;
+constexpr uint8_t kJointEscape = 255;
 constexpr int kMaxGapWidth = 8;
 constexpr int kMaxIdWidth = 4;
 
@@ -62,21 +67,31 @@ uint32_t Quantise(float p, double min_m, double scale, uint32_t qmax) {
   return static_cast<uint32_t>(t + 0.5);
 }
 
-uint8_t QuantiseHeat(float heat) {
+uint8_t QuantiseHeat(float heat, uint32_t heat_max) {
   if (!(heat > 0.0f)) return 0;
-  if (heat >= 1.0f) return 255;
-  return static_cast<uint8_t>(heat * 255.0f + 0.5f);
+  if (heat >= 1.0f) return static_cast<uint8_t>(heat_max);
+  return static_cast<uint8_t>(heat * static_cast<float>(heat_max) + 0.5f);
 }
 
+using Steps = std::array<uint32_t, 3>;
+
 uint32_t FloatBits(float f) { return std::bit_cast<uint32_t>(f); }
+
+// Zigzag of a byte read as a signed change: 0, 255 (-1), 1, 254 (-2) ... -> 0, 1, 2, 3 ...
+uint8_t ZigZagByte(uint8_t change) {
+  return static_cast<uint8_t>(change < 128 ? 2 * change : 2 * (256 - change) - 1);
+}
+uint8_t UnZigZagByte(uint8_t code) {
+  return static_cast<uint8_t>(code % 2 == 0 ? code / 2 : 256 - (code + 1) / 2);
+}
 
 double StepOf(const AxisBox& b, size_t axis, uint32_t qmax) {
   return (b.max_m[axis] - b.min_m[axis]) / static_cast<double>(qmax);
 }
 
-double MaxErrorOf(const AxisBox& b, uint32_t qmax) {
+double MaxErrorOf(const AxisBox& b, const Steps& steps) {
   double e = 0.0;
-  for (size_t a = 0; a < 3; ++a) e = std::max(e, 0.5 * StepOf(b, a, qmax));
+  for (size_t a = 0; a < 3; ++a) e = std::max(e, 0.5 * StepOf(b, a, steps[a]));
   return e;
 }
 
@@ -111,8 +126,9 @@ struct QuantisedOut {
   uint32_t* soot;
 };
 
-absl::Status ReadAbsolute(ByteReader* r, size_t n, int bits, bool has_ids, bool has_soot,
-                          uint32_t first_local_id, const QuantisedOut& out) {
+absl::Status ReadAbsolute(ByteReader* r, size_t n, int bits, const Steps& steps, uint32_t heat_max,
+                          bool has_ids, bool has_soot, uint32_t first_local_id,
+                          const QuantisedOut& out) {
   uint8_t gap_width = 0;
   if (!r->ReadU8(&gap_width)) return PayloadLoss("truncated before the gap width");
   if (gap_width > kMaxGapWidth) {
@@ -134,7 +150,11 @@ absl::Status ReadAbsolute(ByteReader* r, size_t n, int bits, bool has_ids, bool 
     out.qx[i] = Compact3(code);
     out.qy[i] = Compact3(code >> 1);
     out.qz[i] = Compact3(code >> 2);
+    if (out.qx[i] > steps[0] || out.qy[i] > steps[1] || out.qz[i] > steps[2]) {
+      return PayloadLoss(absl::StrCat("particle ", i, ": position beyond the quantisation steps"));
+    }
     h = static_cast<uint8_t>(h + heat[i]);
+    if (h > heat_max) return PayloadLoss(absl::StrCat("particle ", i, ": heat ", int{h}, " exceeds ", heat_max));
     out.heat[i] = h;
   }
   if (has_ids) {
@@ -179,11 +199,22 @@ absl::StatusOr<ParticleEncoder> ParticleEncoder::Create(const ParticleEncoderOpt
     return absl::InvalidArgumentError(absl::StrCat(
         "particle options.budget: ", options.budget, " exceeds ", kMaxParticles));
   }
+  if (!std::isfinite(options.max_position_error_m) || options.max_position_error_m < 0.0) {
+    return absl::InvalidArgumentError(absl::StrCat("particle options.max_position_error_m: ",
+                                                   options.max_position_error_m,
+                                                   " is not finite and >= 0"));
+  }
+  if (options.heat_bits < 1 || options.heat_bits > 8) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("particle options.heat_bits: ", options.heat_bits, " is not in [1, 8]"));
+  }
   return ParticleEncoder(options);
 }
 
 ParticleEncoder::ParticleEncoder(const ParticleEncoderOptions& options)
-    : options_(options), compressor_(options.zstd_level) {}
+    : options_(options),
+      compressor_(options.zstd_level),
+      heat_max_((uint32_t{1} << options.heat_bits) - 1) {}
 
 bool ParticleEncoder::NeedsKeyframe(const ParticleInput& input) const {
   return !has_keyframe_ || !(input.bounds == keyframe_bounds_) ||
@@ -274,10 +305,29 @@ absl::Status ParticleEncoder::Encode(const ParticleInput& input, uint64_t tick, 
         "particles: ", m, " to send exceed the batch limit of ", kMaxParticles, "; set a budget"));
   }
 
-  const int bits = options_.position_bits;
-  const uint32_t qmax = (uint32_t{1} << bits) - 1;
+  // The lattice: 2^bits - 1 steps per axis, or the fewest steps that meet the error bound.
+  int bits = options_.position_bits;
+  Steps steps{};
+  const bool lattice = options_.max_position_error_m > 0.0;
+  if (lattice) {
+    uint32_t widest = 1;
+    for (size_t a = 0; a < 3; ++a) {
+      const double extent = input.bounds.max_m[a] - input.bounds.min_m[a];
+      const double n_steps = std::max(1.0, std::ceil(extent / (2.0 * options_.max_position_error_m)));
+      if (n_steps > static_cast<double>((uint32_t{1} << kMaxPositionBits) - 1)) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            "particles: max_position_error_m ", options_.max_position_error_m, " over ", extent,
+            " m needs more than ", kMaxPositionBits, " bits"));
+      }
+      steps[a] = static_cast<uint32_t>(n_steps);
+      widest = std::max(widest, steps[a]);
+    }
+    bits = std::max(kMinPositionBits, static_cast<int>(std::bit_width(widest)));
+  } else {
+    steps.fill((uint32_t{1} << bits) - 1);
+  }
   std::array<double, 3> scale{};
-  for (size_t a = 0; a < 3; ++a) scale[a] = static_cast<double>(qmax) / (input.bounds.max_m[a] - input.bounds.min_m[a]);
+  for (size_t a = 0; a < 3; ++a) scale[a] = static_cast<double>(steps[a]) / (input.bounds.max_m[a] - input.bounds.min_m[a]);
   qx_.resize(m);
   qy_.resize(m);
   qz_.resize(m);
@@ -286,10 +336,10 @@ absl::Status ParticleEncoder::Encode(const ParticleInput& input, uint64_t tick, 
   soot_.resize(has_soot ? m : 0);
   for (size_t j = 0; j < m; ++j) {
     const size_t i = selected_[j];
-    qx_[j] = Quantise(input.x[i], input.bounds.min_m[0], scale[0], qmax);
-    qy_[j] = Quantise(input.y[i], input.bounds.min_m[1], scale[1], qmax);
-    qz_[j] = Quantise(input.z[i], input.bounds.min_m[2], scale[2], qmax);
-    heat_[j] = QuantiseHeat(input.heat[i]);
+    qx_[j] = Quantise(input.x[i], input.bounds.min_m[0], scale[0], steps[0]);
+    qy_[j] = Quantise(input.y[i], input.bounds.min_m[1], scale[1], steps[1]);
+    qz_[j] = Quantise(input.z[i], input.bounds.min_m[2], scale[2], steps[2]);
+    heat_[j] = QuantiseHeat(input.heat[i], heat_max_);
     id_[j] = input.id[i];
     if (has_soot) soot_[j] = FloatBits(input.soot_kg[i]);
   }
@@ -329,9 +379,12 @@ absl::Status ParticleEncoder::Encode(const ParticleInput& input, uint64_t tick, 
     ends_.push_back(w.size());
     // Residuals per axis: each either as is, or as the difference from the previous kept
     // particle's (its neighbour along the curve; smoke moves coherently), whichever looks
-    // cheaper; then the modes and widths, then the planes.
+    // cheaper. Then one joint byte per particle for the three zigzag codes when each is below
+    // kJointBase (most of them: the byte's Huffman code in zstd gets close to the entropy of
+    // the triple, where three skewed one-axis bytes cost a bit or more each), and the escaped
+    // particles' codes in planes.
     planes_.resize(3 * kept);
-    std::array<int, 3> width{};
+    std::array<bool, 3> diff{};
     const std::array<const std::vector<uint32_t>*, 3> cur = {&qx_, &qy_, &qz_};
     const std::array<const std::vector<uint32_t>*, 3> key = {&key_qx_, &key_qy_, &key_qz_};
     for (size_t a = 0; a < 3; ++a) {
@@ -348,30 +401,50 @@ absl::Status ParticleEncoder::Encode(const ParticleInput& input, uint64_t tick, 
         prev = r;
         zz[at++] = static_cast<uint32_t>(ZigZagEncode(r));
       }
-      const bool diff = diff_bits < plain_bits;
-      uint32_t zmax = 0;
+      diff[a] = diff_bits < plain_bits;
       int64_t last = 0;
       for (size_t i = 0; i < kept; ++i) {
         const int64_t r = ZigZagDecode(zz[i]);
-        if (diff) zz[i] = static_cast<uint32_t>(ZigZagEncode(r - last));
+        if (diff[a]) zz[i] = static_cast<uint32_t>(ZigZagEncode(r - last));
         last = r;
-        zmax = std::max(zmax, zz[i]);
       }
-      width[a] = ByteWidth(zmax);
-      w.PutU8(static_cast<uint8_t>((diff ? kResidualNeighbour : kResidualPlain) << 4 | width[a]));
     }
+    joint_.resize(kept);
+    size_t escaped = 0;  // escaped codes are compacted to the front of each axis' array
+    std::array<uint32_t*, 3> zz = {planes_.data(), planes_.data() + kept, planes_.data() + 2 * kept};
+    for (size_t i = 0; i < kept; ++i) {
+      if (zz[0][i] < kJointBase && zz[1][i] < kJointBase && zz[2][i] < kJointBase) {
+        joint_[i] = static_cast<uint8_t>(zz[0][i] + kJointBase * (zz[1][i] + kJointBase * zz[2][i]));
+      } else {
+        joint_[i] = kJointEscape;
+        for (size_t a = 0; a < 3; ++a) zz[a][escaped] = zz[a][i];
+        ++escaped;
+      }
+    }
+    std::array<int, 3> width{};
+    for (size_t a = 0; a < 3; ++a) {
+      uint32_t zmax = 0;
+      for (size_t i = 0; i < escaped; ++i) zmax = std::max(zmax, zz[a][i]);
+      width[a] = ByteWidth(zmax);
+      w.PutU8(static_cast<uint8_t>((diff[a] ? kResidualNeighbour : kResidualPlain) << 4 | width[a]));
+    }
+    ends_.push_back(w.size());
+    w.PutBytes(joint_);
     ends_.push_back(w.size());
     for (size_t a = 0; a < 3; ++a) {
-      uint8_t* planes = w.Extend(kept * static_cast<size_t>(width[a]));
-      WritePlanes(planes_.data() + a * kept, kept, width[a], planes);
-      for (int p = 0; p < width[a]; ++p) ends_.push_back(w.size() - kept * static_cast<size_t>(width[a] - 1 - p));
+      uint8_t* planes = w.Extend(escaped * static_cast<size_t>(width[a]));
+      WritePlanes(zz[a], escaped, width[a], planes);
+      for (int p = 0; p < width[a]; ++p) ends_.push_back(w.size() - escaped * static_cast<size_t>(width[a] - 1 - p));
     }
-    uint8_t* heat = w.Extend(kept);
+    // Heat changes: zigzag of the change (mod 256) as pair bytes; most are 0 or +-1.
+    heat_codes_.resize(kept);
     size_t at = 0;
     for (size_t k = 0; k < key_count; ++k) {
-      if (slot_[k] >= 0) heat[at++] = static_cast<uint8_t>(heat_[static_cast<size_t>(slot_[k])] - key_heat_[k]);
+      if (slot_[k] < 0) continue;
+      const uint8_t change = static_cast<uint8_t>(heat_[static_cast<size_t>(slot_[k])] - key_heat_[k]);
+      heat_codes_[at++] = ZigZagByte(change);
     }
-    ends_.push_back(w.size());
+    WritePairs(heat_codes_.data(), kept, &w, &ends_);
     if (has_soot) {
       uint32_t* x = planes_.data();  // reuse the x residual storage
       at = 0;
@@ -386,6 +459,12 @@ absl::Status ParticleEncoder::Encode(const ParticleInput& input, uint64_t tick, 
 
   out->Clear();
   out->set_format_version(kParticleFormatVersion);
+  if (lattice) {
+    out->set_steps_x(steps[0]);
+    out->set_steps_y(steps[1]);
+    out->set_steps_z(steps[2]);
+  }
+  if (heat_max_ != 255) out->set_heat_bits(static_cast<uint32_t>(options_.heat_bits));
   smoke::v1::Box* bounds = out->mutable_bounds();
   bounds->mutable_min_m()->set_x(input.bounds.min_m[0]);
   bounds->mutable_min_m()->set_y(input.bounds.min_m[1]);
@@ -394,7 +473,7 @@ absl::Status ParticleEncoder::Encode(const ParticleInput& input, uint64_t tick, 
   bounds->mutable_max_m()->set_y(input.bounds.max_m[1]);
   bounds->mutable_max_m()->set_z(input.bounds.max_m[2]);
   out->set_position_bits(static_cast<uint32_t>(bits));
-  out->set_max_position_error_m(MaxErrorOf(input.bounds, qmax));
+  out->set_max_position_error_m(MaxErrorOf(input.bounds, steps));
   out->set_keyframe(keyframe);
   out->set_keyframe_tick(keyframe ? tick : keyframe_tick_);
   out->set_count(static_cast<uint32_t>(m));
@@ -438,9 +517,9 @@ absl::Status ParticleEncoder::Encode(const ParticleInput& input, uint64_t tick, 
 // Decoder
 
 absl::Status ParticleDecoder::Decode(const smoke::v1::EncodedParticles& msg, DecodedParticles* out) {
-  if (msg.format_version() != kParticleFormatVersion) {
+  if (msg.format_version() < 1 || msg.format_version() > kParticleFormatVersion) {
     return absl::UnimplementedError(absl::StrCat("particles.format_version: ", msg.format_version(),
-                                                 " is not supported (this decoder reads ",
+                                                 " is not supported (this decoder reads 1 to ",
                                                  kParticleFormatVersion, ")"));
   }
   AxisBox bounds;
@@ -455,6 +534,26 @@ absl::Status ParticleDecoder::Decode(const smoke::v1::EncodedParticles& msg, Dec
                                             kMinPositionBits, ", ", kMaxPositionBits, "]"));
   }
   const int bits = static_cast<int>(bits64);
+  const uint32_t bits_max = (uint32_t{1} << bits) - 1;
+  Steps steps = {msg.steps_x(), msg.steps_y(), msg.steps_z()};
+  if (steps == Steps{0, 0, 0}) {
+    steps.fill(bits_max);
+  } else if (msg.format_version() < 2) {
+    return absl::DataLossError("particles.steps: set in a format 1 batch");
+  } else {
+    for (size_t a = 0; a < 3; ++a) {
+      if (steps[a] < 1 || steps[a] > bits_max) {
+        return absl::DataLossError(absl::StrCat("particles.steps: axis ", a, ": ", steps[a],
+                                                " is not in [1, 2^", bits, " - 1]"));
+      }
+    }
+  }
+  const uint32_t heat_bits = msg.heat_bits() == 0 ? 8 : msg.heat_bits();
+  if (heat_bits > 8 || (msg.heat_bits() != 0 && msg.format_version() < 2)) {
+    return absl::DataLossError(absl::StrCat("particles.heat_bits: ", msg.heat_bits(),
+                                            " is not in [1, 8] (format 2) or 0"));
+  }
+  const uint32_t heat_max = (uint32_t{1} << heat_bits) - 1;
   if (!std::isfinite(msg.max_position_error_m()) || msg.max_position_error_m() < 0.0) {
     return absl::DataLossError("particles.max_position_error_m: not finite and >= 0");
   }
@@ -476,10 +575,11 @@ absl::Status ParticleDecoder::Decode(const smoke::v1::EncodedParticles& msg, Dec
           has_keyframe_ ? absl::StrCat("holds the keyframe of tick ", keyframe_tick_)
                         : std::string("holds no keyframe")));
     }
-    if (!(bounds == keyframe_bounds_) || bits != keyframe_bits_ || has_ids != keyframe_ids_ ||
-        has_soot != keyframe_soot_) {
+    if (!(bounds == keyframe_bounds_) || bits != keyframe_bits_ || steps != keyframe_steps_ ||
+        heat_max != keyframe_heat_max_ || has_ids != keyframe_ids_ || has_soot != keyframe_soot_) {
       return absl::DataLossError(absl::StrCat(
-          "particles: the delta's bounds, bits, ids or soot differ from its keyframe (tick ",
+          "particles: the delta's bounds, bits, steps, heat bits, ids or soot differ from its "
+          "keyframe (tick ",
           keyframe_tick_, ")"));
     }
     if (msg.keyframe_count() != key_count) {
@@ -492,7 +592,7 @@ absl::Status ParticleDecoder::Decode(const smoke::v1::EncodedParticles& msg, Dec
   size_t bound = AbsoluteBound(count, has_ids, has_soot);
   if (!msg.keyframe()) {
     const size_t kept_max = std::min(key_count, count);
-    bound += (key_count + 7) / 8 + 3 + kept_max * (3 * kMaxResidualWidth + 1 + (has_soot ? 4 : 0));
+    bound += (key_count + 7) / 8 + 3 + 2 + kept_max * (3 * kMaxResidualWidth + 3 + (has_soot ? 4 : 0));
   }
   absl::Status s = decompressor_.Decompress(msg.payload(), bound, &raw_);
   if (!s.ok()) return absl::Status(s.code(), absl::StrCat("particles payload: ", s.message()));
@@ -529,32 +629,69 @@ absl::Status ParticleDecoder::Decode(const smoke::v1::EncodedParticles& msg, Dec
         return PayloadLoss(absl::StrCat("residual width ", int{width[a]}, " exceeds ", kMaxResidualWidth));
       }
     }
+    // Format 1: every kept particle's codes in the planes. Format 2: a joint byte each, and the
+    // escaped particles' codes in the planes.
+    const bool joint = msg.format_version() >= 2;
+    absl::Span<const uint8_t> joint_bytes;
+    size_t in_planes = kept;
+    if (joint) {
+      if (!r.ReadSpan(kept, &joint_bytes)) return PayloadLoss("truncated in the joint residuals");
+      in_planes = 0;
+      for (uint8_t b : joint_bytes) {
+        if (b == kJointEscape) {
+          ++in_planes;
+        } else if (b >= kJointBase * kJointBase * kJointBase) {
+          return PayloadLoss(absl::StrCat("joint residual byte ", int{b}, " is not a code"));
+        }
+      }
+    }
     std::array<absl::Span<const uint8_t>, 3> planes;
     for (size_t a = 0; a < 3; ++a) {
-      if (!r.ReadSpan(kept * width[a], &planes[a])) return PayloadLoss("truncated in the residuals");
+      if (!r.ReadSpan(in_planes * width[a], &planes[a])) return PayloadLoss("truncated in the residuals");
     }
     absl::Span<const uint8_t> heat;
     absl::Span<const uint8_t> soot;
-    if (!r.ReadSpan(kept, &heat)) return PayloadLoss("truncated in the heat changes");
+    if (joint) {  // format 2: pair bytes of the zigzag changes
+      heat_codes_.resize(kept);
+      if (!ReadPairs(&r, kept, heat_codes_.data())) return PayloadLoss("truncated or bad in the heat changes");
+      for (uint8_t& c : heat_codes_) c = UnZigZagByte(c);
+      heat = heat_codes_;
+    } else if (!r.ReadSpan(kept, &heat)) {
+      return PayloadLoss("truncated in the heat changes");
+    }
     if (has_soot && !r.ReadSpan(kept * 4, &soot)) return PayloadLoss("truncated in the soot changes");
     const std::array<uint32_t*, 3> q = {qx_.data(), qy_.data(), qz_.data()};
     const std::array<const uint32_t*, 3> kq = {key_qx_.data(), key_qy_.data(), key_qz_.data()};
-    const int64_t qmax = (int64_t{1} << bits) - 1;
+    const uint8_t* joint_data = joint_bytes.data();
     size_t at = 0;
+    size_t escaped = 0;
     std::array<int64_t, 3> prev{};
     for (size_t k = 0; k < key_count; ++k) {
       if ((mask[k / 8] >> (k % 8) & 1) == 0) continue;
+      uint64_t code[3];  // (not zero-filled: both branches set all three)
+      if (joint && joint_data[at] != kJointEscape) {
+        const uint32_t b = joint_data[at];
+        code[0] = b % kJointBase;
+        code[1] = b / kJointBase % kJointBase;
+        code[2] = b / (kJointBase * kJointBase);
+      } else {
+        const size_t row = joint ? escaped++ : at;
+        for (size_t a = 0; a < 3; ++a) code[a] = ReadPlaneValue(planes[a].data(), in_planes, width[a], row);
+      }
       for (size_t a = 0; a < 3; ++a) {
-        int64_t res = ZigZagDecode(ReadPlaneValue(planes[a].data(), kept, width[a], at));
+        int64_t res = ZigZagDecode(code[a]);
         if (mode[a] == kResidualNeighbour) res += prev[a];
         prev[a] = res;
         const int64_t v = int64_t{kq[a][k]} + res;
-        if (v < 0 || v > qmax) {
+        if (v < 0 || v > int64_t{steps[a]}) {
           return PayloadLoss(absl::StrCat("keyframe particle ", k, ": position outside ", bits, " bits"));
         }
         q[a][at] = static_cast<uint32_t>(v);
       }
       heat_[at] = static_cast<uint8_t>(key_heat_[k] + heat[at]);
+      if (heat_[at] > heat_max) {
+        return PayloadLoss(absl::StrCat("keyframe particle ", k, ": heat ", int{heat_[at]}, " exceeds ", heat_max));
+      }
       id_[at] = has_ids ? key_id_[k] : static_cast<uint32_t>(k);
       if (has_soot) soot_[at] = key_soot_[k] ^ static_cast<uint32_t>(ReadPlaneValue(soot.data(), kept, 4, at));
       ++at;
@@ -563,15 +700,15 @@ absl::Status ParticleDecoder::Decode(const smoke::v1::EncodedParticles& msg, Dec
   const QuantisedOut dst{qx_.data() + kept, qy_.data() + kept, qz_.data() + kept,
                          heat_.data() + kept, id_.data() + kept,
                          has_soot ? soot_.data() + kept : nullptr};
-  s = ReadAbsolute(&r, count - kept, bits, has_ids, has_soot,
+  s = ReadAbsolute(&r, count - kept, bits, steps, heat_max, has_ids, has_soot,
                    static_cast<uint32_t>(msg.keyframe() ? 0 : key_count), dst);
   if (!s.ok()) return s;
   if (r.remaining() != 0) return PayloadLoss(absl::StrCat(r.remaining(), " trailing bytes"));
 
   // Dequantise.
-  const uint32_t qmax = (uint32_t{1} << bits) - 1;
-  const std::array<double, 3> step = {StepOf(bounds, 0, qmax), StepOf(bounds, 1, qmax),
-                                      StepOf(bounds, 2, qmax)};
+  const std::array<double, 3> step = {StepOf(bounds, 0, steps[0]), StepOf(bounds, 1, steps[1]),
+                                      StepOf(bounds, 2, steps[2])};
+  const float heat_scale = 1.0f / static_cast<float>(heat_max);
   out->x.resize(count);
   out->y.resize(count);
   out->z.resize(count);
@@ -582,13 +719,15 @@ absl::Status ParticleDecoder::Decode(const smoke::v1::EncodedParticles& msg, Dec
     out->x[i] = static_cast<float>(bounds.min_m[0] + static_cast<double>(qx_[i]) * step[0]);
     out->y[i] = static_cast<float>(bounds.min_m[1] + static_cast<double>(qy_[i]) * step[1]);
     out->z[i] = static_cast<float>(bounds.min_m[2] + static_cast<double>(qz_[i]) * step[2]);
-    out->heat[i] = static_cast<float>(heat_[i]) / 255.0f;
+    out->heat[i] = std::min(1.0f, static_cast<float>(heat_[i]) * heat_scale);
     if (has_soot) out->soot_kg[i] = std::bit_cast<float>(soot_[i]);
   }
   out->keyframe = msg.keyframe();
   out->keyframe_tick = msg.keyframe_tick();
   out->bounds = bounds;
   out->position_bits = bits;
+  out->steps = steps;
+  out->heat_bits = static_cast<int>(heat_bits);
   out->max_position_error_m = msg.max_position_error_m();
   out->alive = msg.alive();
   out->weight = msg.weight();
@@ -600,6 +739,8 @@ absl::Status ParticleDecoder::Decode(const smoke::v1::EncodedParticles& msg, Dec
     keyframe_tick_ = msg.keyframe_tick();
     keyframe_bounds_ = bounds;
     keyframe_bits_ = bits;
+    keyframe_steps_ = steps;
+    keyframe_heat_max_ = heat_max;
     keyframe_ids_ = has_ids;
     keyframe_soot_ = has_soot;
     key_qx_.swap(qx_);

@@ -2,7 +2,8 @@
 // docs/codec.md, "Particle batch").
 //
 //   ParticleEncoderOptions options;
-//   options.position_bits = 8;                          // 0.8 cm in a 4 m room
+//   options.max_position_error_m = 0.01;                // 1 cm: 200 steps over 4 m
+//   options.heat_bits = 5;                              // heat error <= 1/62
 //   options.budget = 10000;
 //   absl::StatusOr<ParticleEncoder> encoder = ParticleEncoder::Create(options);
 //   smoke::v1::EncodedParticles msg;
@@ -11,13 +12,14 @@
 //   DecodedParticles batch;
 //   RETURN_IF_ERROR(decoder.Decode(msg, &batch));     // batch.x[i], batch.id[i], batch.weight
 //
-// What is coded. Positions are quantised over the room bounds with `position_bits` per axis
-// (error <= half a step: bounds / (2 (2^bits - 1)) per axis, stated in the message), heat as a
-// byte (error <= 1/510), soot mass, when given, exactly. A keyframe sorts the particles along a
-// Morton curve of their quantised positions and codes the gaps between successive curve
-// positions; an in-between frame codes, for every keyframe particle still sent, the change of
-// its quantised position and heat since the keyframe (exact integers, so nothing drifts), and
-// the particles new since the keyframe as a keyframe would. zstd on top of both.
+// What is coded. Positions are quantised over the room bounds with `position_bits` per axis, or
+// with the fewest steps per axis that meet `max_position_error_m` (error <= half a step, stated
+// in the message), heat with `heat_bits` (8: error <= 1/510), soot mass, when given, exactly.
+// A keyframe sorts the particles along a Morton curve of their quantised positions and codes
+// the gaps between successive curve positions; an in-between frame codes, for every keyframe
+// particle still sent, the change of its quantised position (one joint byte for the three axes
+// when all are small) and heat since the keyframe (exact integers, so nothing drifts), and the
+// particles new since the keyframe as a keyframe would. zstd on top of both.
 //
 // Budget. With a budget, a stable subset is sent (particle_subset.h) and every sent particle
 // stands for `weight` = alive / sent particles.
@@ -29,7 +31,7 @@
 // client match particles between a keyframe and its deltas.
 //
 // Errors (decoder): problems with the bytes are DataLoss naming the field or payload part; a
-// format_version other than 1 is Unimplemented; more particles than the decoder's limit is
+// format_version other than 1 or 2 is Unimplemented; more particles than the decoder's limit is
 // ResourceExhausted; a delta whose keyframe the decoder does not hold is FailedPrecondition
 // naming the keyframe tick it needs. Decode never reads out of bounds and allocates only within
 // its limits, whatever the input.
@@ -41,6 +43,7 @@
 #ifndef SMOKE_CODEC_PARTICLE_CODEC_H_
 #define SMOKE_CODEC_PARTICLE_CODEC_H_
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -58,7 +61,10 @@ namespace smoke::codec {
 
 class ByteWriter;
 
-inline constexpr int kParticleFormatVersion = 1;
+// Format 1: 2^position_bits - 1 steps per axis, 8-bit heat, one byte plane set per axis for the
+// residuals of a delta. Format 2 adds per-axis steps, heat_bits and joint residual bytes; the
+// encoder writes 2, the decoder reads both.
+inline constexpr int kParticleFormatVersion = 2;
 inline constexpr int kMinPositionBits = 4;
 inline constexpr int kMaxPositionBits = 20;
 inline constexpr int64_t kMaxParticles = int64_t{1} << 24;  // per batch
@@ -77,6 +83,13 @@ struct ParticleInput {
 
 struct ParticleEncoderOptions {
   int position_bits = 16;  // per axis, [kMinPositionBits, kMaxPositionBits]
+  // > 0: quantise each axis with the fewest steps whose error is <= this (metres), i.e.
+  // ceil(extent / (2 max_position_error_m)) steps, instead of 2^position_bits - 1 (format 2).
+  // 0.01 (1 cm) takes 200 steps over 4 m, 7.6 bits, where 8 bits would give 0.78 cm.
+  double max_position_error_m = 0.0;
+  // Heat quantised to 2^heat_bits - 1 levels over [0, 1], 1..8; error <= 1 / (2 (2^bits - 1)).
+  // Fewer than 8 (format 2) makes the heat changes of in-between frames much cheaper.
+  int heat_bits = 8;
   size_t budget = 0;  // most particles per batch; 0: all
   bool include_ids = true;
   int zstd_level = 1;  // fastest, and no larger than higher levels on particles (docs/codec.md)
@@ -87,6 +100,8 @@ struct DecodedParticles {
   uint64_t keyframe_tick = 0;
   AxisBox bounds;
   int position_bits = 0;
+  std::array<uint32_t, 3> steps = {0, 0, 0};  // quantisation steps across the bounds per axis
+  int heat_bits = 8;
   double max_position_error_m = 0.0;  // as stated by the encoder
   uint64_t alive = 0;  // particles in the room
   double weight = 1.0;  // particles each decoded one stands for
@@ -95,7 +110,7 @@ struct DecodedParticles {
   std::vector<float> x;  // metres
   std::vector<float> y;
   std::vector<float> z;
-  std::vector<float> heat;  // [0, 1], multiples of 1/255
+  std::vector<float> heat;  // [0, 1], multiples of 1 / (2^heat_bits - 1)
   std::vector<uint32_t> id;  // see "Order and ids" above
   std::vector<float> soot_kg;  // empty unless has_soot
 
@@ -105,13 +120,15 @@ struct DecodedParticles {
 class ParticleEncoder {
  public:
   // InvalidArgument (naming the option) for position_bits outside
-  // [kMinPositionBits, kMaxPositionBits] or a budget above kMaxParticles.
+  // [kMinPositionBits, kMaxPositionBits], a negative or non-finite max_position_error_m,
+  // heat_bits outside [1, 8] or a budget above kMaxParticles.
   static absl::StatusOr<ParticleEncoder> Create(const ParticleEncoderOptions& options);
 
   // Encodes `input` taken at `tick` into `*out` (overwritten): a keyframe when `keyframe` is
   // true or NeedsKeyframe(input), otherwise a delta against the last keyframe. InvalidArgument
   // ("particles.<field>: ...") when the arrays differ in length (soot_kg may be empty), hold
-  // more than 2^32 - 1 particles, or the bounds are not min < max within +-kMaxBoundsM; more than
+  // more than 2^32 - 1 particles, or the bounds are not min < max within +-kMaxBoundsM or need
+  // more than kMaxPositionBits for max_position_error_m; more than
   // kMaxParticles particles to send (no budget) is ResourceExhausted. On error the encoder's
   // keyframe is unchanged.
   absl::Status Encode(const ParticleInput& input, uint64_t tick, bool keyframe,
@@ -140,6 +157,7 @@ class ParticleEncoder {
   uint64_t keyframe_tick_ = 0;
   AxisBox keyframe_bounds_;
   bool keyframe_soot_ = false;
+  uint32_t heat_max_ = 255;  // 2^heat_bits - 1
   // The keyframe as a decoder holds it, in its decoded order.
   std::vector<uint32_t> key_qx_, key_qy_, key_qz_, key_soot_, key_id_;
   std::vector<uint8_t> key_heat_;
@@ -151,6 +169,8 @@ class ParticleEncoder {
   std::vector<SortItem> items_;
   std::vector<int64_t> slot_;  // per keyframe particle: index of the current particle, or -1
   std::vector<uint32_t> planes_;
+  std::vector<uint8_t> joint_;
+  std::vector<uint8_t> heat_codes_;
   std::vector<size_t> ends_;  // stream boundaries in raw_ (zstd_block.h)
   std::string raw_;
 };
@@ -179,6 +199,8 @@ class ParticleDecoder {
   uint64_t keyframe_tick_ = 0;
   AxisBox keyframe_bounds_;
   int keyframe_bits_ = 0;
+  std::array<uint32_t, 3> keyframe_steps_ = {0, 0, 0};
+  uint32_t keyframe_heat_max_ = 0;
   bool keyframe_ids_ = false;
   bool keyframe_soot_ = false;
   std::vector<uint32_t> key_qx_, key_qy_, key_qz_, key_soot_, key_id_;
@@ -186,6 +208,7 @@ class ParticleDecoder {
   // The batch being decoded, quantised (becomes the keyframe when it is one).
   std::vector<uint32_t> qx_, qy_, qz_, soot_, id_;
   std::vector<uint8_t> heat_;
+  std::vector<uint8_t> heat_codes_;  // a delta's heat changes (format 2)
   std::string raw_;
 };
 

@@ -16,13 +16,15 @@
 //   dec ms        decode time per frame;
 //   dens err      max over frames and coded cells of |decoded - true density| / the frame's
 //                 largest true density (at the setting's level of detail);
-//   pos err       max over frames, sent particles and axes of |decoded - true position|, cm.
+//   pos err       max over frames, sent particles and axes of |decoded - true position|, cm;
+//   heat err      max over frames and sent particles of |decoded - true heat| (heat in [0, 1]).
 // Targets (docs/codec.md): grid + 10k particles at 10 Hz <= 1000 kbit/s, dens err <= 1/255
 // (0.0039), pos err <= 1 cm, decode <= 1 ms per frame.
 //
 // --csv FILE writes one row per scenario and setting:
 //   scenario,setting,family,frames,bytes_per_frame,keyframe_bytes,delta_bytes,kbit_s,
-//   encode_mb_s,decode_mb_s,decode_ms,density_error_rel,position_error_cm,sent_particles
+//   encode_mb_s,decode_mb_s,decode_ms,density_error_rel,position_error_cm,heat_error,
+//   sent_particles
 // (errors empty where the setting sends no grid or no particles).
 // --png FILE draws the rate-distortion plot: rate (kbit/s, log scale) across, error up; left
 // panel density error / max (grid settings), right panel position error in cm (particle
@@ -145,11 +147,19 @@ std::vector<Setting> Settings(const Recording& rec) {
     }
     out.push_back(s);
   };
-  auto particles = [&](const std::string& name, Family family, int k, int bits, size_t budget,
-                       bool ids) {
+  // A particle setting: `bits` > 0 quantises with 2^bits - 1 steps per axis, `bits` == 0 ("1cm")
+  // with the fewest steps for a 0.99 cm bound (max_position_error_m; the 0.01 cm margin keeps the
+  // float rounding of decoded positions inside the 1 cm target); heat with `heat_bits`.
+  auto particles = [&](const std::string& name, Family family, int k, int bits, int heat_bits,
+                       size_t budget, bool ids) {
     Setting s{name, family, {}};
     s.options.keyframe_interval = k;
-    s.options.particles.position_bits = bits;
+    if (bits > 0) {
+      s.options.particles.position_bits = bits;
+    } else {
+      s.options.particles.max_position_error_m = 0.0099;
+    }
+    s.options.particles.heat_bits = heat_bits;
     s.options.particles.budget = budget;
     s.options.particles.include_ids = ids;
     out.push_back(s);
@@ -162,27 +172,32 @@ std::vector<Setting> Settings(const Recording& rec) {
   grid("grid 1/255 lod1 K10", 10, 1.0 / 255.0, 1, false);
   grid("grid 1/255 lod2 K10", 10, 1.0 / 255.0, 2, false);
   grid("grid 1/255 roi K10", 10, 1.0 / 255.0, 0, true);
-  particles("10k p16 K10", Family::kParticles, 10, 16, 10000, true);
-  particles("10k p12 K10", Family::kParticles, 10, 12, 10000, true);
-  particles("10k p10 K10", Family::kParticles, 10, 10, 10000, true);
-  particles("10k p8 K1", Family::kParticles, 1, 8, 10000, true);
-  particles("10k p8 K10", Family::kParticles, 10, 8, 10000, true);
-  particles("10k p8 K30", Family::kParticles, 30, 8, 10000, true);
-  particles("10k p8 noid K10", Family::kParticles, 10, 8, 10000, false);
-  particles("all p8 K10", Family::kParticles, 10, 8, 0, true);
-  auto frame = [&](const std::string& name, int k, int lod, int bits, size_t budget, bool ids) {
-    particles(name, Family::kFrame, k, bits, budget, ids);
+  particles("10k p16 K10", Family::kParticles, 10, 16, 8, 10000, true);
+  particles("10k p10 K10", Family::kParticles, 10, 10, 8, 10000, true);
+  particles("10k p8 K1", Family::kParticles, 1, 8, 8, 10000, true);
+  particles("10k p8 K10", Family::kParticles, 10, 8, 8, 10000, true);
+  particles("10k 1cm K10", Family::kParticles, 10, 0, 8, 10000, true);
+  particles("10k 1cm h6 K10", Family::kParticles, 10, 0, 6, 10000, true);
+  particles("10k 1cm h5 K10", Family::kParticles, 10, 0, 5, 10000, true);
+  particles("10k 1cm h4 K10", Family::kParticles, 10, 0, 4, 10000, true);
+  particles("10k 1cm h5 K5", Family::kParticles, 5, 0, 5, 10000, true);
+  particles("10k 1cm h5 K20", Family::kParticles, 20, 0, 5, 10000, true);
+  particles("10k 1cm h5 noid K10", Family::kParticles, 10, 0, 5, 10000, false);
+  particles("all 1cm h5 K10", Family::kParticles, 10, 0, 5, 0, true);
+  auto frame = [&](const std::string& name, int k, int lod, int bits, int heat_bits,
+                   size_t budget, bool ids) {
+    particles(name, Family::kFrame, k, bits, heat_bits, budget, ids);
     out.back().options.grid.lod = lod;
   };
-  frame("target: grid+10k p8 K10", 10, 0, 8, 10000, true);
-  frame("grid+10k p8 K5", 5, 0, 8, 10000, true);
-  frame("grid+10k p8 K20", 20, 0, 8, 10000, true);
-  frame("grid+10k p10 K10", 10, 0, 10, 10000, true);
-  frame("grid+10k p8 noid K10", 10, 0, 8, 10000, false);
-  frame("lod1+10k p8 K10", 10, 1, 8, 10000, true);
-  frame("lod1+10k p8 noid K10", 10, 1, 8, 10000, false);
-  frame("grid+5k p8 K10", 10, 0, 8, 5000, true);
-  frame("lod1+5k p8 K10", 10, 1, 8, 5000, true);
+  frame("target: grid+10k 1cm h5 K10", 10, 0, 0, 5, 10000, true);
+  frame("grid+10k p8 h8 K10", 10, 0, 8, 8, 10000, true);
+  frame("grid+10k 1cm h5 K5", 5, 0, 0, 5, 10000, true);
+  frame("grid+10k 1cm h5 K20", 20, 0, 0, 5, 10000, true);
+  frame("grid+10k 1cm h5 noid K10", 10, 0, 0, 5, 10000, false);
+  frame("lod1+10k 1cm h5 K10", 10, 1, 0, 5, 10000, true);
+  frame("lod1+10k 1cm h5 noid K10", 10, 1, 0, 5, 10000, false);
+  frame("grid+5k 1cm h5 K10", 10, 0, 0, 5, 5000, true);
+  frame("lod1+5k 1cm h5 K10", 10, 1, 0, 5, 5000, true);
   return out;
 }
 
@@ -200,6 +215,7 @@ struct Result {
   double decode_ms = 0.0;
   std::optional<double> density_error_rel;
   std::optional<double> position_error_cm;
+  std::optional<double> heat_error;
   double sent_particles = 0.0;
 };
 
@@ -236,19 +252,29 @@ double DensityError(const DecodedFrame& d, const Recording& rec, const RecordedF
   return max_density > 0.0 ? max_err / max_density : 0.0;
 }
 
-double PositionErrorM(const DecodedFrame& d, const RecordedFrame& truth,
-                      std::unordered_map<uint32_t, size_t>* index) {
+struct ParticleErrors {
+  double position_m = 0.0;  // max over particles and axes
+  double heat = 0.0;  // max |decoded - true heat|
+};
+
+ParticleErrors ParticleErrorsOf(const DecodedFrame& d, const RecordedFrame& truth,
+                                std::unordered_map<uint32_t, size_t>* index) {
   index->clear();
   const smoke::sim::ParticleSet& p = truth.particles;
   for (size_t i = 0; i < p.size(); ++i) (*index)[p.id[i]] = i;
-  double e = 0.0;
+  ParticleErrors e;
   for (size_t i = 0; i < d.particles.size(); ++i) {
     auto it = index->find(d.particles.id[i]);
-    if (it == index->end()) return std::numeric_limits<double>::infinity();
+    if (it == index->end()) {
+      const double inf = std::numeric_limits<double>::infinity();
+      return {inf, inf};
+    }
     const size_t s = it->second;
-    e = std::max({e, std::abs(static_cast<double>(d.particles.x[i] - p.x[s])),
-                  std::abs(static_cast<double>(d.particles.y[i] - p.y[s])),
-                  std::abs(static_cast<double>(d.particles.z[i] - p.z[s]))});
+    e.position_m = std::max({e.position_m, std::abs(static_cast<double>(d.particles.x[i] - p.x[s])),
+                             std::abs(static_cast<double>(d.particles.y[i] - p.y[s])),
+                             std::abs(static_cast<double>(d.particles.z[i] - p.z[s]))});
+    const double truth_heat = std::clamp(static_cast<double>(p.heat[s]), 0.0, 1.0);
+    e.heat = std::max(e.heat, std::abs(static_cast<double>(d.particles.heat[i]) - truth_heat));
   }
   return e;
 }
@@ -352,7 +378,7 @@ absl::StatusOr<Result> Run(const Recording& rec, const Setting& setting, int rep
     std::unordered_map<uint32_t, size_t> index;
     double total = 0.0, key_total = 0.0, delta_total = 0.0;
     int keys = 0;
-    double dens = 0.0, pos = 0.0, sent = 0.0;
+    double dens = 0.0, pos = 0.0, heat = 0.0, sent = 0.0;
     for (size_t f = 0; f < rec.frames.size(); ++f) {
       absl::Status s = decoder.Decode(bytes[f], &d);
       if (!s.ok()) return s;
@@ -368,7 +394,9 @@ absl::StatusOr<Result> Run(const Recording& rec, const Setting& setting, int rep
           if (shadow_ids[f].size() != d.particles.size()) return absl::InternalError("shadow stream differs");
           d.particles.id = shadow_ids[f];
         }
-        pos = std::max(pos, PositionErrorM(d, rec.frames[f], &index));
+        const ParticleErrors e = ParticleErrorsOf(d, rec.frames[f], &index);
+        pos = std::max(pos, e.position_m);
+        heat = std::max(heat, e.heat);
         sent += static_cast<double>(d.particles.size());
         decoded_bytes += 20.0 * static_cast<double>(d.particles.size());
       }
@@ -380,6 +408,7 @@ absl::StatusOr<Result> Run(const Recording& rec, const Setting& setting, int rep
     r.kbit_s = r.bytes_per_frame * 8.0 * kFrameRateHz / 1000.0;
     if (with_grid) r.density_error_rel = dens;
     if (with_particles) r.position_error_cm = 100.0 * pos;
+    if (with_particles) r.heat_error = heat;
     r.sent_particles = sent / n;
   }
   const auto decode_start = std::chrono::steady_clock::now();
@@ -542,15 +571,16 @@ int main(int argc, char** argv) {
     std::printf("%s: %d x %d x %d cells, %d frames at 10 Hz from t = %.1f s, %.0f particles alive on average\n",
                 name, rec->nx, rec->ny, rec->nz, flags->frames, flags->warmup_s,
                 static_cast<double>(alive) / static_cast<double>(rec->frames.size()));
-    std::printf("  %-24s %9s %9s %9s %8s %8s %8s %7s %9s %7s\n", "setting", "bytes/fr", "key B",
-                "delta B", "kbit/s", "enc MB/s", "dec MB/s", "dec ms", "dens err", "pos cm");
+    std::printf("  %-30s %9s %9s %9s %8s %8s %8s %7s %9s %7s %8s\n", "setting", "bytes/fr", "key B",
+                "delta B", "kbit/s", "enc MB/s", "dec MB/s", "dec ms", "dens err", "pos cm",
+                "heat err");
     for (const Setting& setting : Settings(*rec)) {
       absl::StatusOr<Result> r = Run(*rec, setting, flags->repeat);
       if (!r.ok()) return Fail(r.status());
-      std::printf("  %-24s %9.0f %9.0f %9.0f %8.1f %8.1f %8.1f %7.3f %9s %7s\n", r->setting.c_str(),
+      std::printf("  %-30s %9.0f %9.0f %9.0f %8.1f %8.1f %8.1f %7.3f %9s %7s %8s\n", r->setting.c_str(),
                   r->bytes_per_frame, r->keyframe_bytes, r->delta_bytes, r->kbit_s, r->encode_mb_s,
                   r->decode_mb_s, r->decode_ms, Opt(r->density_error_rel, "%.5f").c_str(),
-                  Opt(r->position_error_cm, "%.3f").c_str());
+                  Opt(r->position_error_cm, "%.3f").c_str(), Opt(r->heat_error, "%.4f").c_str());
       results.push_back(*r);
     }
     std::fflush(stdout);
@@ -559,7 +589,7 @@ int main(int argc, char** argv) {
     absl::StatusOr<smoke::report::CsvWriter> csv = smoke::report::CsvWriter::Open(
         flags->csv, {"scenario", "setting", "family", "frames", "bytes_per_frame", "keyframe_bytes",
                      "delta_bytes", "kbit_s", "encode_mb_s", "decode_mb_s", "decode_ms",
-                     "density_error_rel", "position_error_cm", "sent_particles"});
+                     "density_error_rel", "position_error_cm", "heat_error", "sent_particles"});
     if (!csv.ok()) return Fail(csv.status());
     for (const Result& r : results) {
       const char* family = r.family == Family::kGrid ? "grid" : r.family == Family::kParticles ? "particles" : "frame";
@@ -570,6 +600,7 @@ int main(int argc, char** argv) {
            absl::StrFormat("%.2f", r.decode_mb_s), absl::StrFormat("%.4f", r.decode_ms),
            r.density_error_rel ? absl::StrFormat("%.6f", *r.density_error_rel) : "",
            r.position_error_cm ? absl::StrFormat("%.4f", *r.position_error_cm) : "",
+           r.heat_error ? absl::StrFormat("%.5f", *r.heat_error) : "",
            absl::StrFormat("%.0f", r.sent_particles)});
       if (!s.ok()) return Fail(s);
     }

@@ -116,9 +116,10 @@ absl::Status ModelParams::CheckStepLength(double cell_size_m) const {
   if (cells <= kMaxStepCells) return absl::OkStatus();
   return absl::InvalidArgumentError(absl::StrCat(
       "speed_scale_m_per_s: with dt_s ", dt_s, " and cell_size_m ", cell_size_m,
-      " a step may move a particle ", cells, " cells (speed_scale_m_per_s * dt_s * ",
-      kMaxSampleLengthCells, " / cell_size_m); at most ", kMaxStepCells,
-      " are stable: lower the speed scale or dt"));
+      " a step may move a particle ", cells, " cells ((speed_scale_m_per_s * dt_s * ",
+      kMaxSampleLengthCells, " + turbulent kick ", TurbulentKickM(),
+      " m) / cell_size_m); at most ", kMaxStepCells,
+      " are stable: lower the speed scale, dt or turbulent_diffusivity_m2_per_s"));
 }
 
 double ModelParams::TurbulentKickM() const {

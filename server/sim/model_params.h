@@ -47,9 +47,11 @@ struct ModelParams {
   // (relative to SimSettings, for example "dt_s: must be finite and > 0, got -1").
   static absl::StatusOr<ModelParams> FromSettings(const smoke::v1::SimSettings& settings);
 
-  // The most cells one step may move a particle: speed_scale * dt * kMaxSampleLengthCells / h.
+  // The most cells one step may move a particle along an axis: the sampled velocity's
+  // (speed_scale * dt * kMaxSampleLengthCells) plus the turbulent kick's (TurbulentKickM()),
+  // over h.
   double MaxStepCells(double cell_size_m) const {
-    return speed_scale_m_per_s * dt_s * kMaxSampleLengthCells / cell_size_m;
+    return (speed_scale_m_per_s * dt_s * kMaxSampleLengthCells + TurbulentKickM()) / cell_size_m;
   }
   // InvalidArgument ("speed_scale_m_per_s: ...", relative to SimSettings) when a step could move
   // a particle further than kMaxStepCells cells: sub-steps are capped there, and past it a

@@ -121,6 +121,11 @@ inline void Advance(SyntheticParticles* p, double step_m, size_t births, size_t 
   for (size_t b = 0; b < births; ++b) p->Add(&s);
 }
 
+// Counts as DecodedGrid::values holds them (floats, exact for these sizes).
+inline std::vector<float> AsFloats(const std::vector<uint32_t>& counts) {
+  return std::vector<float>(counts.begin(), counts.end());
+}
+
 }  // namespace smoke::codec::testing
 
 #endif  // SMOKE_TESTS_CODEC_CODEC_TEST_DATA_H_

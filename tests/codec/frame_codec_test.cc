@@ -13,6 +13,7 @@ namespace smoke::codec {
 namespace {
 
 using ::smoke::codec::testing::Advance;
+using ::smoke::codec::testing::AsFloats;
 using ::smoke::codec::testing::MakeGrid;
 using ::smoke::codec::testing::MakeParticles;
 using ::smoke::codec::testing::SyntheticGrid;
@@ -96,7 +97,7 @@ TEST(FrameCodecTest, KeyframeScheduleAndRoundTrip) {
     EXPECT_DOUBLE_EQ(d.time_s, 0.5 * static_cast<double>(t));  // tick 10 t, 0.05 s each
     ASSERT_TRUE(d.has_grid);
     ASSERT_TRUE(d.has_particles);
-    EXPECT_EQ(d.grid.values, MakeGrid(17, 12, 9, static_cast<int>(t), 3).counts);  // max < 255
+    EXPECT_EQ(d.grid.values, AsFloats(MakeGrid(17, 12, 9, static_cast<int>(t), 3).counts));  // max < 255
     EXPECT_EQ(d.particles.size(), 800u);
     EXPECT_DOUBLE_EQ(d.metrics.layer_height_m(), 1.0 + static_cast<double>(t));
     ASSERT_EQ(d.metrics.probes_size(), 1);

@@ -19,6 +19,7 @@
 namespace smoke::codec {
 namespace {
 
+using ::smoke::codec::testing::AsFloats;
 using ::smoke::codec::testing::MakeGrid;
 using ::smoke::codec::testing::SyntheticGrid;
 using ::smoke::testing::IsOk;
@@ -138,7 +139,7 @@ TEST_P(GridRoundTripTest, EveryFrameOfADeltaChainIsWithinTheStatedBound) {
     EXPECT_LE(msg.max_abs_error(), bound + 1e-12) << "t=" << t;
     EXPECT_LE(MaxError(decoded, truth), msg.max_abs_error() + 1e-6) << "t=" << t;
     if (bound == 0.0) {
-      EXPECT_EQ(decoded.values, TrueSums(grid, decoded.geometry));
+      EXPECT_EQ(decoded.values, AsFloats(TrueSums(grid, decoded.geometry)));
     }
     if (use_roi) {
       // The box [0.3, 1.6) x [0.9, 1.6) x [0, 1.1) m holds grid cells 2..12 x 7..12 x 0..8.
@@ -168,7 +169,7 @@ TEST(GridCodecTest, LosslessGridIsExact) {
   GridDecoder decoder;
   DecodedGrid decoded;
   ASSERT_THAT(decoder.Decode(msg, &decoded), IsOk());
-  EXPECT_EQ(decoded.values, grid.counts);
+  EXPECT_EQ(decoded.values, AsFloats(grid.counts));
   EXPECT_LT(msg.payload().size(), grid.counts.size());  // well under a byte per cell
 }
 
@@ -200,7 +201,7 @@ TEST(GridCodecTest, EmptyGridSkipsEveryBrick) {
   GridDecoder decoder;
   DecodedGrid decoded;
   ASSERT_THAT(decoder.Decode(msg, &decoded), IsOk());
-  EXPECT_EQ(decoded.values, grid.counts);
+  EXPECT_EQ(decoded.values, AsFloats(grid.counts));
 }
 
 TEST(GridCodecTest, UnchangedGridGivesAnEmptyDelta) {
@@ -237,10 +238,10 @@ TEST(GridCodecTest, DeltaChainAcrossKeyframesAndMissedFrames) {
   DecodedGrid d;
   for (int t = 0; t < 12; ++t) {
     ASSERT_THAT(all.Decode(msgs[static_cast<size_t>(t)], &d), IsOk());
-    EXPECT_EQ(d.values, grids[static_cast<size_t>(t)].counts) << t;
+    EXPECT_EQ(d.values, AsFloats(grids[static_cast<size_t>(t)].counts)) << t;
     if (t % 5 == 0 || t == 8 || t == 11) {
       ASSERT_THAT(sparse.Decode(msgs[static_cast<size_t>(t)], &d), IsOk());
-      EXPECT_EQ(d.values, grids[static_cast<size_t>(t)].counts) << t;
+      EXPECT_EQ(d.values, AsFloats(grids[static_cast<size_t>(t)].counts)) << t;
     }
   }
 }
@@ -306,7 +307,7 @@ TEST(GridCodecTest, DensityAccountsForPartialCellsAtTheFarWalls) {
   DecodedGrid d;
   ASSERT_THAT(decoder.Decode(msg, &d), IsOk());
   // 19 = 4 * 4 + 3: the last coded cell on x covers 3 x 4 x 4 grid cells (144 particles).
-  EXPECT_EQ(d.values[4], 144u);
+  EXPECT_EQ(d.values[4], 144.0f);
   EXPECT_EQ(d.geometry.CellsCovered(4, 0, 0), 48);
   EXPECT_FLOAT_EQ(d.Density(4, 0, 0), 3.0f);
   EXPECT_FLOAT_EQ(d.Density(0, 0, 0), 3.0f);
@@ -358,7 +359,7 @@ TEST(GridCodecTest, RejectsBadFields) {
     const char* message;
   };
   const std::vector<Case> cases = {
-      {[](auto* m) { m->set_format_version(2); }, absl::StatusCode::kUnimplemented, "format_version: 2"},
+      {[](auto* m) { m->set_format_version(3); }, absl::StatusCode::kUnimplemented, "format_version: 3"},
       {[](auto* m) { m->set_nx(0); }, absl::StatusCode::kDataLoss, "grid.nx: 0"},
       {[](auto* m) { m->set_nz(5000); }, absl::StatusCode::kDataLoss, "grid.nz: 5000"},
       {[](auto* m) { m->set_nx(4096); m->set_ny(4096); }, absl::StatusCode::kResourceExhausted, "limit"},
@@ -386,8 +387,10 @@ TEST(GridCodecTest, RejectsBadFields) {
 }
 
 TEST(GridCodecTest, RejectsBadRawPayloads) {
-  // A 19 x 13 x 21 grid has 3 x 2 x 3 = 18 bricks: a 3-byte mask.
-  const smoke::v1::EncodedGrid base = AKeyframe();
+  // A 19 x 13 x 21 grid has 3 x 2 x 3 = 18 bricks: a 3-byte mask. Format 1 layout: every brick's
+  // values in the planes (format 2 pair bytes: RejectsBadPairBytes).
+  smoke::v1::EncodedGrid base = AKeyframe();
+  base.set_format_version(1);
   struct Case {
     std::string raw;
     uint32_t bricks;
@@ -428,8 +431,105 @@ TEST(GridCodecTest, RejectsBadRawPayloads) {
   GridDecoder decoder;
   DecodedGrid d;
   ASSERT_THAT(decoder.Decode(WithRaw(base, one_brick_mask + header(0x01, 1, 0) + values, 1), &d), IsOk());
-  EXPECT_EQ(d.values[0], 1u);
-  EXPECT_EQ(d.values[8], 0u);
+  EXPECT_EQ(d.values[0], 1.0f);
+  EXPECT_EQ(d.values[8], 0.0f);
+}
+
+TEST(GridCodecTest, RejectsBadPairBytes) {
+  // Format 2: brick 0 (512 cells, one byte each) as 256 pair bytes, then the escape run.
+  const smoke::v1::EncodedGrid base = AKeyframe();
+  ASSERT_EQ(base.format_version(), 2u);
+  const std::string head = std::string("\x01\x00\x00", 3) + std::string("\x01\x01\x00", 3);  // intra, width 1, step 1, lo 0
+  const std::string ones(256, static_cast<char>(1 + 15 * 1));  // every pair (1, 1)
+  std::string escaped = ones;
+  escaped[3] = static_cast<char>(255);  // pair 3 escaped: cells 6 and 7 follow
+  const std::vector<std::pair<std::string, const char*>> cases = {
+      {head + ones.substr(1), "truncated or bad in the pair bytes of 512 values"},
+      {head + std::string(255, '\x10') + "\xe1", "truncated or bad in the pair bytes"},  // 225
+      {head + escaped + "\x07", "truncated or bad in the pair bytes"},
+      {head + ones + "z", "trailing bytes: 1"},
+  };
+  for (size_t i = 0; i < cases.size(); ++i) {
+    GridDecoder decoder;
+    DecodedGrid d;
+    EXPECT_THAT(decoder.Decode(WithRaw(base, cases[i].first, 1), &d),
+                StatusIs(absl::StatusCode::kDataLoss, cases[i].second)) << "case " << i;
+  }
+  GridDecoder decoder;
+  DecodedGrid d;
+  ASSERT_THAT(decoder.Decode(WithRaw(base, head + escaped + "\x07\xff", 1), &d), IsOk());
+  EXPECT_EQ(d.values[0], 1.0f);
+  EXPECT_EQ(d.values[6], 7.0f);
+  EXPECT_EQ(d.values[7], 255.0f);
+  EXPECT_EQ(d.values[19], 1.0f);  // cell (0, 1, 0): brick 0's ninth
+  EXPECT_EQ(d.values[8], 0.0f);  // brick 1, skipped
+}
+
+TEST(GridCodecTest, HalfParticleBoundPairsCountsAndDecodesToTheirCentre) {
+  // Densest cell 200: the default bound is 200 / 255 = 0.78 particles, so pairs of counts
+  // share a value (decoded at n + 1/2, error 1/2); format 1 had to send this grid exactly.
+  SyntheticGrid grid = MakeGrid(kNx, kNy, kNz, 0, 1);
+  for (size_t i = 0; i < grid.counts.size(); ++i) grid.counts[i] = static_cast<uint32_t>((i * 7919) % 201);
+  smoke::v1::EncodedGrid paired, exact;
+  ASSERT_THAT(MakeEncoder({}).Encode(grid.input(), 0, true, &paired), IsOk());
+  ASSERT_THAT(MakeEncoder(Options(0, 0.0)).Encode(grid.input(), 0, true, &exact), IsOk());
+  EXPECT_EQ(paired.format_version(), 2u);
+  EXPECT_EQ(paired.max_abs_error(), 0.5);
+  EXPECT_EQ(exact.max_abs_error(), 0.0);
+  EXPECT_LT(paired.payload().size(), exact.payload().size());
+  GridDecoder decoder;
+  DecodedGrid d;
+  ASSERT_THAT(decoder.Decode(paired, &d), IsOk());
+  size_t halves = 0;
+  for (size_t i = 0; i < grid.counts.size(); ++i) {
+    ASSERT_LE(std::abs(static_cast<double>(d.values[i]) - grid.counts[i]), 0.5) << i;
+    halves += d.values[i] != std::floor(d.values[i]) ? 1 : 0;
+  }
+  EXPECT_GT(halves, grid.counts.size() / 2);
+  // A delta of a changed grid against that keyframe (half-integer references) keeps the bound.
+  for (size_t i = 0; i < grid.counts.size(); i += 3) grid.counts[i] = (grid.counts[i] + 5) % 201;
+  GridEncoder encoder = MakeEncoder({});
+  SyntheticGrid first = MakeGrid(kNx, kNy, kNz, 0, 1);
+  for (size_t i = 0; i < first.counts.size(); ++i) first.counts[i] = static_cast<uint32_t>((i * 7919) % 201);
+  smoke::v1::EncodedGrid key, delta;
+  ASSERT_THAT(encoder.Encode(first.input(), 0, true, &key), IsOk());
+  ASSERT_THAT(encoder.Encode(grid.input(), 1, false, &delta), IsOk());
+  GridDecoder client;
+  ASSERT_THAT(client.Decode(key, &d), IsOk());
+  ASSERT_THAT(client.Decode(delta, &d), IsOk());
+  for (size_t i = 0; i < grid.counts.size(); ++i) {
+    ASSERT_LE(std::abs(static_cast<double>(d.values[i]) - grid.counts[i]), delta.max_abs_error()) << i;
+  }
+}
+
+TEST(GridCodecTest, FormatOneGridsDecodeAsBefore) {
+  // The same brick (intra, step 3, lo 2, every q = 1) in both formats: format 1 decodes
+  // lo + q step = 5, format 2 the centre of the bin [5, 7] = 6.
+  smoke::v1::EncodedGrid base = AKeyframe();
+  std::string hdr;
+  ByteWriter w(&hdr);
+  w.PutU8(0x01);
+  w.PutVarint(3);
+  w.PutVarint(2);
+  const std::string mask("\x01\x00\x00", 3);
+  GridDecoder decoder;
+  DecodedGrid d;
+  ASSERT_THAT(decoder.Decode(WithRaw(base, mask + hdr + std::string(256, '\x10'), 1), &d), IsOk());
+  EXPECT_EQ(d.values[0], 6.0f);
+  const std::string raw = mask + hdr + std::string(512, '\x01');  // format 1: a plane
+  base.set_format_version(1);
+  ASSERT_THAT(decoder.Decode(WithRaw(base, raw, 1), &d), IsOk());
+  EXPECT_EQ(d.values[0], 5.0f);
+  EXPECT_EQ(d.values[8], 0.0f);
+  // A format-1 residual brick steps in whole particles: +1 step of 3 from the keyframe's 5.
+  base.set_keyframe(false);
+  std::string delta_hdr;
+  ByteWriter dw(&delta_hdr);
+  dw.PutU8(0x11);
+  dw.PutVarint(3);
+  const std::string delta = std::string("\x01\x00\x00", 3) + delta_hdr + std::string(512, '\x02');  // zigzag(1)
+  ASSERT_THAT(decoder.Decode(WithRaw(base, delta, 1), &d), IsOk());
+  EXPECT_EQ(d.values[0], 8.0f);
 }
 
 TEST(GridCodecTest, ExtremeQuantisedValuesSaturateInsteadOfOverflowing) {
@@ -444,7 +544,7 @@ TEST(GridCodecTest, ExtremeQuantisedValuesSaturateInsteadOfOverflowing) {
   GridDecoder decoder;
   DecodedGrid d;
   ASSERT_THAT(decoder.Decode(WithRaw(base, raw, 1), &d), IsOk());
-  EXPECT_EQ(d.values[0], 0xffffffffu);
+  EXPECT_EQ(d.values[0], static_cast<float>(0xffffffffu));
 }
 
 TEST(GridCodecTest, CorruptedOrTruncatedPayloadsNeverDecodeToGarbage) {

@@ -107,6 +107,116 @@ TEST(ParticleCodecTest, EightBitsMeetTheCentimetreTargetInAFourMetreRoom) {
   EXPECT_LT(msg.max_position_error_m(), 0.01);
 }
 
+// Format 2: the lattice chosen from an error bound, and fewer heat bits.
+ParticleEncoderOptions LatticeOptions(double max_error_m, int heat_bits) {
+  ParticleEncoderOptions o;
+  o.max_position_error_m = max_error_m;
+  o.heat_bits = heat_bits;
+  return o;
+}
+
+TEST(ParticleCodecTest, ErrorBoundLatticeAndHeatBitsHoldAlongADeltaChain) {
+  for (const auto& [max_error_m, heat_bits] : {std::pair{0.01, 5}, std::pair{0.003, 8}, std::pair{0.5, 1}}) {
+    ParticleEncoder encoder = MakeEncoder(LatticeOptions(max_error_m, heat_bits));
+    ParticleDecoder decoder;
+    DecodedParticles d;
+    smoke::v1::EncodedParticles msg;
+    SyntheticParticles p = MakeParticles(1500, 7);  // in a 4 x 3 x 4 m room
+    const uint32_t steps_xz = static_cast<uint32_t>(std::ceil(4.0 / (2.0 * max_error_m) - 1e-9));
+    const double heat_bound = 1.0 / (2.0 * ((1 << heat_bits) - 1)) + 1e-6;
+    for (int t = 0; t < 6; ++t) {
+      ASSERT_THAT(encoder.Encode(p.input(true), static_cast<uint64_t>(t), t % 3 == 0, &msg), IsOk());
+      EXPECT_EQ(msg.format_version(), 2u);
+      EXPECT_EQ(msg.steps_x(), steps_xz);
+      EXPECT_EQ(msg.steps_z(), steps_xz);
+      EXPECT_LE(msg.max_position_error_m(), max_error_m);
+      EXPECT_EQ(msg.heat_bits() == 0 ? 8u : msg.heat_bits(), static_cast<uint32_t>(heat_bits));
+      ASSERT_THAT(decoder.Decode(msg, &d), IsOk());
+      EXPECT_EQ(d.steps[0], steps_xz);
+      EXPECT_EQ(d.heat_bits, heat_bits);
+      std::unordered_map<uint32_t, size_t> index;
+      for (size_t i = 0; i < p.size(); ++i) index[p.id[i]] = i;
+      ASSERT_EQ(d.size(), p.size());
+      for (size_t i = 0; i < d.size(); ++i) {
+        const size_t s = index.at(d.id[i]);
+        ASSERT_LE(std::abs(d.x[i] - p.x[s]), max_error_m + kFloatSlackM) << t;
+        ASSERT_LE(std::abs(d.y[i] - p.y[s]), max_error_m + kFloatSlackM) << t;
+        ASSERT_LE(std::abs(d.z[i] - p.z[s]), max_error_m + kFloatSlackM) << t;
+        ASSERT_LE(std::abs(d.heat[i] - p.heat[s]), heat_bound) << t;
+        ASSERT_EQ(d.soot_kg[i], p.soot_kg[s]);
+      }
+      Advance(&p, 0.02, 20, 10, 300 + static_cast<uint64_t>(t));
+    }
+  }
+}
+
+TEST(ParticleCodecTest, OneCentimetreLatticeIsSmallerThanEightBits) {
+  SyntheticParticles p = MakeParticles(5000, 2);
+  smoke::v1::EncodedParticles eight, lattice, lattice_heat;
+  ASSERT_THAT(MakeEncoder(Options(8)).Encode(p.input(), 0, true, &eight), IsOk());
+  ASSERT_THAT(MakeEncoder(LatticeOptions(0.01, 8)).Encode(p.input(), 0, true, &lattice), IsOk());
+  ASSERT_THAT(MakeEncoder(LatticeOptions(0.01, 5)).Encode(p.input(), 0, true, &lattice_heat), IsOk());
+  EXPECT_EQ(eight.steps_x(), 0u);  // 2^bits - 1 steps: not stated
+  EXPECT_EQ(eight.heat_bits(), 0u);
+  EXPECT_LT(lattice.payload().size(), eight.payload().size());
+  EXPECT_LT(lattice_heat.payload().size(), lattice.payload().size());
+  EXPECT_EQ(lattice.steps_x(), 200u);  // 4 m at 2 cm
+  EXPECT_EQ(lattice.steps_y(), 150u);
+  EXPECT_EQ(lattice.position_bits(), 8u);
+}
+
+TEST(ParticleCodecTest, RejectsBadFormatTwoFields) {
+  ParticleEncoder encoder = MakeEncoder(LatticeOptions(0.01, 5));
+  smoke::v1::EncodedParticles key;
+  SyntheticParticles p = MakeParticles(40, 3);
+  ASSERT_THAT(encoder.Encode(p.input(), 3, true, &key), IsOk());
+  struct Case {
+    std::function<void(smoke::v1::EncodedParticles*)> mutate;
+    absl::StatusCode code;
+    const char* message;
+  };
+  const std::vector<Case> cases = {
+      {[](auto* m) { m->set_format_version(3); }, absl::StatusCode::kUnimplemented, "format_version: 3"},
+      {[](auto* m) { m->set_format_version(1); }, absl::StatusCode::kDataLoss, "set in a format 1 batch"},
+      {[](auto* m) { m->set_steps_y(0); }, absl::StatusCode::kDataLoss, "steps: axis 1: 0"},
+      {[](auto* m) { m->set_steps_x(256); }, absl::StatusCode::kDataLoss, "steps: axis 0: 256"},
+      {[](auto* m) { m->set_heat_bits(9); }, absl::StatusCode::kDataLoss, "heat_bits: 9"},
+      // Coarser steps than the payload's positions, fewer heat bits than its heat values.
+      {[](auto* m) { m->set_steps_x(1); }, absl::StatusCode::kDataLoss, "beyond the quantisation steps"},
+      {[](auto* m) { m->set_heat_bits(1); }, absl::StatusCode::kDataLoss, "exceeds 1"},
+  };
+  for (size_t i = 0; i < cases.size(); ++i) {
+    smoke::v1::EncodedParticles msg = key;
+    cases[i].mutate(&msg);
+    ParticleDecoder decoder;
+    DecodedParticles d;
+    EXPECT_THAT(decoder.Decode(msg, &d), StatusIs(cases[i].code, cases[i].message)) << "case " << i;
+    EXPECT_FALSE(decoder.has_keyframe());
+  }
+  // A delta whose steps or heat bits differ from its keyframe's.
+  smoke::v1::EncodedParticles delta;
+  ASSERT_THAT(encoder.Encode(p.input(), 4, false, &delta), IsOk());
+  for (int which = 0; which < 2; ++which) {
+    ParticleDecoder decoder;
+    DecodedParticles d;
+    ASSERT_THAT(decoder.Decode(key, &d), IsOk());
+    smoke::v1::EncodedParticles bad = delta;
+    if (which == 0) bad.set_steps_z(bad.steps_z() + 1);
+    if (which == 1) bad.set_heat_bits(6);
+    EXPECT_THAT(decoder.Decode(bad, &d), StatusIs(absl::StatusCode::kDataLoss, "differ from its keyframe"));
+    EXPECT_THAT(decoder.Decode(delta, &d), IsOk());
+  }
+  EXPECT_THAT(ParticleEncoder::Create(LatticeOptions(-1.0, 8)),
+              StatusIs(absl::StatusCode::kInvalidArgument, "max_position_error_m"));
+  EXPECT_THAT(ParticleEncoder::Create(LatticeOptions(0.01, 0)),
+              StatusIs(absl::StatusCode::kInvalidArgument, "heat_bits: 0"));
+  EXPECT_THAT(ParticleEncoder::Create(LatticeOptions(0.01, 9)),
+              StatusIs(absl::StatusCode::kInvalidArgument, "heat_bits: 9"));
+  ParticleEncoder fine = MakeEncoder(LatticeOptions(1e-7, 8));  // 2^25 steps over 4 m
+  EXPECT_THAT(fine.Encode(p.input(), 0, true, &key),
+              StatusIs(absl::StatusCode::kInvalidArgument, "needs more than 20 bits"));
+}
+
 TEST(ParticleCodecTest, WithoutIdsParticlesAreNumberedByKeyframeIndex) {
   ParticleEncoder with = MakeEncoder(Options(12));
   ParticleEncoder without = MakeEncoder(Options(12, 0, false));
@@ -440,7 +550,11 @@ TEST(ParticleCodecTest, RejectsBadRawDeltas) {
     for (int b : bytes) s.push_back(static_cast<char>(b));
     return s;
   };
-  // Keyframe of 3 particles; the delta keeps particle 0 only (count 1).
+  // Keyframe of 3 particles; the delta keeps particle 0 only (count 1). Format 1 layout first:
+  // the residual planes hold every kept particle.
+  key.set_format_version(1);
+  ASSERT_THAT(probe.Decode(key, &d), IsOk());
+  delta.set_format_version(1);
   delta.set_count(1);
   const std::vector<std::pair<std::string, const char*>> cases = {
       {"", "truncated in the kept mask"},
@@ -467,6 +581,35 @@ TEST(ParticleCodecTest, RejectsBadRawDeltas) {
   ASSERT_THAT(decoder.Decode(WithRaw(delta, raw({0x01, 0, 0, 0, 0, 0, 0, 0})), &d), IsOk());
   ASSERT_EQ(d.size(), 1u);
   EXPECT_EQ(d.x[0], x0);
+
+  // Format 2: a joint byte per kept particle, then the escaped particles' codes in the planes.
+  key.set_format_version(2);
+  delta.set_format_version(2);
+  const std::vector<std::pair<std::string, const char*>> joint_cases = {
+      {raw({0x01, 0, 0, 0}), "truncated in the joint residuals"},
+      {raw({0x01, 0, 0, 0, 216, 0, 0, 0, 0}), "joint residual byte 216 is not a code"},
+      {raw({0x01, 1, 0, 0, 255}), "truncated in the residuals"},
+      {raw({0x01, 0, 0, 0, 255}), "truncated or bad in the heat changes"},
+      {raw({0x01, 0, 0, 0, 0, 225}), "truncated or bad in the heat changes"},
+      {raw({0x01, 0, 0, 0, 0, 255, 3}), "truncated or bad in the heat changes"},
+      {raw({0x01, 1, 0, 0, 255, 0x1f, 0}), "keyframe particle 0: position outside 4 bits"},
+      {raw({0x01, 0, 0, 0, 0, 0}), "truncated before the gap width"},
+  };
+  for (size_t i = 0; i < joint_cases.size(); ++i) {
+    ParticleDecoder fresh;
+    ASSERT_THAT(fresh.Decode(key, &d), IsOk());
+    EXPECT_THAT(fresh.Decode(WithRaw(delta, joint_cases[i].first), &d),
+                StatusIs(absl::StatusCode::kDataLoss, joint_cases[i].second)) << "joint case " << i;
+  }
+  ASSERT_THAT(decoder.Decode(key, &d), IsOk());
+  // Joint byte 1 + 6 (2 + 6 * 0): zigzag codes x 1, y 2, z 0, i.e. -1, +1, 0 steps.
+  ASSERT_THAT(decoder.Decode(WithRaw(delta, raw({0x01, 0, 0, 0, 13, 0, 0, 0, 0})), &d), IsOk());
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_FLOAT_EQ(d.x[0], x0 - 4.0f / 15.0f);
+  const float heat0 = d.heat[0];
+  // The heat change as an escaped pair (code 2: +1 level of 255), then (3 - 1) = nothing else.
+  ASSERT_THAT(decoder.Decode(WithRaw(delta, raw({0x01, 0, 0, 0, 0, 255, 2, 0, 0, 0, 0})), &d), IsOk());
+  EXPECT_FLOAT_EQ(d.heat[0], heat0 + 1.0f / 255.0f);
 }
 
 TEST(ParticleCodecTest, CorruptedOrTruncatedPayloadsNeverDecodeToGarbage) {

@@ -78,6 +78,10 @@ inline std::vector<smoke::v1::EncodedGrid> GridStream() {
 
 // Encoded particle batches: [0] the keyframe the particle fuzzer primes with, [1..] its deltas
 // (with births and deaths), then keyframes and deltas at other settings.
+// The keyframes of ParticleStream() that the particle fuzzer primes its decoders with: the
+// 10-bit stream's and the 1 cm lattice stream's, so that the deltas of both reach the parser.
+inline constexpr size_t kParticleKeyframes[] = {0, 4};
+
 inline std::vector<smoke::v1::EncodedParticles> ParticleStream() {
   std::vector<smoke::v1::EncodedParticles> out;
   auto run = [&](ParticleEncoderOptions options, bool soot, int frames) {
@@ -93,6 +97,11 @@ inline std::vector<smoke::v1::EncodedParticles> ParticleStream() {
   ParticleEncoderOptions o;
   o.position_bits = 10;
   run(o, /*soot=*/true, 4);
+  // [4..7]: the 1 cm lattice and 5-bit heat (format 2 fields), with soot.
+  ParticleEncoderOptions lattice;
+  lattice.max_position_error_m = 0.01;
+  lattice.heat_bits = 5;
+  run(lattice, /*soot=*/true, 4);
   o.position_bits = 16;
   o.budget = 120;
   run(o, false, 2);
@@ -107,7 +116,8 @@ inline std::vector<smoke::v1::EncodedParticles> ParticleStream() {
 inline std::vector<std::string> FrameStream() {
   FrameEncoderOptions options;
   options.keyframe_interval = 100;
-  options.particles.position_bits = 8;
+  options.particles.max_position_error_m = 0.01;  // the bench_codec setting
+  options.particles.heat_bits = 5;
   options.particles.budget = 150;
   absl::StatusOr<FrameEncoder> e = FrameEncoder::Create(options);
   Check(e.status());

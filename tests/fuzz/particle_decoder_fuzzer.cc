@@ -1,11 +1,13 @@
 // libFuzzer target: ParticleDecoder on hostile EncodedParticles messages. The input is a
-// serialized smoke.v1.EncodedParticles (seed form: fuzz_streams.h); a fresh decoder primed with
-// the fixed stream's keyframe decodes it as given, and again with the payload zstd-compressed so
-// that mutations reach the payload parser. The decoder must return a batch or a Status for every
-// input, within its limits.
+// serialized smoke.v1.EncodedParticles (seed form: fuzz_streams.h); fresh decoders primed with
+// each of the fixed stream's keyframes (kParticleKeyframes) decode it as given, and again with
+// the payload zstd-compressed so that mutations reach the payload parser. The decoder must
+// return a batch or a Status for every input, within its limits.
 #include <cstddef>
 #include <cstdint>
+#include <iterator>
 #include <string>
+#include <vector>
 
 #include "codec/particle_codec.h"
 #include "codec/zstd_block.h"
@@ -16,16 +18,16 @@ namespace {
 using smoke::codec::DecodedParticles;
 using smoke::codec::ParticleDecoder;
 
-const smoke::v1::EncodedParticles& Keyframe() {
-  static const smoke::v1::EncodedParticles* key =
-      new smoke::v1::EncodedParticles(smoke::codec::fuzz::ParticleStream()[0]);
-  return *key;
+const smoke::v1::EncodedParticles& Keyframe(size_t which) {
+  static const std::vector<smoke::v1::EncodedParticles>* stream =
+      new std::vector<smoke::v1::EncodedParticles>(smoke::codec::fuzz::ParticleStream());
+  return (*stream)[smoke::codec::fuzz::kParticleKeyframes[which]];
 }
 
-void DecodeOne(const smoke::v1::EncodedParticles& msg) {
+void DecodeOneWith(const smoke::v1::EncodedParticles& msg, size_t key) {
   ParticleDecoder decoder(smoke::codec::fuzz::FuzzParticleLimits());
   DecodedParticles batch;
-  if (!decoder.Decode(Keyframe(), &batch).ok()) __builtin_trap();
+  if (!decoder.Decode(Keyframe(key), &batch).ok()) __builtin_trap();
   if (!decoder.Decode(msg, &batch).ok()) return;
   const size_t n = batch.size();
   if (batch.y.size() != n || batch.z.size() != n || batch.heat.size() != n ||
@@ -40,6 +42,12 @@ void DecodeOne(const smoke::v1::EncodedParticles& msg) {
           batch.x[i] <= static_cast<float>(batch.bounds.max_m[0]) + 1e-3f)) {
       __builtin_trap();
     }
+  }
+}
+
+void DecodeOne(const smoke::v1::EncodedParticles& msg) {
+  for (size_t key = 0; key < std::size(smoke::codec::fuzz::kParticleKeyframes); ++key) {
+    DecodeOneWith(msg, key);
   }
 }
 

@@ -10,6 +10,8 @@ smoke_add_test(sim_test
     sample_pattern_test.cc
     simulation_test.cc
     solver_test.cc
+    stability_test.cc
+    turbulent_mixing_test.cc
     ../support/solver_suite.cc
     vertical_profile_test.cc
-  LIBS smoke_sim)
+  LIBS smoke_sim smoke_scenario)

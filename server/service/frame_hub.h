@@ -1,0 +1,112 @@
+// FrameHub: one room's fan-out. Subscribers with the same FrameSetting share one FrameStream:
+// one encoder, and the same serialized frame bytes for every subscriber of the stream. The hub
+// is the only place that decides what is read back and encoded: on a step where no stream is
+// due nothing is; otherwise the density grid is read only when a due stream wants the grid, the
+// particles only when one wants particles, the metrics (RoomSimulation::FillMetrics) only when
+// one wants metrics, and each due stream encodes once.
+//
+//   FrameHub hub("r1", &metrics);
+//   absl::StatusOr<std::shared_ptr<FrameStream>> stream = hub.Add(setting, &sink);
+//   RETURN_IF_ERROR(hub.Publish(sim, tick_time_unix_us));  // after every step
+//   hub.Remove(stream->get(), &sink);
+//
+// Sinks (subscribers) receive shared, immutable frames through FrameSink::Offer, which must
+// not block: a subscriber queues the frame (latest wins) and writes it when its stream is free.
+//
+// Thread-safety: not thread-safe; the Room calls it under its mutex. FrameStream's
+// RequestKeyframe may be called from any thread.
+#ifndef SMOKE_SERVER_SERVICE_FRAME_HUB_H_
+#define SMOKE_SERVER_SERVICE_FRAME_HUB_H_
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/container/flat_hash_map.h"
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "codec/frame_codec.h"
+#include "grpcpp/support/slice.h"
+#include "server/service/frame_setting.h"
+#include "server/service/room_simulation.h"
+#include "server/service/server_metrics.h"
+#include "server/sim/particle_set.h"
+
+namespace smoke::service {
+
+// One encoded frame, shared read-only by every subscriber of its stream.
+struct SharedFrame {
+  grpc::Slice bytes;  // a serialized smoke.v1.Frame
+  uint64_t tick = 0;
+  // True when it decodes on its own (a keyframe, or a metrics-only frame).
+  bool self_contained = false;
+  uint64_t keyframe_tick = 0;  // the keyframe it is a delta against; its own tick if keyframe
+  int64_t tick_time_unix_us = 0;
+};
+
+class FrameSink {
+ public:
+  virtual ~FrameSink() = default;
+  // A new frame of the sink's stream. Must not block and must not call back into the room.
+  virtual void Offer(std::shared_ptr<const SharedFrame> frame) = 0;
+  // The stream ends (room deleted, server shutting down): finish with `status`. The hub has
+  // already forgotten the sink. Must not call back into the room.
+  virtual void Close(const absl::Status& status) = 0;
+};
+
+class FrameStream {
+ public:
+  const FrameSetting& setting() const { return setting_; }
+  // The next frame of this stream is a keyframe (a subscriber lost its keyframe).
+  void RequestKeyframe() { keyframe_wanted_.store(true, std::memory_order_relaxed); }
+  size_t sinks() const { return sinks_.size(); }
+
+ private:
+  friend class FrameHub;
+  FrameStream(const FrameSetting& setting, codec::FrameEncoder encoder)
+      : setting_(setting), encoder_(std::move(encoder)) {}
+
+  FrameSetting setting_;
+  codec::FrameEncoder encoder_;
+  std::vector<FrameSink*> sinks_;
+  std::atomic<bool> keyframe_wanted_{true};
+};
+
+class FrameHub {
+ public:
+  FrameHub(std::string room_id, ServerMetrics* metrics)
+      : room_id_(std::move(room_id)), metrics_(metrics) {}
+
+  // Adds `sink` to the stream of `setting` (created on first use); the stream's next frame is
+  // a keyframe. InvalidArgument when the codec rejects the setting.
+  absl::StatusOr<std::shared_ptr<FrameStream>> Add(const FrameSetting& setting, FrameSink* sink);
+  // Removes `sink` from `stream`; a stream without sinks is dropped. No-op when absent.
+  void Remove(FrameStream* stream, FrameSink* sink);
+  // Closes and forgets every sink.
+  void CloseAll(const absl::Status& status);
+  // Every stream's next frame is a keyframe (after a reset).
+  void ForceKeyframes();
+
+  // Encodes and offers the frames due at the simulation's current tick. Errors: the read-back
+  // (Unavailable for a lost GPU) and the encoder (an internal error).
+  absl::Status Publish(RoomSimulation& sim, int64_t tick_time_unix_us);
+
+  size_t subscribers() const;
+  size_t streams() const { return streams_.size(); }
+
+ private:
+  std::string room_id_;
+  ServerMetrics* metrics_;
+  absl::flat_hash_map<std::string, std::shared_ptr<FrameStream>> streams_;
+  // Read-back buffers, reused.
+  std::vector<uint32_t> counts_;
+  sim::ParticleSet particles_;
+  smoke::v1::Frame frame_;
+  smoke::v1::FrameMetrics frame_metrics_;
+};
+
+}  // namespace smoke::service
+
+#endif  // SMOKE_SERVER_SERVICE_FRAME_HUB_H_

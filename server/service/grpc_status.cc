@@ -1,0 +1,12 @@
+#include "server/service/grpc_status.h"
+
+#include <string>
+
+namespace smoke::service {
+
+grpc::Status ToGrpcStatus(const absl::Status& status) {
+  if (status.ok()) return grpc::Status::OK;
+  return grpc::Status(static_cast<grpc::StatusCode>(status.code()), std::string(status.message()));
+}
+
+}  // namespace smoke::service

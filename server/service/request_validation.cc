@@ -1,0 +1,182 @@
+#include "server/service/request_validation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "absl/strings/str_cat.h"
+#include "server/scenario/scenario_validator.h"
+#include "server/service/room_simulation.h"
+
+namespace smoke::service {
+namespace {
+
+absl::Status Invalid(absl::string_view field, absl::string_view why) {
+  return absl::InvalidArgumentError(absl::StrCat(field, ": ", why));
+}
+
+bool IsIdChar(char c) {
+  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
+         c == '-' || c == '.';
+}
+
+absl::Status ValidateVec(absl::string_view field, const smoke::v1::Vec3& v) {
+  for (const auto& [axis, value] : {std::pair{"x", v.x()}, {"y", v.y()}, {"z", v.z()}}) {
+    if (!std::isfinite(value)) {
+      return Invalid(absl::StrCat(field, ".", axis), absl::StrCat("must be finite, got ", value));
+    }
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::Status ValidateRoomId(absl::string_view room_id) {
+  if (room_id.empty() || room_id.size() > 64 ||
+      !std::all_of(room_id.begin(), room_id.end(), IsIdChar)) {
+    return Invalid("room_id", absl::StrCat("must match [A-Za-z0-9_.-]{1,64}, got \"",
+                                           room_id.substr(0, 80), "\""));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status ValidateName(absl::string_view field, absl::string_view name) {
+  if (name.empty()) return Invalid(field, "is required");
+  if (name.size() > 256) return Invalid(field, "is longer than 256 bytes");
+  return absl::OkStatus();
+}
+
+absl::Status ValidateTimeScale(absl::string_view field, double time_scale, double max) {
+  if (!std::isfinite(time_scale) || time_scale <= 0.0 || time_scale > max) {
+    return Invalid(field, absl::StrCat("must be in (0, ", max, "], got ", time_scale));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status ValidateRate(absl::string_view field, double particles_per_s) {
+  if (!std::isfinite(particles_per_s) || particles_per_s < 0.0) {
+    return Invalid(field, absl::StrCat("must be finite and >= 0, got ", particles_per_s));
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<smoke::v1::Scenario> ScenarioFromRequest(
+    const smoke::v1::CreateRoomRequest& request, const ServiceLimits& limits) {
+  if (absl::Status s = ValidateRoomId(request.room_id()); !s.ok()) return s;
+  smoke::v1::Scenario scenario;
+  std::string prefix;
+  switch (request.source_case()) {
+    case smoke::v1::CreateRoomRequest::kScenario:
+      scenario = request.scenario();
+      prefix = "scenario.";
+      break;
+    case smoke::v1::CreateRoomRequest::kRoom:
+      *scenario.mutable_room() = request.room();
+      scenario.set_name(request.room().name());
+      break;
+    default:
+      return Invalid("source", "set scenario or room");
+  }
+  if (absl::Status s = scenario::ValidateScenario(scenario); !s.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat(prefix, s.message()));
+  }
+  if (request.has_time_scale()) {
+    if (absl::Status s = ValidateTimeScale("time_scale", request.time_scale(), limits.max_time_scale);
+        !s.ok()) {
+      return s;
+    }
+  }
+  const int64_t cells = RoomSimulation::CellsOf(scenario.room());
+  if (cells > limits.max_cells_per_room) {
+    return absl::ResourceExhaustedError(
+        absl::StrCat(prefix, "room: ", cells, " grid cells is over this server's per-room limit of ",
+                     limits.max_cells_per_room, " (--max_cells_per_room)"));
+  }
+  smoke::v1::SimSettings* settings = scenario.mutable_settings();
+  if (!settings->has_particle_budget()) {
+    settings->set_particle_budget(limits.max_particles_per_room);
+  } else if (settings->particle_budget() > limits.max_particles_per_room) {
+    return absl::ResourceExhaustedError(absl::StrCat(
+        prefix, "settings.particle_budget: ", settings->particle_budget(),
+        " is over this server's per-room limit of ", limits.max_particles_per_room,
+        " (--max_particles_per_room)"));
+  }
+  return scenario;
+}
+
+absl::StatusOr<FrameSetting> SettingFromRequest(const smoke::v1::SubscribeRequest& request,
+                                                double dt_s, const codec::AxisBox& room_bounds,
+                                                const ServiceLimits& limits) {
+  FrameSetting setting;
+  if (request.channels_size() == 0) {
+    return Invalid("channels", "at least one of CHANNEL_GRID, CHANNEL_PARTICLES, CHANNEL_METRICS");
+  }
+  for (int i = 0; i < request.channels_size(); ++i) {
+    const std::string field = absl::StrCat("channels[", i, "]");
+    bool* flag = nullptr;
+    switch (request.channels(i)) {
+      case smoke::v1::CHANNEL_GRID:
+        flag = &setting.grid;
+        break;
+      case smoke::v1::CHANNEL_PARTICLES:
+        flag = &setting.particles;
+        break;
+      case smoke::v1::CHANNEL_METRICS:
+        flag = &setting.metrics;
+        break;
+      default:
+        return Invalid(field, absl::StrCat("unknown channel ", request.channels(i)));
+    }
+    if (*flag) return Invalid(field, "channel repeated");
+    *flag = true;
+  }
+  const double rate_hz = request.has_rate_hz() ? request.rate_hz() : kDefaultRateHz;
+  if (!std::isfinite(rate_hz) || rate_hz <= 0.0 || rate_hz > kMaxRateHz) {
+    return Invalid("rate_hz", absl::StrCat("must be in (0, ", kMaxRateHz, "], got ", rate_hz));
+  }
+  setting.period_ticks =
+      static_cast<uint64_t>(std::max(1.0, std::round(1.0 / (rate_hz * dt_s))));
+  if (request.lod() > 2) {
+    return Invalid("lod", absl::StrCat("must be 0, 1 or 2, got ", request.lod()));
+  }
+  setting.lod = static_cast<int>(request.lod());
+  if (request.has_region_of_interest()) {
+    const smoke::v1::Box& box = request.region_of_interest();
+    if (absl::Status s = ValidateVec("region_of_interest.min_m", box.min_m()); !s.ok()) return s;
+    if (absl::Status s = ValidateVec("region_of_interest.max_m", box.max_m()); !s.ok()) return s;
+    codec::AxisBox roi;
+    roi.min_m = {box.min_m().x(), box.min_m().y(), box.min_m().z()};
+    roi.max_m = {box.max_m().x(), box.max_m().y(), box.max_m().z()};
+    static constexpr const char* kAxes[] = {"x", "y", "z"};
+    for (int a = 0; a < 3; ++a) {
+      if (!(roi.min_m[a] < roi.max_m[a])) {
+        return Invalid(absl::StrCat("region_of_interest.max_m.", kAxes[a]),
+                       absl::StrCat("must be > min_m.", kAxes[a], " (", roi.min_m[a], "), got ",
+                                    roi.max_m[a]));
+      }
+      if (roi.max_m[a] <= room_bounds.min_m[a] || roi.min_m[a] >= room_bounds.max_m[a]) {
+        return Invalid("region_of_interest",
+                       absl::StrCat("does not overlap the room on ", kAxes[a]));
+      }
+    }
+    setting.roi_m = roi;
+  }
+  if (request.has_particle_budget()) {
+    if (request.particle_budget() < 1 ||
+        request.particle_budget() > static_cast<uint64_t>(limits.max_particles_per_room)) {
+      return Invalid("particle_budget", absl::StrCat("must be in [1, ", limits.max_particles_per_room,
+                                                     "], got ", request.particle_budget()));
+    }
+    setting.particle_budget = request.particle_budget();
+  }
+  if (request.has_position_bits()) {
+    if (request.position_bits() < 4 || request.position_bits() > 20) {
+      return Invalid("position_bits",
+                     absl::StrCat("must be in [4, 20], got ", request.position_bits()));
+    }
+    setting.position_bits = static_cast<int>(request.position_bits());
+  }
+  return setting;
+}
+
+}  // namespace smoke::service

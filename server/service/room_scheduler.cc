@@ -1,0 +1,66 @@
+#include "server/service/room_scheduler.h"
+
+#include <utility>
+
+#include "absl/time/time.h"
+
+namespace smoke::service {
+
+RoomScheduler::RoomScheduler(int threads) {
+  for (int i = 0; i < std::max(1, threads); ++i) threads_.emplace_back([this] { Run(); });
+}
+
+RoomScheduler::~RoomScheduler() { Stop(); }
+
+void RoomScheduler::Wake(std::weak_ptr<Room> room, uint64_t seq, SteadyClock::time_point due) {
+  absl::MutexLock lock(&mu_);
+  if (stop_) return;
+  queue_.push(Entry{due, seq, std::move(room)});
+  ++pushes_;
+}
+
+void RoomScheduler::Stop() {
+  {
+    absl::MutexLock lock(&mu_);
+    if (stop_ && threads_.empty()) return;
+    stop_ = true;
+  }
+  for (std::thread& t : threads_) {
+    if (t.joinable()) t.join();
+  }
+  threads_.clear();
+  absl::MutexLock lock(&mu_);
+  while (!queue_.empty()) queue_.pop();
+}
+
+void RoomScheduler::Run() {
+  while (true) {
+    Entry entry;
+    {
+      absl::MutexLock lock(&mu_);
+      while (true) {
+        if (stop_) return;
+        const uint64_t seen = pushes_;
+        auto changed = [this, seen]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
+          return stop_ || pushes_ != seen;
+        };
+        absl::Duration wait = absl::Seconds(1);
+        if (!queue_.empty()) {
+          const SteadyClock::time_point now = SteadyClock::now();
+          if (queue_.top().due <= now) break;
+          wait = std::min(wait, absl::FromChrono(queue_.top().due - now));
+        }
+        mu_.AwaitWithTimeout(absl::Condition(&changed), wait);
+      }
+      entry = queue_.top();
+      queue_.pop();
+    }
+    if (std::shared_ptr<Room> room = entry.room.lock()) {
+      if (std::optional<Room::Wake> next = room->Tick(entry.seq)) {
+        Wake(room, next->seq, next->due);
+      }
+    }
+  }
+}
+
+}  // namespace smoke::service

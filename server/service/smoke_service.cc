@@ -1,0 +1,480 @@
+#include "server/service/smoke_service.h"
+
+#include <chrono>
+#include <deque>
+#include <memory>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "absl/synchronization/mutex.h"
+#include "server/service/grpc_status.h"
+#include "server/service/request_validation.h"
+#include "server/service/service_log.h"
+
+namespace smoke::service {
+namespace {
+
+absl::string_view AsAbsl(grpc::string_ref s) { return absl::string_view(s.data(), s.size()); }
+
+// Appends `value` as a protobuf varint.
+void PutVarint(uint64_t value, std::string* out) {
+  while (value >= 0x80) {
+    out->push_back(static_cast<char>((value & 0x7f) | 0x80));
+    value >>= 7;
+  }
+  out->push_back(static_cast<char>(value));
+}
+
+}  // namespace
+
+// One Subscribe stream: a FrameSink with a bounded latest-wins queue and one write in flight.
+//
+// Lifetime: deleted by the last of two releases, OnDone's and the handler's (which registers the
+// sink with the room), so that neither can outlive the other's use of the object. The room
+// offers frames under its own mutex; the reactor never calls into the room while holding mu_.
+class SmokeServiceImpl::SubscribeReactor final : public grpc::ServerWriteReactor<grpc::ByteBuffer>,
+                                                 public FrameSink {
+ public:
+  SubscribeReactor(ServerMetrics* metrics, size_t queue_frames, std::string peer)
+      : metrics_(metrics), queue_frames_(queue_frames), peer_(std::move(peer)) {
+    metrics_->subscribers.fetch_add(1, std::memory_order_relaxed);
+  }
+
+  // Called once by the handler after setup (successful or not).
+  void Attach(std::shared_ptr<Room> room, std::shared_ptr<FrameStream> stream) {
+    {
+      absl::MutexLock lock(&mu_);
+      room_ = std::move(room);
+      stream_ = std::move(stream);
+    }
+    Release();
+  }
+
+  void FinishWith(const absl::Status& status) {
+    absl::MutexLock lock(&mu_);
+    FinishLocked(ToGrpcStatus(status));
+  }
+
+  void Offer(std::shared_ptr<const SharedFrame> frame) override {
+    absl::MutexLock lock(&mu_);
+    if (finishing_) return;
+    while (queue_.size() >= queue_frames_) {
+      queue_.pop_front();  // latest wins
+      CountDropLocked();
+    }
+    queue_.push_back(std::move(frame));
+    if (!writing_) WriteNextLocked();
+  }
+
+  void Close(const absl::Status& status) override { FinishWith(status); }
+
+  void OnWriteDone(bool ok) override {
+    absl::MutexLock lock(&mu_);
+    writing_ = false;
+    current_.reset();
+    if (ok) {
+      ++sent_;
+      metrics_->frames_sent.fetch_add(1, std::memory_order_relaxed);
+      metrics_->bytes_sent.fetch_add(current_bytes_, std::memory_order_relaxed);
+    } else if (!finishing_) {
+      // The stream is broken (client gone); nothing more can be written.
+      finishing_ = true;
+      queue_.clear();
+      pending_finish_ = grpc::Status(grpc::StatusCode::UNAVAILABLE, "write failed");
+    }
+    WriteNextLocked();  // the next frame, or the pending Finish
+  }
+
+  void OnCancel() override {
+    absl::MutexLock lock(&mu_);
+    queue_.clear();
+    FinishLocked(grpc::Status::CANCELLED);
+  }
+
+  void OnDone() override {
+    metrics_->subscribers.fetch_sub(1, std::memory_order_relaxed);
+    Release();
+  }
+
+ private:
+  void Release() {
+    if (refs_.fetch_sub(1, std::memory_order_acq_rel) != 1) return;
+    std::shared_ptr<Room> room;
+    std::shared_ptr<FrameStream> stream;
+    uint64_t sent = 0;
+    uint64_t dropped = 0;
+    {
+      absl::MutexLock lock(&mu_);
+      room = std::move(room_);
+      stream = std::move(stream_);
+      sent = sent_;
+      dropped = dropped_;
+    }
+    if (room != nullptr) {
+      if (stream != nullptr) room->Unsubscribe(stream.get(), this);
+      room->CountDelivery(sent, dropped);
+      LogEvent(absl::StrCat("subscriber ", peer_, " left room ", room->id(), ": ", sent,
+                            " frames sent, ", dropped, " dropped"));
+    }
+    delete this;
+  }
+
+  void CountDropLocked() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
+    ++dropped_;
+    metrics_->frames_dropped.fetch_add(1, std::memory_order_relaxed);
+  }
+
+  void WriteNextLocked() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
+    while (!finishing_ && !queue_.empty()) {
+      std::shared_ptr<const SharedFrame> frame = std::move(queue_.front());
+      queue_.pop_front();
+      if (!frame->self_contained && (!have_keyframe_ || frame->keyframe_tick != keyframe_tick_)) {
+        // Its keyframe was dropped: skip to the next keyframe, which we ask for.
+        CountDropLocked();
+        if (stream_ != nullptr) stream_->RequestKeyframe();
+        continue;
+      }
+      if (frame->self_contained && frame->tick == frame->keyframe_tick) {
+        have_keyframe_ = true;
+        keyframe_tick_ = frame->tick;
+      }
+      // SubscribeResponse{frame = 1, tick_time_unix_us = 2, dropped_frames = 3}: the shared
+      // frame bytes between a small per-subscriber header and trailer.
+      std::string header;
+      header.push_back(0x0a);
+      PutVarint(frame->bytes.size(), &header);
+      std::string trailer;
+      if (frame->tick_time_unix_us > 0) {
+        trailer.push_back(0x10);
+        PutVarint(static_cast<uint64_t>(frame->tick_time_unix_us), &trailer);
+      }
+      if (dropped_ > 0) {
+        trailer.push_back(0x18);
+        PutVarint(dropped_, &trailer);
+      }
+      const grpc::Slice slices[3] = {grpc::Slice(header), frame->bytes, grpc::Slice(trailer)};
+      buffer_ = grpc::ByteBuffer(slices, 3);
+      current_bytes_ = header.size() + frame->bytes.size() + trailer.size();
+      current_ = std::move(frame);
+      writing_ = true;
+      StartWrite(&buffer_);
+      return;
+    }
+    if (pending_finish_.has_value()) {
+      Finish(*pending_finish_);
+      pending_finish_.reset();
+    }
+  }
+
+  void FinishLocked(const grpc::Status& status) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
+    if (finishing_) return;
+    finishing_ = true;
+    queue_.clear();
+    if (writing_) {
+      pending_finish_ = status;  // after the write in flight
+    } else {
+      Finish(status);
+    }
+  }
+
+  ServerMetrics* const metrics_;
+  const size_t queue_frames_;
+  const std::string peer_;
+  std::atomic<int> refs_{2};
+
+  absl::Mutex mu_;
+  std::shared_ptr<Room> room_ ABSL_GUARDED_BY(mu_);
+  std::shared_ptr<FrameStream> stream_ ABSL_GUARDED_BY(mu_);
+  std::deque<std::shared_ptr<const SharedFrame>> queue_ ABSL_GUARDED_BY(mu_);
+  std::shared_ptr<const SharedFrame> current_ ABSL_GUARDED_BY(mu_);
+  grpc::ByteBuffer buffer_ ABSL_GUARDED_BY(mu_);
+  size_t current_bytes_ ABSL_GUARDED_BY(mu_) = 0;
+  bool writing_ ABSL_GUARDED_BY(mu_) = false;
+  bool finishing_ ABSL_GUARDED_BY(mu_) = false;
+  std::optional<grpc::Status> pending_finish_ ABSL_GUARDED_BY(mu_);
+  bool have_keyframe_ ABSL_GUARDED_BY(mu_) = false;
+  uint64_t keyframe_tick_ ABSL_GUARDED_BY(mu_) = 0;
+  uint64_t sent_ ABSL_GUARDED_BY(mu_) = 0;
+  uint64_t dropped_ ABSL_GUARDED_BY(mu_) = 0;
+};
+
+SmokeServiceImpl::SmokeServiceImpl(RoomRegistry* rooms, const TokenStore* tokens,
+                                   ServerMetrics* metrics)
+    : rooms_(rooms), tokens_(tokens), metrics_(metrics) {}
+
+void SmokeServiceImpl::BeginShutdown() {
+  shutting_down_.store(true);
+  rooms_->CloseAll(absl::UnavailableError("the server is shutting down"));
+}
+
+absl::StatusOr<Caller> SmokeServiceImpl::Admit(grpc::CallbackServerContext* ctx,
+                                               Role role) const {
+  if (shutting_down_.load()) return absl::UnavailableError("the server is shutting down");
+  std::optional<absl::string_view> authorization;
+  const auto& metadata = ctx->client_metadata();
+  if (auto it = metadata.find("authorization"); it != metadata.end()) {
+    authorization = AsAbsl(it->second);
+  }
+  absl::StatusOr<Caller> caller = tokens_->Authorize(authorization, role);
+  if (!caller.ok()) return caller.status();
+  if (ctx->IsCancelled()) return absl::CancelledError("the call was cancelled");
+  if (ctx->deadline() <= std::chrono::system_clock::now()) {
+    return absl::DeadlineExceededError("the call's deadline has passed");
+  }
+  return caller;
+}
+
+template <typename Body>
+grpc::ServerUnaryReactor* SmokeServiceImpl::Unary(grpc::CallbackServerContext* ctx,
+                                                  absl::string_view method, Role role, bool log,
+                                                  Body&& body) {
+  metrics_->rpcs.fetch_add(1, std::memory_order_relaxed);
+  absl::StatusOr<Caller> caller = Admit(ctx, role);
+  absl::Status status = caller.ok() ? body(*caller) : caller.status();
+  if (!status.ok()) metrics_->rpc_errors.fetch_add(1, std::memory_order_relaxed);
+  if (log || !status.ok()) {
+    LogEvent(absl::StrCat(method, " by ", caller.ok() ? caller->name : ctx->peer(), ": ",
+                          status.ok() ? "OK" : status.ToString()));
+  }
+  grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
+  reactor->Finish(ToGrpcStatus(status));
+  return reactor;
+}
+
+template <typename Control>
+grpc::ServerUnaryReactor* SmokeServiceImpl::RoomControl(grpc::CallbackServerContext* ctx,
+                                                        absl::string_view method,
+                                                        absl::string_view room_id,
+                                                        smoke::v1::RoomStatus* response,
+                                                        Control&& control) {
+  return Unary(ctx, absl::StrCat(method, " ", room_id.substr(0, 64)), Role::kInstructor, true,
+               [&](const Caller&) -> absl::Status {
+                 if (absl::Status s = ValidateRoomId(room_id); !s.ok()) return s;
+                 absl::StatusOr<std::shared_ptr<Room>> room = rooms_->Find(room_id);
+                 if (!room.ok()) return room.status();
+                 if (absl::Status s = control(**room); !s.ok()) return s;
+                 absl::StatusOr<smoke::v1::RoomStatus> status = (*room)->Status();
+                 if (!status.ok()) return status.status();
+                 *response = *std::move(status);
+                 return absl::OkStatus();
+               });
+}
+
+grpc::ServerUnaryReactor* SmokeServiceImpl::CreateRoom(grpc::CallbackServerContext* ctx,
+                                                       const smoke::v1::CreateRoomRequest* request,
+                                                       smoke::v1::RoomInfo* response) {
+  return Unary(ctx, absl::StrCat("CreateRoom ", request->room_id().substr(0, 64)),
+               Role::kInstructor, true, [&](const Caller&) -> absl::Status {
+                 absl::StatusOr<smoke::v1::Scenario> scenario =
+                     ScenarioFromRequest(*request, rooms_->limits());
+                 if (!scenario.ok()) return scenario.status();
+                 RoomClockOptions clock;
+                 clock.time_scale = request->has_time_scale() ? request->time_scale() : 1.0;
+                 clock.start_paused = request->start_paused();
+                 absl::StatusOr<std::shared_ptr<Room>> room =
+                     rooms_->Create(request->room_id(), *scenario, clock);
+                 if (!room.ok()) return room.status();
+                 absl::StatusOr<smoke::v1::RoomInfo> info = (*room)->Info();
+                 if (!info.ok()) return info.status();
+                 LogEvent(absl::StrCat("room ", request->room_id(), " created: scenario \"",
+                                       info->scenario_name(), "\", ", info->nx(), "x", info->ny(),
+                                       "x", info->nz(), " cells, backend ", info->backend()));
+                 *response = *std::move(info);
+                 return absl::OkStatus();
+               });
+}
+
+grpc::ServerUnaryReactor* SmokeServiceImpl::GetRoom(grpc::CallbackServerContext* ctx,
+                                                    const smoke::v1::GetRoomRequest* request,
+                                                    smoke::v1::RoomInfo* response) {
+  return Unary(ctx, "GetRoom", Role::kObserver, false, [&](const Caller&) -> absl::Status {
+    if (absl::Status s = ValidateRoomId(request->room_id()); !s.ok()) return s;
+    absl::StatusOr<std::shared_ptr<Room>> room = rooms_->Find(request->room_id());
+    if (!room.ok()) return room.status();
+    absl::StatusOr<smoke::v1::RoomInfo> info = (*room)->Info();
+    if (!info.ok()) return info.status();
+    *response = *std::move(info);
+    return absl::OkStatus();
+  });
+}
+
+grpc::ServerUnaryReactor* SmokeServiceImpl::ListRooms(grpc::CallbackServerContext* ctx,
+                                                      const smoke::v1::ListRoomsRequest*,
+                                                      smoke::v1::ListRoomsResponse* response) {
+  return Unary(ctx, "ListRooms", Role::kObserver, false, [&](const Caller&) -> absl::Status {
+    for (const std::shared_ptr<Room>& room : rooms_->List()) {
+      absl::StatusOr<smoke::v1::RoomInfo> info = room->Info();
+      if (!info.ok()) return info.status();
+      *response->add_rooms() = *std::move(info);
+    }
+    return absl::OkStatus();
+  });
+}
+
+grpc::ServerUnaryReactor* SmokeServiceImpl::DeleteRoom(grpc::CallbackServerContext* ctx,
+                                                       const smoke::v1::DeleteRoomRequest* request,
+                                                       smoke::v1::DeleteRoomResponse*) {
+  return Unary(ctx, absl::StrCat("DeleteRoom ", request->room_id().substr(0, 64)),
+               Role::kInstructor, true, [&](const Caller&) -> absl::Status {
+                 if (absl::Status s = ValidateRoomId(request->room_id()); !s.ok()) return s;
+                 return rooms_->Delete(request->room_id());
+               });
+}
+
+grpc::ServerUnaryReactor* SmokeServiceImpl::IgniteFire(grpc::CallbackServerContext* ctx,
+                                                       const smoke::v1::IgniteFireRequest* request,
+                                                       smoke::v1::RoomStatus* response) {
+  return RoomControl(ctx, "IgniteFire", request->room_id(), response, [&](Room& room) {
+    if (absl::Status s = ValidateName("fire", request->fire()); !s.ok()) return s;
+    return room.Control([&](RoomSimulation& sim) { return sim.IgniteFire(request->fire()); });
+  });
+}
+
+grpc::ServerUnaryReactor* SmokeServiceImpl::ChangeFire(grpc::CallbackServerContext* ctx,
+                                                       const smoke::v1::ChangeFireRequest* request,
+                                                       smoke::v1::RoomStatus* response) {
+  return RoomControl(ctx, "ChangeFire", request->room_id(), response, [&](Room& room) {
+    if (absl::Status s = ValidateName("fire", request->fire()); !s.ok()) return s;
+    if (request->has_hrr_kw()) {
+      if (absl::Status s = ValidateRate("hrr_kw", request->hrr_kw()); !s.ok()) return s;
+      return room.Control([&](RoomSimulation& sim) {
+        return sim.SetFireHrr(request->fire(), request->hrr_kw());
+      });
+    }
+    if (absl::Status s =
+            ValidateRate("emission_particles_per_s", request->emission_particles_per_s());
+        !s.ok()) {
+      return s;
+    }
+    return room.Control([&](RoomSimulation& sim) {
+      return sim.SetFireRate(request->fire(), request->emission_particles_per_s());
+    });
+  });
+}
+
+grpc::ServerUnaryReactor* SmokeServiceImpl::ExtinguishFire(
+    grpc::CallbackServerContext* ctx, const smoke::v1::ExtinguishFireRequest* request,
+    smoke::v1::RoomStatus* response) {
+  return RoomControl(ctx, "ExtinguishFire", request->room_id(), response, [&](Room& room) {
+    if (absl::Status s = ValidateName("fire", request->fire()); !s.ok()) return s;
+    return room.Control([&](RoomSimulation& sim) { return sim.ExtinguishFire(request->fire()); });
+  });
+}
+
+grpc::ServerUnaryReactor* SmokeServiceImpl::SetOpening(grpc::CallbackServerContext* ctx,
+                                                       const smoke::v1::SetOpeningRequest* request,
+                                                       smoke::v1::RoomStatus* response) {
+  return RoomControl(ctx, "SetOpening", request->room_id(), response, [&](Room& room) {
+    if (absl::Status s = ValidateName("opening", request->opening()); !s.ok()) return s;
+    return room.Control([&](RoomSimulation& sim) -> absl::Status {
+      absl::Status s = sim.SetOpening(request->opening(), request->open());
+      if (absl::IsNotFound(s)) {
+        return absl::NotFoundError(absl::StrCat("opening: no opening \"", request->opening(),
+                                                "\" in room ", request->room_id()));
+      }
+      return s;
+    });
+  });
+}
+
+grpc::ServerUnaryReactor* SmokeServiceImpl::PauseRoom(grpc::CallbackServerContext* ctx,
+                                                      const smoke::v1::PauseRoomRequest* request,
+                                                      smoke::v1::RoomStatus* response) {
+  return RoomControl(ctx, "PauseRoom", request->room_id(), response, [&](Room& room) {
+    room.Pause();
+    return absl::OkStatus();
+  });
+}
+
+grpc::ServerUnaryReactor* SmokeServiceImpl::ResumeRoom(grpc::CallbackServerContext* ctx,
+                                                       const smoke::v1::ResumeRoomRequest* request,
+                                                       smoke::v1::RoomStatus* response) {
+  return RoomControl(ctx, "ResumeRoom", request->room_id(), response, [&](Room& room) {
+    room.Resume();
+    return absl::OkStatus();
+  });
+}
+
+grpc::ServerUnaryReactor* SmokeServiceImpl::SetTimeScale(
+    grpc::CallbackServerContext* ctx, const smoke::v1::SetTimeScaleRequest* request,
+    smoke::v1::RoomStatus* response) {
+  return RoomControl(ctx, "SetTimeScale", request->room_id(), response, [&](Room& room) {
+    if (absl::Status s = ValidateTimeScale("time_scale", request->time_scale(),
+                                           rooms_->limits().max_time_scale);
+        !s.ok()) {
+      return s;
+    }
+    room.SetTimeScale(request->time_scale());
+    return absl::OkStatus();
+  });
+}
+
+grpc::ServerUnaryReactor* SmokeServiceImpl::ResetRoom(grpc::CallbackServerContext* ctx,
+                                                      const smoke::v1::ResetRoomRequest* request,
+                                                      smoke::v1::RoomStatus* response) {
+  return RoomControl(ctx, "ResetRoom", request->room_id(), response,
+                     [&](Room& room) { return room.Reset(); });
+}
+
+grpc::ServerUnaryReactor* SmokeServiceImpl::GetRoomStatus(
+    grpc::CallbackServerContext* ctx, const smoke::v1::GetRoomStatusRequest* request,
+    smoke::v1::RoomStatus* response) {
+  return Unary(ctx, "GetRoomStatus", Role::kObserver, false, [&](const Caller&) -> absl::Status {
+    if (absl::Status s = ValidateRoomId(request->room_id()); !s.ok()) return s;
+    absl::StatusOr<std::shared_ptr<Room>> room = rooms_->Find(request->room_id());
+    if (!room.ok()) return room.status();
+    absl::StatusOr<smoke::v1::RoomStatus> status = (*room)->Status();
+    if (!status.ok()) return status.status();
+    *response = *std::move(status);
+    return absl::OkStatus();
+  });
+}
+
+grpc::ServerWriteReactor<grpc::ByteBuffer>* SmokeServiceImpl::Subscribe(
+    grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* request_bytes) {
+  metrics_->rpcs.fetch_add(1, std::memory_order_relaxed);
+  const ServiceLimits& limits = rooms_->limits();
+  auto* reactor = new SubscribeReactor(
+      metrics_, static_cast<size_t>(std::max(1, limits.subscriber_queue_frames)), ctx->peer());
+  std::shared_ptr<Room> room;
+  std::shared_ptr<FrameStream> stream;
+  absl::Status status = [&]() -> absl::Status {
+    absl::StatusOr<Caller> caller = Admit(ctx, Role::kObserver);
+    if (!caller.ok()) return caller.status();
+    smoke::v1::SubscribeRequest request;
+    grpc::ByteBuffer copy(*request_bytes);
+    if (grpc::Status s = grpc::SerializationTraits<smoke::v1::SubscribeRequest>::Deserialize(
+            &copy, &request);
+        !s.ok()) {
+      return absl::InvalidArgumentError("request: not a smoke.v1.SubscribeRequest");
+    }
+    if (absl::Status s = ValidateRoomId(request.room_id()); !s.ok()) return s;
+    absl::StatusOr<std::shared_ptr<Room>> found = rooms_->Find(request.room_id());
+    if (!found.ok()) return found.status();
+    absl::StatusOr<FrameSetting> setting =
+        SettingFromRequest(request, (*found)->dt_s(), (*found)->bounds(), limits);
+    if (!setting.ok()) return setting.status();
+    if (metrics_->subscribers.load() > limits.max_subscribers) {
+      return absl::ResourceExhaustedError(absl::StrCat("the server has its limit of ",
+                                                       limits.max_subscribers,
+                                                       " subscribers (--max_subscribers)"));
+    }
+    absl::StatusOr<std::shared_ptr<FrameStream>> subscribed =
+        (*found)->Subscribe(*setting, reactor, limits.max_subscribers_per_room);
+    if (!subscribed.ok()) return subscribed.status();
+    room = *std::move(found);
+    stream = *std::move(subscribed);
+    LogEvent(absl::StrCat("subscriber ", ctx->peer(), " (", caller->name, ") joined room ",
+                          room->id(), ": ", stream->setting().Key()));
+    return absl::OkStatus();
+  }();
+  if (!status.ok()) {
+    metrics_->rpc_errors.fetch_add(1, std::memory_order_relaxed);
+    LogEvent(absl::StrCat("Subscribe by ", ctx->peer(), ": ", status.ToString()));
+    reactor->FinishWith(status);
+  }
+  reactor->Attach(std::move(room), std::move(stream));
+  return reactor;
+}
+
+}  // namespace smoke::service

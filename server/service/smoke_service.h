@@ -1,0 +1,110 @@
+// SmokeServiceImpl: smoke.v1.SmokeService (proto/smoke/v1/service.proto) on the gRPC callback
+// API. Every call is authorised first (TokenStore: UNAUTHENTICATED / PERMISSION_DENIED), checked
+// against its deadline, validated (request_validation.h), then applied to the RoomRegistry; the
+// absl::Status of the outcome becomes the call's grpc::Status at one place (ToGrpcStatus).
+//
+// Subscribe is a raw method: the frame bytes a FrameHub encodes once are written, unchanged and
+// shared, inside each subscriber's SubscribeResponse. Each stream has a bounded latest-wins queue
+// (ServiceLimits::subscriber_queue_frames) and one write in flight; the next write starts from
+// OnWriteDone, so a slow client only ever loses its own frames.
+//
+// Thread-safety: thread-safe; handlers run on gRPC's callback threads.
+#ifndef SMOKE_SERVER_SERVICE_SMOKE_SERVICE_H_
+#define SMOKE_SERVER_SERVICE_SMOKE_SERVICE_H_
+
+#include <atomic>
+#include <optional>
+#include <string>
+
+#include "absl/status/status.h"
+#include "absl/strings/string_view.h"
+#include "grpcpp/grpcpp.h"
+#include "server/service/room_registry.h"
+#include "server/service/server_metrics.h"
+#include "server/service/token_store.h"
+// The generated bases declare each method in several forms (sync, callback, raw); overriding
+// the callback and raw forms hides the others on purpose. GCC reports it at the generated lines,
+// so the pragma spans the include and the class.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Woverloaded-virtual"
+#include "smoke/v1/service.grpc.pb.h"
+
+namespace smoke::service {
+
+class SmokeServiceImpl final
+    : public smoke::v1::SmokeService::WithRawCallbackMethod_Subscribe<
+          smoke::v1::SmokeService::CallbackService> {
+ public:
+  // Everything borrowed must outlive the service.
+  SmokeServiceImpl(RoomRegistry* rooms, const TokenStore* tokens, ServerMetrics* metrics);
+
+  // New calls fail with UNAVAILABLE; open streams end with UNAVAILABLE.
+  void BeginShutdown();
+
+  grpc::ServerUnaryReactor* CreateRoom(grpc::CallbackServerContext* ctx,
+                                       const smoke::v1::CreateRoomRequest* request,
+                                       smoke::v1::RoomInfo* response) override;
+  grpc::ServerUnaryReactor* GetRoom(grpc::CallbackServerContext* ctx,
+                                    const smoke::v1::GetRoomRequest* request,
+                                    smoke::v1::RoomInfo* response) override;
+  grpc::ServerUnaryReactor* ListRooms(grpc::CallbackServerContext* ctx,
+                                      const smoke::v1::ListRoomsRequest* request,
+                                      smoke::v1::ListRoomsResponse* response) override;
+  grpc::ServerUnaryReactor* DeleteRoom(grpc::CallbackServerContext* ctx,
+                                       const smoke::v1::DeleteRoomRequest* request,
+                                       smoke::v1::DeleteRoomResponse* response) override;
+  grpc::ServerUnaryReactor* IgniteFire(grpc::CallbackServerContext* ctx,
+                                       const smoke::v1::IgniteFireRequest* request,
+                                       smoke::v1::RoomStatus* response) override;
+  grpc::ServerUnaryReactor* ChangeFire(grpc::CallbackServerContext* ctx,
+                                       const smoke::v1::ChangeFireRequest* request,
+                                       smoke::v1::RoomStatus* response) override;
+  grpc::ServerUnaryReactor* ExtinguishFire(grpc::CallbackServerContext* ctx,
+                                           const smoke::v1::ExtinguishFireRequest* request,
+                                           smoke::v1::RoomStatus* response) override;
+  grpc::ServerUnaryReactor* SetOpening(grpc::CallbackServerContext* ctx,
+                                       const smoke::v1::SetOpeningRequest* request,
+                                       smoke::v1::RoomStatus* response) override;
+  grpc::ServerUnaryReactor* PauseRoom(grpc::CallbackServerContext* ctx,
+                                      const smoke::v1::PauseRoomRequest* request,
+                                      smoke::v1::RoomStatus* response) override;
+  grpc::ServerUnaryReactor* ResumeRoom(grpc::CallbackServerContext* ctx,
+                                       const smoke::v1::ResumeRoomRequest* request,
+                                       smoke::v1::RoomStatus* response) override;
+  grpc::ServerUnaryReactor* SetTimeScale(grpc::CallbackServerContext* ctx,
+                                         const smoke::v1::SetTimeScaleRequest* request,
+                                         smoke::v1::RoomStatus* response) override;
+  grpc::ServerUnaryReactor* ResetRoom(grpc::CallbackServerContext* ctx,
+                                      const smoke::v1::ResetRoomRequest* request,
+                                      smoke::v1::RoomStatus* response) override;
+  grpc::ServerUnaryReactor* GetRoomStatus(grpc::CallbackServerContext* ctx,
+                                          const smoke::v1::GetRoomStatusRequest* request,
+                                          smoke::v1::RoomStatus* response) override;
+  grpc::ServerWriteReactor<grpc::ByteBuffer>* Subscribe(grpc::CallbackServerContext* ctx,
+                                                        const grpc::ByteBuffer* request) override;
+
+ private:
+  class SubscribeReactor;
+
+  // Authorisation, deadline and shutdown checks every call starts with.
+  absl::StatusOr<Caller> Admit(grpc::CallbackServerContext* ctx, Role role) const;
+  // The shared shape of every unary call: Admit, run `body`, count, log, finish.
+  template <typename Body>
+  grpc::ServerUnaryReactor* Unary(grpc::CallbackServerContext* ctx, absl::string_view method,
+                                  Role role, bool log, Body&& body);
+  // The shared shape of the room controls: find the room, run `control`, answer its status.
+  template <typename Control>
+  grpc::ServerUnaryReactor* RoomControl(grpc::CallbackServerContext* ctx,
+                                        absl::string_view method, absl::string_view room_id,
+                                        smoke::v1::RoomStatus* response, Control&& control);
+
+  RoomRegistry* const rooms_;
+  const TokenStore* const tokens_;
+  ServerMetrics* const metrics_;
+  std::atomic<bool> shutting_down_{false};
+};
+#pragma GCC diagnostic pop
+
+}  // namespace smoke::service
+
+#endif  // SMOKE_SERVER_SERVICE_SMOKE_SERVICE_H_

@@ -1,0 +1,349 @@
+// A table of bad requests, each with the status it must get. After the whole table the room
+// the requests aimed at is unchanged and the server still answers.
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <ostream>
+#include <string>
+
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "tests/server/test_server.h"
+
+namespace smoke::testing {
+namespace {
+
+using Stub = smoke::v1::SmokeService::Stub;
+using smoke::v1::CHANNEL_GRID;
+using smoke::v1::CHANNEL_METRICS;
+
+struct BadRequest {
+  std::string name;
+  std::function<grpc::Status(Stub&)> call;
+  grpc::StatusCode code;
+  std::string message;  // a substring of the error message: the field at fault
+};
+
+// gtest prints the row by its name.
+void PrintTo(const BadRequest& row, std::ostream* os) { *os << row.name; }
+
+grpc::Status Create(Stub& stub, const std::function<void(smoke::v1::CreateRoomRequest*)>& edit) {
+  smoke::v1::CreateRoomRequest request;
+  request.set_room_id("new");
+  *request.mutable_scenario() = SmallScenario();
+  edit(&request);
+  smoke::v1::RoomInfo info;
+  return stub.CreateRoom(Context().get(), request, &info);
+}
+
+template <typename Request>
+grpc::Status Control(grpc::Status (Stub::*method)(grpc::ClientContext*, const Request&,
+                                                  smoke::v1::RoomStatus*),
+                     Stub& stub, const std::function<void(Request*)>& edit) {
+  Request request;
+  request.set_room_id("r");
+  edit(&request);
+  smoke::v1::RoomStatus status;
+  return (stub.*method)(Context().get(), request, &status);
+}
+
+grpc::Status Subscribe(Stub& stub, const std::function<void(smoke::v1::SubscribeRequest*)>& edit) {
+  smoke::v1::SubscribeRequest request = SubscribeRequest("r", {CHANNEL_GRID});
+  edit(&request);
+  grpc::ClientContext context;
+  context.AddMetadata("authorization", std::string("Bearer ") + kObserverToken);
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+  auto reader = stub.Subscribe(&context, request);
+  smoke::v1::SubscribeResponse response;
+  while (reader->Read(&response)) {
+  }
+  return reader->Finish();
+}
+
+void Roi(smoke::v1::SubscribeRequest* r, double x0, double x1) {
+  smoke::v1::Box* box = r->mutable_region_of_interest();
+  box->mutable_min_m()->set_x(x0);
+  box->mutable_max_m()->set_x(x1);
+  box->mutable_max_m()->set_y(1.0);
+  box->mutable_max_m()->set_z(1.0);
+}
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr auto kInvalid = grpc::StatusCode::INVALID_ARGUMENT;
+constexpr auto kNotFound = grpc::StatusCode::NOT_FOUND;
+
+std::vector<BadRequest> Table() {
+  using CR = smoke::v1::CreateRoomRequest;
+  using SR = smoke::v1::SubscribeRequest;
+  return {
+      {"CreateEmptyRoomId", [](Stub& s) { return Create(s, [](CR* r) { r->set_room_id(""); }); },
+       kInvalid, "room_id: must match"},
+      {"CreateRoomIdWithSpace",
+       [](Stub& s) { return Create(s, [](CR* r) { r->set_room_id("a b"); }); }, kInvalid,
+       "room_id"},
+      {"CreateRoomIdTooLong",
+       [](Stub& s) { return Create(s, [](CR* r) { r->set_room_id(std::string(65, 'a')); }); },
+       kInvalid, "room_id"},
+      {"CreateWithoutSource", [](Stub& s) { return Create(s, [](CR* r) { r->clear_source(); }); },
+       kInvalid, "source: set scenario or room"},
+      {"CreateZeroRoomSize",
+       [](Stub& s) {
+         return Create(s, [](CR* r) { r->mutable_scenario()->mutable_room()->mutable_size_m()->set_x(0); });
+       },
+       kInvalid, "scenario.room.size_m.x"},
+      {"CreateNegativeCellSize",
+       [](Stub& s) {
+         return Create(s, [](CR* r) { r->mutable_scenario()->mutable_room()->set_cell_size_m(-1); });
+       },
+       kInvalid, "scenario.room.cell_size_m"},
+      {"CreateFireAreaZero",
+       [](Stub& s) {
+         return Create(s, [](CR* r) { r->mutable_scenario()->mutable_fires(0)->set_area_m2(0); });
+       },
+       kInvalid, "scenario.fires[0].area_m2"},
+      {"CreateFireOutsideRoom",
+       [](Stub& s) {
+         return Create(s, [](CR* r) {
+           r->mutable_scenario()->mutable_fires(0)->mutable_position_m()->set_x(9.0);
+         });
+       },
+       kInvalid, "scenario.fires[0].position_m"},
+      {"CreateEventUnknownFire",
+       [](Stub& s) {
+         return Create(s, [](CR* r) {
+           r->mutable_scenario()->mutable_events(0)->mutable_change_fire()->set_fire("nope");
+         });
+       },
+       kInvalid, "scenario.events[0]"},
+      {"CreateZeroTimeStep",
+       [](Stub& s) {
+         return Create(s, [](CR* r) { r->mutable_scenario()->mutable_settings()->set_dt_s(0); });
+       },
+       kInvalid, "scenario.settings.dt_s"},
+      {"CreateRoomAloneNegativeHeight",
+       [](Stub& s) {
+         return Create(s, [](CR* r) {
+           smoke::v1::Room room = r->scenario().room();
+           room.mutable_size_m()->set_y(-1);
+           *r->mutable_room() = room;
+         });
+       },
+       kInvalid, "room.size_m.y"},
+      {"CreateTimeScaleZero",
+       [](Stub& s) { return Create(s, [](CR* r) { r->set_time_scale(0); }); }, kInvalid,
+       "time_scale"},
+      {"CreateTimeScaleNaN",
+       [](Stub& s) { return Create(s, [](CR* r) { r->set_time_scale(kNaN); }); }, kInvalid,
+       "time_scale"},
+      {"CreateTimeScaleOverMax",
+       [](Stub& s) { return Create(s, [](CR* r) { r->set_time_scale(1000); }); }, kInvalid,
+       "time_scale: must be in (0, 50]"},
+      {"CreateParticleBudgetOverLimit",
+       [](Stub& s) {
+         return Create(s, [](CR* r) {
+           r->mutable_scenario()->mutable_settings()->set_particle_budget(300000);
+         });
+       },
+       grpc::StatusCode::RESOURCE_EXHAUSTED, "scenario.settings.particle_budget"},
+      {"CreateTooManyCells",
+       [](Stub& s) {
+         return Create(s, [](CR* r) {
+           smoke::v1::Room* room = r->mutable_scenario()->mutable_room();
+           room->mutable_size_m()->set_x(20);
+           room->mutable_size_m()->set_y(2);
+           room->mutable_size_m()->set_z(20);
+           room->set_cell_size_m(0.05);
+         });
+       },
+       grpc::StatusCode::RESOURCE_EXHAUSTED, "--max_cells_per_room"},
+      {"CreateExistingRoom", [](Stub& s) { return Create(s, [](CR* r) { r->set_room_id("r"); }); },
+       grpc::StatusCode::ALREADY_EXISTS, "room_id: room \"r\" already exists"},
+      {"GetUnknownRoom",
+       [](Stub& s) {
+         smoke::v1::GetRoomRequest r;
+         r.set_room_id("nope");
+         smoke::v1::RoomInfo info;
+         return s.GetRoom(Context().get(), r, &info);
+       },
+       kNotFound, "room_id: no room \"nope\""},
+      {"GetBadRoomId",
+       [](Stub& s) {
+         smoke::v1::GetRoomRequest r;
+         r.set_room_id("../etc");
+         smoke::v1::RoomInfo info;
+         return s.GetRoom(Context().get(), r, &info);
+       },
+       kInvalid, "room_id"},
+      {"DeleteUnknownRoom",
+       [](Stub& s) {
+         smoke::v1::DeleteRoomRequest r;
+         r.set_room_id("nope");
+         smoke::v1::DeleteRoomResponse out;
+         return s.DeleteRoom(Context().get(), r, &out);
+       },
+       kNotFound, "room_id"},
+      {"IgniteEmptyFire",
+       [](Stub& s) {
+         return Control<smoke::v1::IgniteFireRequest>(&Stub::IgniteFire, s, [](auto* r) { r->set_fire(""); });
+       },
+       kInvalid, "fire: is required"},
+      {"IgniteUnknownFire",
+       [](Stub& s) {
+         return Control<smoke::v1::IgniteFireRequest>(&Stub::IgniteFire, s, [](auto* r) { r->set_fire("f9"); });
+       },
+       kNotFound, "f9"},
+      {"IgniteUnknownRoom",
+       [](Stub& s) {
+         return Control<smoke::v1::IgniteFireRequest>(&Stub::IgniteFire, s, [](auto* r) {
+           r->set_room_id("nope");
+           r->set_fire("f1");
+         });
+       },
+       kNotFound, "room_id"},
+      {"ChangeFireNegativeRate",
+       [](Stub& s) {
+         return Control<smoke::v1::ChangeFireRequest>(&Stub::ChangeFire, s, [](auto* r) {
+           r->set_fire("f1");
+           r->set_emission_particles_per_s(-5);
+         });
+       },
+       kInvalid, "emission_particles_per_s: must be finite and >= 0"},
+      {"ChangeFireInfiniteRate",
+       [](Stub& s) {
+         return Control<smoke::v1::ChangeFireRequest>(&Stub::ChangeFire, s, [](auto* r) {
+           r->set_fire("f1");
+           r->set_emission_particles_per_s(kInf);
+         });
+       },
+       kInvalid, "emission_particles_per_s"},
+      {"ChangeUnknownFire",
+       [](Stub& s) {
+         return Control<smoke::v1::ChangeFireRequest>(&Stub::ChangeFire, s, [](auto* r) {
+           r->set_fire("f9");
+           r->set_emission_particles_per_s(5);
+         });
+       },
+       kNotFound, "f9"},
+      {"ExtinguishUnknownFire",
+       [](Stub& s) {
+         return Control<smoke::v1::ExtinguishFireRequest>(&Stub::ExtinguishFire, s, [](auto* r) { r->set_fire("f9"); });
+       },
+       kNotFound, "f9"},
+      {"SetOpeningEmptyName",
+       [](Stub& s) {
+         return Control<smoke::v1::SetOpeningRequest>(&Stub::SetOpening, s, [](auto* r) { r->set_opening(""); });
+       },
+       kInvalid, "opening: is required"},
+      {"SetUnknownOpening",
+       [](Stub& s) {
+         return Control<smoke::v1::SetOpeningRequest>(&Stub::SetOpening, s, [](auto* r) {
+           r->set_opening("window");
+           r->set_open(true);
+         });
+       },
+       kNotFound, "opening: no opening \"window\""},
+      {"SetTimeScaleNegative",
+       [](Stub& s) {
+         return Control<smoke::v1::SetTimeScaleRequest>(&Stub::SetTimeScale, s, [](auto* r) { r->set_time_scale(-1); });
+       },
+       kInvalid, "time_scale"},
+      {"SetTimeScaleOverMax",
+       [](Stub& s) {
+         return Control<smoke::v1::SetTimeScaleRequest>(&Stub::SetTimeScale, s, [](auto* r) { r->set_time_scale(51); });
+       },
+       kInvalid, "time_scale"},
+      {"PauseBadRoomId",
+       [](Stub& s) {
+         return Control<smoke::v1::PauseRoomRequest>(&Stub::PauseRoom, s, [](auto* r) { r->set_room_id("a/b"); });
+       },
+       kInvalid, "room_id"},
+      {"ResetUnknownRoom",
+       [](Stub& s) {
+         return Control<smoke::v1::ResetRoomRequest>(&Stub::ResetRoom, s, [](auto* r) { r->set_room_id("nope"); });
+       },
+       kNotFound, "room_id"},
+      {"StatusEmptyRoomId",
+       [](Stub& s) {
+         smoke::v1::GetRoomStatusRequest r;
+         smoke::v1::RoomStatus out;
+         return s.GetRoomStatus(Context().get(), r, &out);
+       },
+       kInvalid, "room_id"},
+      {"SubscribeNoChannels", [](Stub& s) { return Subscribe(s, [](SR* r) { r->clear_channels(); }); },
+       kInvalid, "channels: at least one"},
+      {"SubscribeUnspecifiedChannel",
+       [](Stub& s) {
+         return Subscribe(s, [](SR* r) { r->set_channels(0, smoke::v1::CHANNEL_UNSPECIFIED); });
+       },
+       kInvalid, "channels[0]: unknown channel"},
+      {"SubscribeRepeatedChannel",
+       [](Stub& s) { return Subscribe(s, [](SR* r) { r->add_channels(CHANNEL_GRID); }); },
+       kInvalid, "channels[1]: channel repeated"},
+      {"SubscribeRateZero", [](Stub& s) { return Subscribe(s, [](SR* r) { r->set_rate_hz(0); }); },
+       kInvalid, "rate_hz"},
+      {"SubscribeRateTooHigh",
+       [](Stub& s) { return Subscribe(s, [](SR* r) { r->set_rate_hz(1000); }); }, kInvalid,
+       "rate_hz: must be in (0, 100]"},
+      {"SubscribeLodThree", [](Stub& s) { return Subscribe(s, [](SR* r) { r->set_lod(3); }); },
+       kInvalid, "lod: must be 0, 1 or 2, got 3"},
+      {"SubscribeRoiEmpty", [](Stub& s) { return Subscribe(s, [](SR* r) { Roi(r, 1.0, 1.0); }); },
+       kInvalid, "region_of_interest.max_m.x"},
+      {"SubscribeRoiOutsideRoom",
+       [](Stub& s) { return Subscribe(s, [](SR* r) { Roi(r, 5.0, 6.0); }); }, kInvalid,
+       "region_of_interest: does not overlap the room on x"},
+      {"SubscribeRoiNaN", [](Stub& s) { return Subscribe(s, [](SR* r) { Roi(r, kNaN, 1.0); }); },
+       kInvalid, "region_of_interest.min_m.x: must be finite"},
+      {"SubscribeParticleBudgetZero",
+       [](Stub& s) { return Subscribe(s, [](SR* r) { r->set_particle_budget(0); }); }, kInvalid,
+       "particle_budget"},
+      {"SubscribePositionBitsThree",
+       [](Stub& s) { return Subscribe(s, [](SR* r) { r->set_position_bits(3); }); }, kInvalid,
+       "position_bits: must be in [4, 20]"},
+      {"SubscribeUnknownRoom",
+       [](Stub& s) { return Subscribe(s, [](SR* r) { r->set_room_id("nope"); }); }, kNotFound,
+       "room_id: no room"},
+  };
+}
+
+class BadRequestTest : public ::testing::TestWithParam<BadRequest> {
+ protected:
+  static void SetUpTestSuite() {
+    server_ = new TestServer();
+    auto stub = server_->Stub();
+    CreateRoom(*stub, "r", SmallScenario(), 1.0, /*paused=*/true);
+  }
+  static void TearDownTestSuite() {
+    delete server_;
+    server_ = nullptr;
+  }
+  static TestServer* server_;
+};
+
+TestServer* BadRequestTest::server_ = nullptr;
+
+TEST_P(BadRequestTest, GetsItsStatusAndLeavesTheRoomAlone) {
+  auto stub = server_->Stub();
+  smoke::v1::GetRoomRequest get;
+  get.set_room_id("r");
+  smoke::v1::RoomInfo before;
+  ASSERT_TRUE(stub->GetRoom(Context().get(), get, &before).ok());
+
+  const grpc::Status status = GetParam().call(*stub);
+  EXPECT_EQ(status.error_code(), GetParam().code) << status.error_message();
+  EXPECT_THAT(status.error_message(), ::testing::HasSubstr(GetParam().message));
+
+  smoke::v1::RoomInfo after;
+  ASSERT_TRUE(stub->GetRoom(Context().get(), get, &after).ok()) << "the server still answers";
+  EXPECT_EQ(before.SerializeAsString(), after.SerializeAsString()) << "the room is unchanged";
+}
+
+INSTANTIATE_TEST_SUITE_P(Table, BadRequestTest, ::testing::ValuesIn(Table()),
+                         [](const ::testing::TestParamInfo<BadRequest>& param_info) {
+                           return param_info.param.name;
+                         });
+
+TEST(BadRequestTableTest, HasAtLeastThirtyRows) { EXPECT_GE(Table().size(), 30u); }
+
+}  // namespace
+}  // namespace smoke::testing

@@ -1,0 +1,195 @@
+// Room lifecycle over a real loopback channel: create, get, list, controls, reset, delete.
+#include <chrono>
+#include <thread>
+
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "tests/server/test_server.h"
+
+namespace smoke::testing {
+namespace {
+
+using ::testing::ElementsAre;
+
+TEST(RoomLifecycleTest, CreateGetListDelete) {
+  TestServer server;
+  auto stub = server.Stub();
+  const smoke::v1::RoomInfo info = CreateRoom(*stub, "r1", SmallScenario());
+  EXPECT_EQ(info.room_id(), "r1");
+  EXPECT_EQ(info.scenario_name(), "small");
+  EXPECT_EQ(info.nx(), 8u);
+  EXPECT_EQ(info.ny(), 8u);
+  EXPECT_EQ(info.nz(), 8u);
+  EXPECT_EQ(info.backend(), "cpu");
+  EXPECT_THAT(info.fires(), ElementsAre("f1", "f2"));
+  EXPECT_THAT(info.openings(), ElementsAre("door"));
+  EXPECT_THAT(info.probes(), ElementsAre("p1"));
+  CreateRoom(*stub, "r0", SmallScenario());
+
+  smoke::v1::GetRoomRequest get;
+  get.set_room_id("r1");
+  smoke::v1::RoomInfo got;
+  ASSERT_TRUE(stub->GetRoom(Context(kObserverToken).get(), get, &got).ok());
+  EXPECT_EQ(got.room_id(), "r1");
+
+  smoke::v1::ListRoomsResponse list;
+  ASSERT_TRUE(stub->ListRooms(Context(kObserverToken).get(), {}, &list).ok());
+  ASSERT_EQ(list.rooms_size(), 2);
+  EXPECT_EQ(list.rooms(0).room_id(), "r0");
+  EXPECT_EQ(list.rooms(1).room_id(), "r1");
+
+  smoke::v1::DeleteRoomRequest del;
+  del.set_room_id("r1");
+  smoke::v1::DeleteRoomResponse deleted;
+  ASSERT_TRUE(stub->DeleteRoom(Context().get(), del, &deleted).ok());
+  EXPECT_EQ(stub->GetRoom(Context().get(), get, &got).error_code(), grpc::StatusCode::NOT_FOUND);
+  ASSERT_TRUE(stub->ListRooms(Context().get(), {}, &list).ok());
+  EXPECT_EQ(list.rooms_size(), 1);
+}
+
+TEST(RoomLifecycleTest, CreateFromRoomAlone) {
+  TestServer server;
+  auto stub = server.Stub();
+  smoke::v1::CreateRoomRequest request;
+  request.set_room_id("bare");
+  *request.mutable_room() = SmallScenario().room();
+  smoke::v1::RoomInfo info;
+  ASSERT_TRUE(stub->CreateRoom(Context().get(), request, &info).ok());
+  EXPECT_EQ(info.fires_size(), 0);
+  EXPECT_EQ(info.particle_budget(), 200000);  // the server's per-room limit when unset
+}
+
+TEST(RoomLifecycleTest, StepsAtScaledRealTimeAndPauses) {
+  TestServer server;
+  auto stub = server.Stub();
+  CreateRoom(*stub, "r", SmallScenario(), /*time_scale=*/10.0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  smoke::v1::GetRoomStatusRequest req;
+  req.set_room_id("r");
+  smoke::v1::RoomStatus status;
+  ASSERT_TRUE(stub->GetRoomStatus(Context().get(), req, &status).ok());
+  // 0.3 s wall at 10x is 3 s simulated; allow for a slow, shared machine.
+  EXPECT_GT(status.sim_time_s(), 1.0);
+  EXPECT_LT(status.sim_time_s(), 4.0);
+  EXPECT_GT(status.particles().alive(), 0);
+  EXPECT_GT(status.step_cost_ms(), 0.0);
+
+  smoke::v1::PauseRoomRequest pause;
+  pause.set_room_id("r");
+  ASSERT_TRUE(stub->PauseRoom(Context().get(), pause, &status).ok());
+  EXPECT_TRUE(status.paused());
+  const double paused_at = status.sim_time_s();
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  ASSERT_TRUE(stub->GetRoomStatus(Context().get(), req, &status).ok());
+  EXPECT_EQ(status.sim_time_s(), paused_at);
+
+  smoke::v1::SetTimeScaleRequest scale;
+  scale.set_room_id("r");
+  scale.set_time_scale(20.0);
+  ASSERT_TRUE(stub->SetTimeScale(Context().get(), scale, &status).ok());
+  EXPECT_EQ(status.time_scale(), 20.0);
+  EXPECT_EQ(status.sim_time_s(), paused_at);  // still paused
+
+  smoke::v1::ResumeRoomRequest resume;
+  resume.set_room_id("r");
+  ASSERT_TRUE(stub->ResumeRoom(Context().get(), resume, &status).ok());
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  ASSERT_TRUE(stub->GetRoomStatus(Context().get(), req, &status).ok());
+  EXPECT_GT(status.sim_time_s(), paused_at + 1.0);
+
+  smoke::v1::ResetRoomRequest reset;
+  reset.set_room_id("r");
+  ASSERT_TRUE(stub->PauseRoom(Context().get(), pause, &status).ok());
+  ASSERT_TRUE(stub->ResetRoom(Context().get(), reset, &status).ok());
+  EXPECT_EQ(status.tick(), 0u);
+  EXPECT_EQ(status.particles().alive(), 0);
+  EXPECT_TRUE(status.paused());
+}
+
+TEST(RoomLifecycleTest, FireAndOpeningControlsShowInStatus) {
+  TestServer server;
+  auto stub = server.Stub();
+  CreateRoom(*stub, "r", SmallScenario(), 1.0, /*paused=*/true);
+  smoke::v1::IgniteFireRequest ignite;
+  ignite.set_room_id("r");
+  ignite.set_fire("f2");
+  smoke::v1::RoomStatus status;
+  ASSERT_TRUE(stub->IgniteFire(Context().get(), ignite, &status).ok());
+  ASSERT_EQ(status.fires_size(), 2);
+  EXPECT_TRUE(status.fires(1).burning());
+
+  smoke::v1::ChangeFireRequest change;
+  change.set_room_id("r");
+  change.set_fire("f1");
+  change.set_emission_particles_per_s(123.0);
+  ASSERT_TRUE(stub->ChangeFire(Context().get(), change, &status).ok());
+  EXPECT_EQ(status.fires(0).emission_particles_per_s(), 123.0);
+
+  smoke::v1::ExtinguishFireRequest out;
+  out.set_room_id("r");
+  out.set_fire("f1");
+  ASSERT_TRUE(stub->ExtinguishFire(Context().get(), out, &status).ok());
+  EXPECT_FALSE(status.fires(0).burning());
+
+  smoke::v1::SetOpeningRequest open;
+  open.set_room_id("r");
+  open.set_opening("door");
+  open.set_open(true);
+  ASSERT_TRUE(stub->SetOpening(Context().get(), open, &status).ok());
+  ASSERT_EQ(status.openings_size(), 1);
+  EXPECT_TRUE(status.openings(0).open());
+}
+
+TEST(RoomLifecycleTest, PhysicalFireReportsHrrAndTakesHrrChanges) {
+  TestServer server;
+  auto stub = server.Stub();
+  smoke::v1::Scenario scenario = SmallScenario();
+  scenario.clear_events();
+  smoke::v1::Fire* fire = scenario.mutable_fires(0);
+  fire->set_emission_particles_per_s(0);
+  fire->mutable_hrr()->mutable_steady()->set_hrr_kw(50.0);
+  CreateRoom(*stub, "r", scenario, 10.0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  smoke::v1::GetRoomStatusRequest get;
+  get.set_room_id("r");
+  smoke::v1::RoomStatus status;
+  ASSERT_TRUE(stub->GetRoomStatus(Context().get(), get, &status).ok());
+  EXPECT_NEAR(status.fires(0).hrr_kw(), 50.0, 1e-9);
+  EXPECT_GT(status.particles().alive(), 0);
+  ASSERT_EQ(status.probes_size(), 1);
+  EXPECT_GT(status.probes(0).values_size(), 0) << "temperature and detector readings";
+
+  smoke::v1::ChangeFireRequest change;
+  change.set_room_id("r");
+  change.set_fire("f1");
+  change.set_hrr_kw(80.0);
+  ASSERT_TRUE(stub->ChangeFire(Context().get(), change, &status).ok());
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ASSERT_TRUE(stub->GetRoomStatus(Context().get(), get, &status).ok());
+  EXPECT_NEAR(status.fires(0).hrr_kw(), 80.0, 1e-9);
+
+  // A particle rate does not fit a fire with an HRR curve.
+  change.clear_hrr_kw();
+  change.set_emission_particles_per_s(100.0);
+  EXPECT_EQ(stub->ChangeFire(Context().get(), change, &status).error_code(),
+            grpc::StatusCode::FAILED_PRECONDITION);
+}
+
+TEST(RoomLifecycleTest, RoomLimitIsResourceExhausted) {
+  TestServerOptions options;
+  options.max_rooms = 2;
+  TestServer server(options);
+  auto stub = server.Stub();
+  CreateRoom(*stub, "a", SmallScenario(), 1.0, true);
+  CreateRoom(*stub, "b", SmallScenario(), 1.0, true);
+  smoke::v1::CreateRoomRequest request;
+  request.set_room_id("c");
+  *request.mutable_scenario() = SmallScenario();
+  smoke::v1::RoomInfo info;
+  const grpc::Status status = stub->CreateRoom(Context().get(), request, &info);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_THAT(status.error_message(), ::testing::HasSubstr("--max_rooms"));
+}
+
+}  // namespace
+}  // namespace smoke::testing

@@ -1,0 +1,62 @@
+// The turbulent kick against the cell-scale striping of over-dense smoke (docs/model.md,
+// "Turbulent mixing"): a closed box filled uniformly at 2 rho0 stays uniform with the default
+// diffusivity, and without the kick the rows next to floor and ceiling pack.
+#include <algorithm>
+#include <memory>
+#include <vector>
+
+#include "gtest/gtest.h"
+#include "server/sim/cell_map.h"
+#include "server/sim/counter_rng.h"
+#include "server/sim/model_params.h"
+#include "server/sim/solver.h"
+#include "server/sim/vertical_profile.h"
+#include "tests/sim/sim_test_util.h"
+#include "tests/support/status_matchers.h"
+
+namespace smoke::sim {
+namespace {
+
+// The vertical profile of a 2 m box (0.125 m cells) filled uniformly at 2 rho0 with particles
+// of heat `heat`, after 400 steps of the cpu backend.
+std::vector<double> ProfileAfterMixing(double diffusivity_m2_per_s, float heat) {
+  absl::StatusOr<CellMap> built = CellMap::Build(smoke::testing::MakeRoom(2.0, 2.0, 2.0, 0.125));
+  EXPECT_TRUE(built.ok());
+  const CellMap& cells = *built;
+  ModelParams params;
+  params.turbulent_diffusivity_m2_per_s = diffusivity_m2_per_s;
+  std::unique_ptr<Solver> solver =
+      *CreateSolver(smoke::v1::BACKEND_CPU, cells, params, SolverOptions(2));
+  ParticleSet p;
+  const int n = 16 * 16 * 16 * 16;
+  for (int i = 0; i < n; ++i) {
+    const auto id = static_cast<uint32_t>(i);
+    p.push_back(2.0f * UnitFloat(CounterHash(7, 0, 0, 3 * id)),
+                2.0f * UnitFloat(CounterHash(7, 0, 0, 3 * id + 1)),
+                2.0f * UnitFloat(CounterHash(7, 0, 0, 3 * id + 2)), heat, id);
+  }
+  EXPECT_TRUE(solver->SetParticles(p).ok());
+  for (int step = 0; step < 400; ++step) EXPECT_TRUE(solver->Step({}).ok());
+  std::vector<uint32_t> counts;
+  EXPECT_TRUE(solver->ReadDensity(&counts).ok());
+  return VerticalProfile(cells, counts);
+}
+
+TEST(TurbulentMixingTest, UniformOverDenseSmokeStaysUniformWithTheDefaultKick) {
+  for (const float heat : {0.0f, 1.0f}) {
+    const std::vector<double> rows = ProfileAfterMixing(kDefaultTurbulentDiffusivityM2PerS, heat);
+    const auto [lo, hi] = std::minmax_element(rows.begin(), rows.end());
+    EXPECT_GT(*lo, 16.0 * 0.85) << "heat " << heat;
+    EXPECT_LT(*hi, 16.0 * 1.15) << "heat " << heat;
+  }
+}
+
+TEST(TurbulentMixingTest, WithoutTheKickTheRowsNextToTheWallsPack) {
+  const std::vector<double> rows = ProfileAfterMixing(0.0, 0.0f);
+  // The second row from the floor and from the ceiling hold far more than the mean.
+  EXPECT_GT(rows[1], 16.0 * 1.3);
+  EXPECT_GT(rows[rows.size() - 2], 16.0 * 1.2);
+}
+
+}  // namespace
+}  // namespace smoke::sim
