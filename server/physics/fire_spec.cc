@@ -37,9 +37,48 @@ absl::StatusOr<TSquaredClass> GrowthClass(smoke::v1::FireGrowth growth) {
   }
 }
 
+// The HRR values of a proto curve must not exceed kMaxHrrKw (the curve factories check the
+// rest: finite, >= 0).
+absl::Status CheckBelowLimit(absl::string_view field, double hrr_kw) {
+  if (!(hrr_kw > kMaxHrrKw)) return absl::OkStatus();
+  return absl::InvalidArgumentError(
+      absl::StrCat(field, ": must be at most ", kMaxHrrKw, " kW, got ", hrr_kw));
+}
+
+
+absl::Status CheckCurveLimit(const smoke::v1::HrrCurve& proto) {
+  switch (proto.shape_case()) {
+    case smoke::v1::HrrCurve::kSteady:
+      return CheckBelowLimit("steady.hrr_kw", proto.steady().hrr_kw());
+    case smoke::v1::HrrCurve::kTSquared:
+      return CheckBelowLimit("t_squared.peak_kw", proto.t_squared().peak_kw());
+    case smoke::v1::HrrCurve::kLinearRamp:
+      return CheckBelowLimit("linear_ramp.peak_kw", proto.linear_ramp().peak_kw());
+    case smoke::v1::HrrCurve::kTable:
+      for (int i = 0; i < proto.table().points_size(); ++i) {
+        if (absl::Status s = CheckBelowLimit(absl::StrCat("table.points[", i, "].hrr_kw"),
+                                        proto.table().points(i).hrr_kw());
+            !s.ok()) {
+          return s;
+        }
+      }
+      return absl::OkStatus();
+    case smoke::v1::HrrCurve::SHAPE_NOT_SET:
+      break;
+  }
+  return absl::OkStatus();
+}
+
 }  // namespace
 
+absl::Status CheckHrrKw(absl::string_view field, double hrr_kw) {
+  if (std::isfinite(hrr_kw) && hrr_kw >= 0.0 && hrr_kw <= kMaxHrrKw) return absl::OkStatus();
+  return absl::InvalidArgumentError(
+      absl::StrCat(field, ": must be in [0, ", kMaxHrrKw, "] kW, got ", hrr_kw));
+}
+
 absl::StatusOr<HrrCurve> HrrCurveFromProto(const smoke::v1::HrrCurve& proto) {
+  if (absl::Status s = CheckCurveLimit(proto); !s.ok()) return s;
   switch (proto.shape_case()) {
     case smoke::v1::HrrCurve::kSteady: {
       absl::StatusOr<HrrCurve> c = HrrCurve::Steady(proto.steady().hrr_kw(), proto.steady().ramp_s());

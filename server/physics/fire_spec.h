@@ -13,11 +13,20 @@
 
 #include <optional>
 
+#include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
 #include "server/physics/hrr_curve.h"
 #include "smoke/v1/scenario.pb.h"
 
 namespace smoke::physics {
+
+// The largest heat release rate a curve may reach (kW): 1 GW, ten times the largest design fires
+// (warehouse and tunnel fires reach about 100 MW); it keeps every derived rate finite.
+inline constexpr double kMaxHrrKw = 1e6;
+
+// InvalidArgument "<field>: must be in [0, 1e+06] kW, got v" unless 0 <= hrr_kw <= kMaxHrrKw.
+absl::Status CheckHrrKw(absl::string_view field, double hrr_kw);
 
 struct Fuel {
   double convective_fraction = kDefaultConvectiveFraction;

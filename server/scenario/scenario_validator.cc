@@ -327,7 +327,7 @@ absl::Status CheckEvents(const smoke::v1::Scenario& scenario) {
             return Invalid(path, ".change_fire.emission_particles_per_s: must be 0 for fire \"",
                            change.fire(), "\", which has an hrr curve (use hrr_kw)");
           }
-          if (absl::Status st = CheckNonNegative(path + ".change_fire.hrr_kw", change.hrr_kw());
+          if (absl::Status st = physics::CheckHrrKw(path + ".change_fire.hrr_kw", change.hrr_kw());
               !st.ok()) {
             return st;
           }

@@ -101,6 +101,7 @@ absl::Status Simulation::ExtinguishFire(absl::string_view fire, std::optional<do
 absl::Status Simulation::SetFireHrr(absl::string_view fire, double hrr_kw) {
   absl::StatusOr<FireState*> state = FindPhysical(fire, "hrr_kw");
   if (!state.ok()) return state.status();
+  if (absl::Status st = physics::CheckHrrKw("hrr_kw", hrr_kw); !st.ok()) return st;
   absl::StatusOr<physics::HrrCurve> steady = physics::HrrCurve::Steady(hrr_kw);
   if (!steady.ok()) return steady.status();
   FireState& f = **state;

@@ -124,6 +124,16 @@ TEST(FireSpecTest, TableIsPiecewiseLinearAndHoldsItsEnds) {
 TEST(FireSpecTest, BadCurveValuesNameTheirField) {
   EXPECT_THAT(FireSpecFromProto(FireFromText(R"pb(hrr { steady { hrr_kw: -1 } })pb")),
               StatusIs(kBad, "hrr.steady.hrr_kw must be finite and >= 0, got -1"));
+  // Past 1 GW every derived rate would lose meaning (and the emitter's counters overflow).
+  EXPECT_THAT(FireSpecFromProto(FireFromText(R"pb(hrr { steady { hrr_kw: 2e6 } })pb")),
+              StatusIs(kBad, "hrr.steady.hrr_kw: must be at most 1e+06 kW, got 2e+06"));
+  EXPECT_THAT(
+      FireSpecFromProto(FireFromText(
+          R"pb(hrr { table { points { t_s: 0 hrr_kw: 0 } points { t_s: 9 hrr_kw: 1e7 } } })pb")),
+      StatusIs(kBad, "hrr.table.points[1].hrr_kw: must be at most 1e+06 kW"));
+  EXPECT_THAT(FireSpecFromProto(FireFromText(
+                  R"pb(hrr { t_squared { growth: FIRE_GROWTH_FAST peak_kw: 1e6 } })pb")),
+              IsOk());
   EXPECT_THAT(FireSpecFromProto(FireFromText(R"pb(hrr { steady { hrr_kw: 1 ramp_s: -2 } })pb")),
               StatusIs(kBad, "hrr.steady.ramp_s"));
   EXPECT_THAT(FireSpecFromProto(FireFromText(R"pb(hrr {

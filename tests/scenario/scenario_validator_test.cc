@@ -423,9 +423,11 @@ const MutationCase kMutations[] = {
      "events[2].change_fire.emission_particles_per_s: must be 0 for fire \"sofa\", which has "
      "an hrr curve (use hrr_kw)"},
     {"ChangeFireHrrNegative", [](Scenario& s) { ChangePhysicalSofa(s, -5); },
-     "events[2].change_fire.hrr_kw: must be finite and >= 0, got -5"},
+     "events[2].change_fire.hrr_kw: must be in [0, 1e+06] kW, got -5"},
+    {"ChangeFireHrrOverTheLimit", [](Scenario& s) { ChangePhysicalSofa(s, 2e6); },
+     "events[2].change_fire.hrr_kw: must be in [0, 1e+06] kW, got 2e+06"},
     {"ChangeFireHrrInfinite", [](Scenario& s) { ChangePhysicalSofa(s, kInf); },
-     "events[2].change_fire.hrr_kw: must be finite and >= 0, got inf"},
+     "events[2].change_fire.hrr_kw: must be in [0, 1e+06] kW, got inf"},
     {"ExtinguishDecayNegative",
      [](Scenario& s) { s.mutable_events(3)->mutable_extinguish_fire()->set_decay_s(-1); },
      "events[3].extinguish_fire.decay_s: must be finite and >= 0, got -1"},
