@@ -48,6 +48,8 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(
   sim->interface_every_steps_ = std::max<uint64_t>(
       1, static_cast<uint64_t>(std::llround(kInterfaceEvery_s / sim->params_.dt_s)));
   sim->interface_m_ = scenario.room().size_m().y();
+  sim->prune_every_steps_ = std::max<uint64_t>(
+      1, static_cast<uint64_t>(std::llround(kLedgerPruneEvery_s / sim->params_.dt_s)));
   return sim;
 }
 
@@ -196,6 +198,16 @@ absl::Status Simulation::RefreshInterface() {
   return absl::OkStatus();
 }
 
+absl::Status Simulation::PruneBirths() {
+  if (absl::Status st = solver_->ReadParticles(&alive_); !st.ok()) return st;
+  int64_t oldest = next_serial();
+  for (const uint32_t id : alive_.id) {
+    oldest = std::min(oldest, BirthLedger::Serial(id, next_serial()));
+  }
+  ledger_.Prune(oldest);
+  return absl::OkStatus();
+}
+
 void Simulation::SetNeutralPlanes() {
   // The smoke's temperature: what the hottest burning plume delivers (ambient without a fire).
   double rise_k = 0.0;
@@ -231,6 +243,9 @@ absl::Status Simulation::Step() {
   if (step_ % interface_every_steps_ == 0) {
     if (absl::Status st = RefreshInterface(); !st.ok()) return st;
   }
+  if (step_ % prune_every_steps_ == 0 && ledger_.entries() > kLedgerPruneEntries) {
+    if (absl::Status st = PruneBirths(); !st.ok()) return st;
+  }
   const double soot_kg = DriveFires();
   if (solver_->alive() > 0 || emitter_->any_burning()) {
     const int64_t alive_before = solver_->alive();
@@ -245,8 +260,10 @@ absl::Status Simulation::Step() {
       const int64_t first_serial =
           emitter_->emitted() - born +
           static_cast<int64_t>(burst.first_id - static_cast<uint32_t>(emitter_->emitted() - born));
+      // Quarter-kelvin steps: far finer than the estimate is good for, and a slowly changing
+      // fire's bursts then merge into one ledger entry instead of one per step.
       ledger_.Add(first_serial, burst.count,
-                  static_cast<float>(fire.production.temperature_rise_k));
+                  static_cast<float>(std::round(4.0 * fire.production.temperature_rise_k) / 4.0));
     }
     soot_.produced_kg += soot_kg;
     soot_.in_room_kg += soot_kg;

@@ -80,6 +80,10 @@ struct FireReading {
 
 // The smoke-layer interface the plumes entrain up to is re-read this often (simulated seconds).
 inline constexpr double kInterfaceEvery_s = 0.5;
+// Birth-ledger entries of particles that are all gone are dropped this often (simulated seconds)
+// once the ledger holds more than kLedgerPruneEntries (one particle read-back each time).
+inline constexpr double kLedgerPruneEvery_s = 30.0;
+inline constexpr size_t kLedgerPruneEntries = 256;
 
 class Simulation {
  public:
@@ -104,7 +108,9 @@ class Simulation {
   // The interface the plumes currently entrain up to (m above the floor), as of the last
   // re-read; the room height before there is a layer.
   double interface_height_m() const { return interface_m_; }
-  // Temperature rise (K) each particle was born with, by id (see birth_ledger.h).
+  // Temperature rise (K) each particle was born with, in quarter kelvins, by id (see
+  // birth_ledger.h). Entries older than the oldest particle alive are dropped every
+  // kLedgerPruneEvery_s once there are more than kLedgerPruneEntries.
   const BirthLedger& births() const { return ledger_; }
   int64_t next_serial() const { return emitter_->emitted(); }
   std::vector<FireReading> fires() const;
@@ -149,6 +155,8 @@ class Simulation {
   absl::Status RefreshInterface();
   // Splits every open side-wall opening into outflow above its neutral plane and inflow below.
   void SetNeutralPlanes();
+  // Drops the birth-ledger entries older than the oldest particle alive.
+  absl::Status PruneBirths();
 
   ModelParams params_;
   std::unique_ptr<CellMap> cells_;  // heap-held: the solver and emitter keep references
@@ -159,11 +167,13 @@ class Simulation {
   size_t next_event_ = 0;
   uint64_t step_ = 0;
   uint64_t interface_every_steps_ = 1;
+  uint64_t prune_every_steps_ = 1;
   double interface_m_ = 0.0;
   SootBudget soot_;
   BirthLedger ledger_;
   EmissionPlan births_;  // the step's plan, reused
   std::vector<uint32_t> counts_;  // RefreshInterface's scratch
+  ParticleSet alive_;             // PruneBirths' scratch
 };
 
 }  // namespace smoke::sim

@@ -23,6 +23,9 @@ using ::smoke::testing::SmallFireScenario;
 using ::smoke::testing::SmallPhysicalFireScenario;
 using ::smoke::testing::StatusIs;
 
+// The ledger records birth temperatures in quarter kelvins (simulation.h).
+float QuarterKelvin(double rise_k) { return static_cast<float>(std::round(4.0 * rise_k) / 4.0); }
+
 std::vector<double> Profile(const Simulation& sim) {
   std::vector<uint32_t> counts;
   EXPECT_TRUE(sim.solver().ReadDensity(&counts).ok());
@@ -240,7 +243,7 @@ TEST(SimulationFirePhysicsTest, EmissionFollowsThePlume) {
   EXPECT_NEAR(static_cast<double>(sim->counters().emitted), planned, 1.0);
   const int64_t next = sim->next_serial();
   EXPECT_EQ(sim->births().Lookup(static_cast<uint32_t>(next - 1), next),
-            static_cast<float>(OnlyFire(*sim).production.temperature_rise_k));
+            QuarterKelvin(OnlyFire(*sim).production.temperature_rise_k));
   EXPECT_GT(sim->births().Lookup(static_cast<uint32_t>(next - 1), next), 0.0f);
 }
 
@@ -264,10 +267,10 @@ TEST(SimulationFirePhysicsTest, EachFiresBirthsCarryItsOwnPlumeTemperature) {
     // The step's bursts are in fire order: the first birth is the small fire's, the last the
     // big one's.
     EXPECT_EQ(sim->births().Lookup(static_cast<uint32_t>(before), next),
-              static_cast<float>(fires[0].production.temperature_rise_k))
+              QuarterKelvin(fires[0].production.temperature_rise_k))
         << "step " << step;
     EXPECT_EQ(sim->births().Lookup(static_cast<uint32_t>(next - 1), next),
-              static_cast<float>(fires[1].production.temperature_rise_k))
+              QuarterKelvin(fires[1].production.temperature_rise_k))
         << "step " << step;
   }
 }
@@ -569,6 +572,45 @@ INSTANTIATE_TEST_SUITE_P(AllBackends, SimulationTest,
                            return param_info.param == smoke::v1::BACKEND_REFERENCE ? "reference"
                                                                              : "cpu";
                          });
+
+}  // namespace
+}  // namespace smoke::sim
+
+namespace smoke::sim {
+namespace {
+
+TEST(SimulationBirthLedgerTest, EntriesOfParticlesThatLeftArePrunedAndTheLivingKeepTheirs) {
+  // A slow ramp changes the birth temperature at every interface re-read, so the ledger gains
+  // about two entries a second; the open wall lets the old particles leave.
+  smoke::v1::Scenario s = smoke::testing::SmallPhysicalFireScenario(smoke::v1::BACKEND_CPU, 20.0);
+  smoke::v1::HrrTable* table = s.mutable_fires(0)->mutable_hrr()->mutable_table();
+  smoke::v1::HrrPoint* from = table->add_points();
+  from->set_t_s(0.0);
+  from->set_hrr_kw(5.0);  // never 0, so every birth temperature is > 0
+  smoke::v1::HrrPoint* to = table->add_points();
+  to->set_t_s(1000.0);
+  to->set_hrr_kw(20.0);
+  s.mutable_settings()->set_dt_s(0.1);
+  smoke::testing::AddOpening(s.mutable_room(), "wall", smoke::v1::WALL_X_MAX, 0.0, 1.5, 0.0, 1.5,
+                             true);
+  absl::StatusOr<std::unique_ptr<Simulation>> sim = Simulation::Create(s);
+  ASSERT_TRUE(sim.ok()) << sim.status();
+  size_t most = 0;
+  for (double t = 10.0; t <= 240.0; t += 10.0) {
+    ASSERT_TRUE((*sim)->RunUntil(t).ok());
+    most = std::max(most, (*sim)->births().entries());
+  }
+  ASSERT_GT((*sim)->counters().exited, 0);
+  // One entry per quarter kelvin of birth temperature at most (the ramp's plume cools from the
+  // 500 K cap as it grows), and pruning drops those of particles that are gone.
+  EXPECT_LT(most, 2 * kLedgerPruneEntries);
+  ParticleSet alive;
+  ASSERT_TRUE((*sim)->solver().ReadParticles(&alive).ok());
+  ASSERT_FALSE(alive.empty());
+  for (const uint32_t id : alive.id) {
+    EXPECT_GT((*sim)->births().Lookup(id, (*sim)->next_serial()), 0.0f) << "particle " << id;
+  }
+}
 
 }  // namespace
 }  // namespace smoke::sim
