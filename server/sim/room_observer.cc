@@ -12,6 +12,13 @@ namespace {
 
 constexpr double kKelvinOffset = 273.15;
 
+// Index of interior cell (i, j, k) in Solver::ReadDensity's order: x fastest, then y, then z.
+size_t InteriorIndex(const CellMap& cells, int i, int j, int k) {
+  return (static_cast<size_t>(k) * static_cast<size_t>(cells.ny()) + static_cast<size_t>(j)) *
+             static_cast<size_t>(cells.nx()) +
+         static_cast<size_t>(i);
+}
+
 }  // namespace
 
 RoomObserver::RoomObserver(const google::protobuf::RepeatedPtrField<smoke::v1::Probe>& probes,
@@ -47,10 +54,7 @@ absl::StatusOr<RoomObservation> RoomObserver::Observe(const Simulation& sim) {
   for (size_t p = 0; p < particles_.size(); ++p) {
     const CellCoord c = cells_.CellOf(particles_.x[p], particles_.y[p], particles_.z[p]);
     if (c.i < 0 || c.j < 0 || c.k < 0 || c.i >= nx || c.j >= ny || c.k >= nz) continue;
-    const size_t n = (static_cast<size_t>(c.k) * static_cast<size_t>(ny) + static_cast<size_t>(c.j)) *
-                         static_cast<size_t>(nx) +
-                     static_cast<size_t>(c.i);
-    heat_sum_[n] += births.Lookup(particles_.id[p], next_serial) * particles_.heat[p];
+    heat_sum_[InteriorIndex(cells_, c.i, c.j, c.k)] += births.Lookup(particles_.id[p], next_serial) * particles_.heat[p];
   }
   const double soot_per_count = sim.soot_per_particle_kg() / (h * h * h);
   auto cell_rise_k = [&](size_t n) {
@@ -109,10 +113,7 @@ absl::StatusOr<RoomObservation> RoomObserver::Observe(const Simulation& sim) {
           const int k = probe.cell.k + dk;
           if (i < 0 || j < 0 || k < 0 || i >= nx || j >= ny || k >= nz) continue;
           if (cells_.Type(cells_.Index(i, j, k)) != CellType::kFree) continue;
-          const size_t m =
-              (static_cast<size_t>(k) * static_cast<size_t>(ny) + static_cast<size_t>(j)) *
-                  static_cast<size_t>(nx) +
-              static_cast<size_t>(i);
+          const size_t m = InteriorIndex(cells_, i, j, k);
           count_sum += counts_[m];
           rise_sum += cell_rise_k(m);
           ++block;
