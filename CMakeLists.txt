@@ -20,6 +20,28 @@ if(SMOKE_X86_64_V2 AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
 endif()
 option(SMOKE_BUILD_BENCH "Build the benchmarks under bench/" ON)
 
+# Sanitizers for every target of the tree (scripts/sanitize.sh builds and runs them; the
+# suppression files and the reasons for each entry are in tests/sanitizers/). A comma list of
+# address, undefined, leak, thread; address and thread exclude each other. UB aborts the test.
+set(SMOKE_SANITIZE "" CACHE STRING "Sanitizers for every target: address,undefined | thread | empty")
+if(SMOKE_SANITIZE)
+  string(REPLACE "," ";" smoke_sanitizers "${SMOKE_SANITIZE}")
+  foreach(sanitizer IN LISTS smoke_sanitizers)
+    if(NOT sanitizer MATCHES "^(address|undefined|leak|thread)$")
+      message(FATAL_ERROR "SMOKE_SANITIZE: unknown sanitizer '${sanitizer}' in '${SMOKE_SANITIZE}' "
+                          "(expected a comma list of address, undefined, leak, thread)")
+    endif()
+  endforeach()
+  if("thread" IN_LIST smoke_sanitizers AND "address" IN_LIST smoke_sanitizers)
+    message(FATAL_ERROR "SMOKE_SANITIZE: address and thread cannot be combined")
+  endif()
+  add_compile_options(-fsanitize=${SMOKE_SANITIZE} -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${SMOKE_SANITIZE})
+  if("undefined" IN_LIST smoke_sanitizers)
+    add_compile_options(-fno-sanitize-recover=undefined)
+  endif()
+endif()
+
 find_package(Threads REQUIRED)
 find_package(absl CONFIG REQUIRED)
 find_package(Protobuf CONFIG QUIET)
@@ -41,6 +63,8 @@ include(CTest)
 
 add_subdirectory(proto)
 add_subdirectory(shaders)
+add_subdirectory(gl)
+add_subdirectory(image)
 add_subdirectory(codec)
 add_subdirectory(server)
 add_subdirectory(client)

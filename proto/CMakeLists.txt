@@ -4,6 +4,7 @@ set(SMOKE_PROTO_FILES
   ${CMAKE_CURRENT_SOURCE_DIR}/smoke/v1/scenario.proto
   ${CMAKE_CURRENT_SOURCE_DIR}/smoke/v1/frame.proto
   ${CMAKE_CURRENT_SOURCE_DIR}/smoke/v1/service.proto
+  ${CMAKE_CURRENT_SOURCE_DIR}/smoke/v1/state.proto
 )
 
 set(SMOKE_PROTO_OUT ${CMAKE_CURRENT_BINARY_DIR}/gen)

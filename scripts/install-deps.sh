@@ -10,6 +10,8 @@ packages=(
   libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri
   libgtest-dev libgmock-dev libbenchmark-dev
   openssl
+  python3-grpcio python3-protobuf
+  python3-yaml yamllint
 )
 # Extra packages a caller needs on top (for example the fuzzing toolchain).
 if [[ $# -gt 0 ]]; then packages+=("$@"); fi

@@ -1,6 +1,7 @@
-# smoke_shaders: the GLSL ES sources under sim/, embedded into the binary at build time so that
-# nothing reads shader files at run time. Each file is kept byte for byte under its path relative
-# to this folder ("sim/particle_update.comp"); see embedded_shaders.h.
+# smoke_shaders: the GLSL ES sources under sim/ (GPU solver) and render/ (client renderer),
+# embedded into the binary at build time so that nothing reads shader files at run time. Each
+# file is kept byte for byte under its path relative to this folder ("sim/particle_update.comp");
+# see embedded_shaders.h.
 set(SMOKE_SHADER_FILES
   sim/sim_bindings.h
   sim/sim_common.glsl
@@ -14,6 +15,14 @@ set(SMOKE_SHADER_FILES
   sim/density_gather.comp
   sim/rng_hash.comp
   sim/emit.comp
+  render/render_bindings.h
+  render/render_common.glsl
+  render/room.vert
+  render/room.frag
+  render/particle.vert
+  render/particle.frag
+  render/composite.vert
+  render/composite.frag
 )
 set(_inputs "")
 foreach(f IN LISTS SMOKE_SHADER_FILES)

@@ -48,10 +48,10 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "codec/frame_codec.h"
+#include "image/png_encoder.h"
+#include "image/rgb_image.h"
 #include "server/report/csv_writer.h"
 #include "server/report/pixel_font.h"
-#include "server/report/png_encoder.h"
-#include "server/report/rgb_image.h"
 #include "server/scenario/scenario_loader.h"
 #include "server/sim/particle_set.h"
 #include "server/sim/simulation.h"
@@ -434,8 +434,8 @@ std::string Opt(const std::optional<double>& v, const char* fmt) {
 // ---------------------------------------------------------------------------------------------
 // The rate-distortion plot.
 
-using smoke::report::Rgb;
-using smoke::report::RgbImage;
+using smoke::image::Rgb;
+using smoke::image::RgbImage;
 
 constexpr Rgb kWhite{255, 255, 255};
 constexpr Rgb kBlack{0, 0, 0};
@@ -514,7 +514,7 @@ absl::Status WritePlot(const std::vector<Result>& results, const std::string& pa
   const Panel right{830, 40, 520, 440, lo, hi, max_pos * 1.1};
   DrawPanel(&img, left, results, /*density=*/true, 1.0 / 255.0);
   DrawPanel(&img, right, results, /*density=*/false, 1.0);
-  return smoke::report::WritePngFile(img, path);
+  return smoke::image::WritePngFile(img, path);
 }
 
 absl::StatusOr<Flags> ParseFlags(int argc, char** argv) {

@@ -39,9 +39,9 @@
 #include "bench/fidelity/fds_reference.h"
 #include "bench/fidelity/fidelity_case.h"
 #include "bench/pareto/pareto_sweep.h"
+#include "image/png_encoder.h"
+#include "image/rgb_image.h"
 #include "server/report/line_chart.h"
-#include "server/report/png_encoder.h"
-#include "server/report/rgb_image.h"
 #include "server/scenario/scenario_loader.h"
 #include "server/tools/sim_runner.h"
 
@@ -340,17 +340,17 @@ smoke::report::LineChart Chart(const std::string& case_name, const std::vector<R
 
 absl::Status WritePng(const std::vector<std::pair<std::string, std::vector<Row>>>& by_case,
                       bool wall, const std::string& path) {
-  std::vector<smoke::report::RgbImage> panels;
+  std::vector<smoke::image::RgbImage> panels;
   for (const auto& [name, rows] : by_case) {
     for (const bool vs_fds : {true, false}) {
-      absl::StatusOr<smoke::report::RgbImage> img =
+      absl::StatusOr<smoke::image::RgbImage> img =
           smoke::report::RenderLineChart(Chart(name, rows, wall, vs_fds));
       if (!img.ok()) return img.status();
       panels.push_back(*std::move(img));
     }
   }
   const int w = panels.front().width(), h = panels.front().height();
-  smoke::report::RgbImage sheet(2 * w, h * static_cast<int>(by_case.size()), {255, 255, 255});
+  smoke::image::RgbImage sheet(2 * w, h * static_cast<int>(by_case.size()), {255, 255, 255});
   for (size_t p = 0; p < panels.size(); ++p) {
     const int x0 = static_cast<int>(p % 2) * w, y0 = static_cast<int>(p / 2) * h;
     for (int y = 0; y < panels[p].height(); ++y) {
@@ -360,7 +360,7 @@ absl::Status WritePng(const std::vector<std::pair<std::string, std::vector<Row>>
   std::error_code ec;
   const std::filesystem::path parent = std::filesystem::path(path).parent_path();
   if (!parent.empty()) std::filesystem::create_directories(parent, ec);
-  return smoke::report::WritePngFile(sheet, path);
+  return smoke::image::WritePngFile(sheet, path);
 }
 
 int Fail(const absl::Status& s, int code = 1) {

@@ -10,7 +10,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
-#include "server/gpu/gl_status.h"
+#include "gl/gl_status.h"
 #include "shaders/embedded_shaders.h"
 #include "shaders/sim/sim_bindings.h"
 
@@ -33,7 +33,7 @@ absl::Status Expand(absl::string_view name, absl::string_view source, absl::stri
           return absl::NotFoundError(
               absl::StrCat("shader ", name, ": included file ", path, " is not embedded"));
         }
-        SMOKE_GPU_RETURN_IF_ERROR(Expand(name, *file, folder, included, out));
+        SMOKE_GL_RETURN_IF_ERROR(Expand(name, *file, folder, included, out));
         continue;
       }
     }
@@ -84,7 +84,7 @@ absl::StatusOr<ComputeProgram> ComputeProgram::FromSource(absl::string_view name
   }
   for (const auto& [macro, value] : defines) absl::StrAppend(&text, "#define ", macro, " ", value, "\n");
   std::set<std::string> included;
-  SMOKE_GPU_RETURN_IF_ERROR(Expand(name, body, "sim", &included, &text));
+  SMOKE_GL_RETURN_IF_ERROR(Expand(name, body, "sim", &included, &text));
 
   ComputeProgram program;
   program.name_ = std::string(name);
@@ -110,7 +110,7 @@ absl::StatusOr<ComputeProgram> ComputeProgram::FromSource(absl::string_view name
     return absl::InternalError(
         absl::StrCat("shader ", name, ": link failed: ", InfoLog(program.id_, true)));
   }
-  SMOKE_GPU_RETURN_IF_ERROR(CheckGl(absl::StrCat("building shader ", name)));
+  SMOKE_GL_RETURN_IF_ERROR(gl::CheckGl(absl::StrCat("building shader ", name)));
   return program;
 }
 
@@ -147,7 +147,7 @@ absl::Status ComputeProgram::Dispatch(uint64_t invocations) const {
   }
   glDispatchCompute(static_cast<GLuint>(x), static_cast<GLuint>(y), 1);
   glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
-  return CheckGl(absl::StrCat("glDispatchCompute(", name_, ")"));
+  return gl::CheckGl(absl::StrCat("glDispatchCompute(", name_, ")"));
 }
 
 }  // namespace smoke::gpu

@@ -6,7 +6,7 @@
 #include <cstring>
 
 #include "absl/strings/str_cat.h"
-#include "server/gpu/gl_status.h"
+#include "gl/gl_status.h"
 
 namespace smoke::gpu {
 
@@ -17,7 +17,7 @@ absl::StatusOr<GlBuffer> GlBuffer::Create(size_t bytes, const void* data) {
   glBindBuffer(GL_SHADER_STORAGE_BUFFER, buffer.id_);
   glBufferData(GL_SHADER_STORAGE_BUFFER, static_cast<GLsizeiptr>(buffer.bytes_),
                bytes >= buffer.bytes_ ? data : nullptr, GL_DYNAMIC_DRAW);
-  SMOKE_GPU_RETURN_IF_ERROR(CheckGl(absl::StrCat("glBufferData(", buffer.bytes_, " bytes)")));
+  SMOKE_GL_RETURN_IF_ERROR(gl::CheckGl(absl::StrCat("glBufferData(", buffer.bytes_, " bytes)")));
   return buffer;
 }
 
@@ -53,7 +53,7 @@ absl::Status GlBuffer::Write(size_t offset, const void* data, size_t bytes) cons
   glBindBuffer(GL_COPY_WRITE_BUFFER, id_);
   glBufferSubData(GL_COPY_WRITE_BUFFER, static_cast<GLintptr>(offset),
                   static_cast<GLsizeiptr>(bytes), data);
-  return CheckGl("glBufferSubData");
+  return gl::CheckGl("glBufferSubData");
 }
 
 absl::Status GlBuffer::Read(size_t offset, size_t bytes, void* out) const {
@@ -68,14 +68,14 @@ absl::Status GlBuffer::Read(size_t offset, size_t bytes, void* out) const {
   void* mapped = glMapBufferRange(GL_COPY_READ_BUFFER, static_cast<GLintptr>(offset),
                                   static_cast<GLsizeiptr>(bytes), GL_MAP_READ_BIT);
   if (mapped == nullptr) {
-    absl::Status st = CheckGl("glMapBufferRange(read)");
+    absl::Status st = gl::CheckGl("glMapBufferRange(read)");
     return st.ok() ? absl::InternalError("glMapBufferRange(read) returned null") : st;
   }
   std::memcpy(out, mapped, bytes);
   if (!glUnmapBuffer(GL_COPY_READ_BUFFER)) {
     return absl::UnavailableError("glUnmapBuffer: buffer contents lost");
   }
-  return CheckGl("reading a buffer");
+  return gl::CheckGl("reading a buffer");
 }
 
 absl::Status GlBuffer::CopyFrom(const GlBuffer& source, size_t bytes) const {
@@ -89,7 +89,7 @@ absl::Status GlBuffer::CopyFrom(const GlBuffer& source, size_t bytes) const {
   glBindBuffer(GL_COPY_WRITE_BUFFER, id_);
   glCopyBufferSubData(GL_COPY_READ_BUFFER, GL_COPY_WRITE_BUFFER, 0, 0,
                       static_cast<GLsizeiptr>(bytes));
-  return CheckGl("glCopyBufferSubData");
+  return gl::CheckGl("glCopyBufferSubData");
 }
 
 }  // namespace smoke::gpu

@@ -3,14 +3,15 @@
 #include <GLES3/gl31.h>
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cstddef>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "gl/gl_status.h"
 #include "server/gpu/compute_program.h"
 #include "server/gpu/gl_buffer.h"
-#include "server/gpu/gl_status.h"
 #include "server/sim/model_tables.h"
 #include "server/sim/sample_pattern.h"
 #include "shaders/sim/sim_bindings.h"
@@ -29,11 +30,12 @@ using sim::ModelTables;
 using sim::ParticleSet;
 
 // The layouts the shaders assume (std140/std430 of 4-byte scalars is the C layout).
-static_assert(sizeof(StepParams) == 36 * 4 && sizeof(StepParams) % 16 == 0);
+static_assert(sizeof(StepParams) == 40 * 4 && sizeof(StepParams) % 16 == 0);
 static_assert(offsetof(StepParams, inv_cell_size) == 8 * 4);
 static_assert(offsetof(StepParams, region_lo_x) == 16 * 4);
 static_assert(offsetof(StepParams, rng_seed_lo) == 26 * 4);
 static_assert(offsetof(StepParams, emit_half_side_m) == 34 * 4);
+static_assert(offsetof(StepParams, emit_column_m) == 36 * 4);
 static_assert(sizeof(SampleTable) == 9 * SMOKE_SAMPLE_SLOTS * 4);
 static_assert(offsetof(SampleTable, repel_slope) == 8 * SMOKE_SAMPLE_SLOTS * 4);
 static_assert(sizeof(Counters) == 16);
@@ -69,7 +71,8 @@ class Clock {
 
 class GlesSolver final : public GpuSolver {
  public:
-  GlesSolver(const CellMap& cells, const ModelParams& params, std::unique_ptr<EglContext> context)
+  GlesSolver(const CellMap& cells, const ModelParams& params,
+             std::unique_ptr<gl::EglContext> context)
       : cells_(cells), params_(params), tables_(ModelTables::Build(params)),
         context_(std::move(context)) {}
 
@@ -78,15 +81,15 @@ class GlesSolver final : public GpuSolver {
   ~GlesSolver() override { (void)context_->MakeCurrent(); }
 
   absl::Status Init(int64_t initial_capacity) {
-    SMOKE_GPU_RETURN_IF_ERROR(context_->MakeCurrent());
+    SMOKE_GL_RETURN_IF_ERROR(context_->MakeCurrent());
     const ShaderDefines none;
-    SMOKE_GPU_RETURN_IF_ERROR(Load("sim/grid_clear.comp", none, &clear_));
-    SMOKE_GPU_RETURN_IF_ERROR(Load("sim/grid_splat.comp", none, &splat_));
-    SMOKE_GPU_RETURN_IF_ERROR(Load("sim/compact_scan.comp", none, &scan_));
-    SMOKE_GPU_RETURN_IF_ERROR(Load("sim/compact_block_sums.comp", none, &block_sums_program_));
-    SMOKE_GPU_RETURN_IF_ERROR(Load("sim/compact_scatter.comp", none, &scatter_));
-    SMOKE_GPU_RETURN_IF_ERROR(Load("sim/density_gather.comp", none, &gather_));
-    SMOKE_GPU_RETURN_IF_ERROR(Load("sim/emit.comp", none, &emit_));
+    SMOKE_GL_RETURN_IF_ERROR(Load("sim/grid_clear.comp", none, &clear_));
+    SMOKE_GL_RETURN_IF_ERROR(Load("sim/grid_splat.comp", none, &splat_));
+    SMOKE_GL_RETURN_IF_ERROR(Load("sim/compact_scan.comp", none, &scan_));
+    SMOKE_GL_RETURN_IF_ERROR(Load("sim/compact_block_sums.comp", none, &block_sums_program_));
+    SMOKE_GL_RETURN_IF_ERROR(Load("sim/compact_scatter.comp", none, &scatter_));
+    SMOKE_GL_RETURN_IF_ERROR(Load("sim/density_gather.comp", none, &gather_));
+    SMOKE_GL_RETURN_IF_ERROR(Load("sim/emit.comp", none, &emit_));
 
     // The parameters that stay fixed for the solver's life.
     params_block_ = StepParams{};
@@ -124,17 +127,21 @@ class GlesSolver final : public GpuSolver {
       table.repel_slope[j] = tables_.repel_slope[static_cast<size_t>(j)];
     }
     const size_t padded = static_cast<size_t>(cells_.padded_cells());
-    SMOKE_GPU_RETURN_IF_ERROR(Assign(GlBuffer::Create(sizeof(table), &table), &samples_));
-    SMOKE_GPU_RETURN_IF_ERROR(Assign(
+    SMOKE_GL_RETURN_IF_ERROR(Assign(GlBuffer::Create(sizeof(table), &table), &samples_));
+    SMOKE_GL_RETURN_IF_ERROR(Assign(
         GlBuffer::Create(tables_.attraction.size() * sizeof(float), tables_.attraction.data()),
         &attraction_));
-    SMOKE_GPU_RETURN_IF_ERROR(Assign(GlBuffer::Create(padded * sizeof(uint32_t)), &grid_));
-    SMOKE_GPU_RETURN_IF_ERROR(Assign(GlBuffer::Create(padded * sizeof(uint32_t)), &cell_types_));
-    SMOKE_GPU_RETURN_IF_ERROR(Assign(GlBuffer::Create(sizeof(StepParams)), &uniforms_));
+    SMOKE_GL_RETURN_IF_ERROR(Assign(GlBuffer::Create(padded * sizeof(uint32_t)), &grid_));
+    // The cell types, then (rooms with side-wall openings) each cell's outflow move per step
+    // along x and along z as float bits (CellMap::OutflowVelocity times dt).
+    const size_t type_words = cells_.has_outflow() ? 3 * padded : padded;
+    SMOKE_GL_RETURN_IF_ERROR(
+        Assign(GlBuffer::Create(type_words * sizeof(uint32_t)), &cell_types_));
+    SMOKE_GL_RETURN_IF_ERROR(Assign(GlBuffer::Create(sizeof(StepParams)), &uniforms_));
     const Counters zero{};
-    SMOKE_GPU_RETURN_IF_ERROR(Assign(GlBuffer::Create(sizeof(Counters), &zero), &counters_));
-    SMOKE_GPU_RETURN_IF_ERROR(Reserve(std::max<int64_t>(initial_capacity, 1)));
-    SMOKE_GPU_RETURN_IF_ERROR(UploadCellTypes());
+    SMOKE_GL_RETURN_IF_ERROR(Assign(GlBuffer::Create(sizeof(Counters), &zero), &counters_));
+    SMOKE_GL_RETURN_IF_ERROR(Reserve(std::max<int64_t>(initial_capacity, 1)));
+    SMOKE_GL_RETURN_IF_ERROR(UploadCellTypes());
     return RebuildGrid();
   }
 
@@ -144,17 +151,17 @@ class GlesSolver final : public GpuSolver {
   int64_t exited() const override { return exited_; }
 
   absl::Status Step(const EmissionPlan& births) override {
-    SMOKE_GPU_RETURN_IF_ERROR(context_->MakeCurrent());
+    SMOKE_GL_RETURN_IF_ERROR(context_->MakeCurrent());
     Clock clock(timings_on_);
     if (cells_.version() != cells_version_) {
-      SMOKE_GPU_RETURN_IF_ERROR(UploadCellTypes());
-      SMOKE_GPU_RETURN_IF_ERROR(RebuildGrid());
+      SMOKE_GL_RETURN_IF_ERROR(UploadCellTypes());
+      SMOKE_GL_RETURN_IF_ERROR(RebuildGrid());
     }
     const int64_t n_births = births.total();
     if (n_births > 0) {
-      SMOKE_GPU_RETURN_IF_ERROR(Reserve(count_ + n_births));
-      SMOKE_GPU_RETURN_IF_ERROR(Emit(births, count_));
-      SMOKE_GPU_RETURN_IF_ERROR(Splat(count_, count_ + n_births));
+      SMOKE_GL_RETURN_IF_ERROR(Reserve(count_ + n_births));
+      SMOKE_GL_RETURN_IF_ERROR(Emit(births, count_));
+      SMOKE_GL_RETURN_IF_ERROR(Splat(count_, count_ + n_births));
     }
     const int64_t count = count_ + n_births;
     if (count == 0) return absl::OkStatus();
@@ -164,7 +171,7 @@ class GlesSolver final : public GpuSolver {
     params_block_.rng_seed_lo = static_cast<uint32_t>(params_.seed);
     params_block_.rng_seed_hi = static_cast<uint32_t>(params_.seed >> 32);
     params_block_.rng_a = static_cast<uint32_t>(steps_);
-    SMOKE_GPU_RETURN_IF_ERROR(
+    SMOKE_GL_RETURN_IF_ERROR(
         Run(update_programs_[has_openings_ ? 1 : 0][has_obstacles_ ? 1 : 0], 0, count, count));
     ++steps_;
     const double update_s = clock.Lap();
@@ -174,11 +181,11 @@ class GlesSolver final : public GpuSolver {
     if (has_openings_) {
       params_block_.block_count = static_cast<int>(
           (count + SMOKE_WORKGROUP_SIZE - 1) / SMOKE_WORKGROUP_SIZE);
-      SMOKE_GPU_RETURN_IF_ERROR(Run(scan_, 0, count, count));
-      SMOKE_GPU_RETURN_IF_ERROR(Run(block_sums_program_, 0, count, SMOKE_WORKGROUP_SIZE));
-      SMOKE_GPU_RETURN_IF_ERROR(Run(scatter_, 0, count, count));
+      SMOKE_GL_RETURN_IF_ERROR(Run(scan_, 0, count, count));
+      SMOKE_GL_RETURN_IF_ERROR(Run(block_sums_program_, 0, count, SMOKE_WORKGROUP_SIZE));
+      SMOKE_GL_RETURN_IF_ERROR(Run(scatter_, 0, count, count));
       Counters counters{};
-      SMOKE_GPU_RETURN_IF_ERROR(counters_.Read(0, sizeof(counters), &counters));
+      SMOKE_GL_RETURN_IF_ERROR(counters_.Read(0, sizeof(counters), &counters));
       alive = counters.alive;
       exited = counters.exited;
       std::swap(particles_, particles_out_);
@@ -188,7 +195,7 @@ class GlesSolver final : public GpuSolver {
 
     count_ = alive;
     exited_ = exited;
-    SMOKE_GPU_RETURN_IF_ERROR(RebuildGrid());
+    SMOKE_GL_RETURN_IF_ERROR(RebuildGrid());
     timings_.splat_s += splat_births_s + clock.Lap();
     timings_.update_s += update_s;
     timings_.compact_s += compact_s;
@@ -217,11 +224,11 @@ class GlesSolver final : public GpuSolver {
       }
       out[a] = (region.hi[a] - region.lo[a] + region.factor - 1) / region.factor;
     }
-    SMOKE_GPU_RETURN_IF_ERROR(context_->MakeCurrent());
+    SMOKE_GL_RETURN_IF_ERROR(context_->MakeCurrent());
     const size_t cells = static_cast<size_t>(out[0]) * static_cast<size_t>(out[1]) *
                          static_cast<size_t>(out[2]);
     if (output_.bytes() < cells * sizeof(uint32_t)) {
-      SMOKE_GPU_RETURN_IF_ERROR(Assign(GlBuffer::Create(cells * sizeof(uint32_t)), &output_));
+      SMOKE_GL_RETURN_IF_ERROR(Assign(GlBuffer::Create(cells * sizeof(uint32_t)), &output_));
     }
     StepParams p = params_block_;
     p.region_lo_x = region.lo[0];
@@ -234,25 +241,25 @@ class GlesSolver final : public GpuSolver {
     p.out_nx = out[0];
     p.out_ny = out[1];
     p.out_nz = out[2];
-    SMOKE_GPU_RETURN_IF_ERROR(uniforms_.Write(0, &p, sizeof(p)));
+    SMOKE_GL_RETURN_IF_ERROR(uniforms_.Write(0, &p, sizeof(p)));
     uniforms_.BindUniform(SMOKE_UBO_STEP);
     grid_.BindStorage(SMOKE_SSBO_GRID);
     cell_types_.BindStorage(SMOKE_SSBO_CELL_TYPES);
     output_.BindStorage(SMOKE_SSBO_OUTPUT);
     gather_.Use();
-    SMOKE_GPU_RETURN_IF_ERROR(gather_.Dispatch(cells));
+    SMOKE_GL_RETURN_IF_ERROR(gather_.Dispatch(cells));
     counts->resize(cells);
     return output_.Read(0, cells * sizeof(uint32_t), counts->data());
   }
 
   absl::Status ReadParticles(ParticleSet* out) const override {
-    SMOKE_GPU_RETURN_IF_ERROR(context_->MakeCurrent());
+    SMOKE_GL_RETURN_IF_ERROR(context_->MakeCurrent());
     const auto n = static_cast<size_t>(count_);
     std::vector<float> packed(4 * n);
     out->clear();
     out->id.resize(n);
-    SMOKE_GPU_RETURN_IF_ERROR(particles_.Read(0, n * kParticleBytes, packed.data()));
-    SMOKE_GPU_RETURN_IF_ERROR(ids_.Read(0, n * sizeof(uint32_t), out->id.data()));
+    SMOKE_GL_RETURN_IF_ERROR(particles_.Read(0, n * kParticleBytes, packed.data()));
+    SMOKE_GL_RETURN_IF_ERROR(ids_.Read(0, n * sizeof(uint32_t), out->id.data()));
     out->x.resize(n);
     out->y.resize(n);
     out->z.resize(n);
@@ -267,18 +274,32 @@ class GlesSolver final : public GpuSolver {
   }
 
   absl::Status SetParticles(const ParticleSet& particles) override {
-    SMOKE_GPU_RETURN_IF_ERROR(sim::CheckParticles(cells_, particles));
-    SMOKE_GPU_RETURN_IF_ERROR(context_->MakeCurrent());
+    SMOKE_GL_RETURN_IF_ERROR(sim::CheckParticles(cells_, particles));
+    SMOKE_GL_RETURN_IF_ERROR(context_->MakeCurrent());
     const auto n = static_cast<int64_t>(particles.size());
-    SMOKE_GPU_RETURN_IF_ERROR(Reserve(n));
-    SMOKE_GPU_RETURN_IF_ERROR(Upload(particles, 0));
+    SMOKE_GL_RETURN_IF_ERROR(Reserve(n));
+    SMOKE_GL_RETURN_IF_ERROR(Upload(particles, 0));
     const Counters zero{};
-    SMOKE_GPU_RETURN_IF_ERROR(counters_.Write(0, &zero, sizeof(zero)));
+    SMOKE_GL_RETURN_IF_ERROR(counters_.Write(0, &zero, sizeof(zero)));
     count_ = n;
     exited_ = 0;
     steps_ = 0;
-    if (cells_.version() != cells_version_) SMOKE_GPU_RETURN_IF_ERROR(UploadCellTypes());
+    if (cells_.version() != cells_version_) SMOKE_GL_RETURN_IF_ERROR(UploadCellTypes());
     return RebuildGrid();
+  }
+
+  sim::SolverCounters counters() const override { return {exited_, steps_}; }
+
+  absl::Status RestoreParticles(const ParticleSet& particles,
+                                const sim::SolverCounters& counters) override {
+    SMOKE_GL_RETURN_IF_ERROR(SetParticles(particles));
+    // The compaction reads the exited count back from this buffer: it carries on from here.
+    Counters device{};
+    device.exited = static_cast<uint32_t>(counters.exited);
+    SMOKE_GL_RETURN_IF_ERROR(counters_.Write(0, &device, sizeof(device)));
+    exited_ = counters.exited;
+    steps_ = counters.moves;
+    return absl::OkStatus();
   }
 
   void EnablePhaseTimings(bool on) override { timings_on_ = on; }
@@ -321,7 +342,7 @@ class GlesSolver final : public GpuSolver {
                    int64_t invocations) {
     params_block_.first_particle = static_cast<int>(first);
     params_block_.particle_count = static_cast<int>(count);
-    SMOKE_GPU_RETURN_IF_ERROR(uniforms_.Write(0, &params_block_, sizeof(params_block_)));
+    SMOKE_GL_RETURN_IF_ERROR(uniforms_.Write(0, &params_block_, sizeof(params_block_)));
     program.Use();
     return program.Dispatch(static_cast<uint64_t>(invocations));
   }
@@ -341,7 +362,8 @@ class GlesSolver final : public GpuSolver {
       params_block_.emit_z_m = burst.z_m;
       params_block_.emit_base_y_m = burst.base_y_m;
       params_block_.emit_half_side_m = burst.half_side_m;
-      SMOKE_GPU_RETURN_IF_ERROR(Run(emit_, at, at + burst.count, burst.count));
+      params_block_.emit_column_m = burst.column_m;
+      SMOKE_GL_RETURN_IF_ERROR(Run(emit_, at, at + burst.count, burst.count));
       at += burst.count;
     }
     return absl::OkStatus();
@@ -355,17 +377,27 @@ class GlesSolver final : public GpuSolver {
   // Clears the grid and counts every particle.
   absl::Status RebuildGrid() {
     BindAll();
-    SMOKE_GPU_RETURN_IF_ERROR(Run(clear_, 0, 0, cells_.padded_cells()));
+    SMOKE_GL_RETURN_IF_ERROR(Run(clear_, 0, 0, cells_.padded_cells()));
     return Run(splat_, 0, count_, count_);
   }
 
   // Uploads the cell types and picks the update variant for them.
   absl::Status UploadCellTypes() {
-    std::vector<uint32_t> types(cells_.types().size());
+    const size_t padded = cells_.types().size();
+    std::vector<uint32_t> types(cells_.has_outflow() ? 3 * padded : padded);
     bool open = false;
-    for (size_t i = 0; i < types.size(); ++i) {
+    for (size_t i = 0; i < padded; ++i) {
       types[i] = static_cast<uint32_t>(cells_.types()[i]);
       open = open || cells_.types()[i] == CellType::kOpen;
+    }
+    if (cells_.has_outflow()) {
+      // The same float products the CPU solvers form (v * dt), so the moves agree bit for bit.
+      const auto dt = static_cast<float>(params_.dt_s);
+      for (size_t i = 0; i < padded; ++i) {
+        const float* v = cells_.OutflowVelocity(static_cast<int64_t>(i));
+        types[padded + i] = std::bit_cast<uint32_t>(v[0] * dt);
+        types[2 * padded + i] = std::bit_cast<uint32_t>(v[2] * dt);
+      }
     }
     bool obstacles = false;  // a solid cell in the interior (the halo is all solid or open)
     for (int k = 0; k < cells_.nz() && !obstacles; ++k) {
@@ -375,7 +407,7 @@ class GlesSolver final : public GpuSolver {
         }
       }
     }
-    SMOKE_GPU_RETURN_IF_ERROR(cell_types_.Write(0, types.data(), types.size() * sizeof(uint32_t)));
+    SMOKE_GL_RETURN_IF_ERROR(cell_types_.Write(0, types.data(), types.size() * sizeof(uint32_t)));
     has_openings_ = open;
     has_obstacles_ = obstacles;
     ComputeProgram& variant = update_programs_[open ? 1 : 0][obstacles ? 1 : 0];
@@ -385,8 +417,9 @@ class GlesSolver final : public GpuSolver {
           {"SMOKE_NO_FLUX_WALLS", tables_.no_flux_walls ? "1" : "0"},
           {"SMOKE_MIRROR_WALLS", tables_.mirror_walls ? "1" : "0"},
           {"SMOKE_HAS_OPENINGS", open ? "1" : "0"},
+          {"SMOKE_HAS_OUTFLOW", cells_.has_outflow() ? "1" : "0"},
           {"SMOKE_HAS_OBSTACLES", obstacles ? "1" : "0"}};
-      SMOKE_GPU_RETURN_IF_ERROR(Load("sim/particle_update.comp", defines, &variant));
+      SMOKE_GL_RETURN_IF_ERROR(Load("sim/particle_update.comp", defines, &variant));
     }
     cells_version_ = cells_.version();
     return absl::OkStatus();
@@ -400,18 +433,18 @@ class GlesSolver final : public GpuSolver {
     const auto cap = static_cast<size_t>(capacity);
     const auto kept = static_cast<size_t>(count_);
     GlBuffer particles, ids;
-    SMOKE_GPU_RETURN_IF_ERROR(Assign(GlBuffer::Create(cap * kParticleBytes), &particles));
-    SMOKE_GPU_RETURN_IF_ERROR(Assign(GlBuffer::Create(cap * sizeof(uint32_t)), &ids));
+    SMOKE_GL_RETURN_IF_ERROR(Assign(GlBuffer::Create(cap * kParticleBytes), &particles));
+    SMOKE_GL_RETURN_IF_ERROR(Assign(GlBuffer::Create(cap * sizeof(uint32_t)), &ids));
     if (capacity_ > 0) {
-      SMOKE_GPU_RETURN_IF_ERROR(particles.CopyFrom(particles_, kept * kParticleBytes));
-      SMOKE_GPU_RETURN_IF_ERROR(ids.CopyFrom(ids_, kept * sizeof(uint32_t)));
+      SMOKE_GL_RETURN_IF_ERROR(particles.CopyFrom(particles_, kept * kParticleBytes));
+      SMOKE_GL_RETURN_IF_ERROR(ids.CopyFrom(ids_, kept * sizeof(uint32_t)));
     }
     GlBuffer particles_out, ids_out, keep, prefix, block_sums;
-    SMOKE_GPU_RETURN_IF_ERROR(Assign(GlBuffer::Create(cap * kParticleBytes), &particles_out));
-    SMOKE_GPU_RETURN_IF_ERROR(Assign(GlBuffer::Create(cap * sizeof(uint32_t)), &ids_out));
-    SMOKE_GPU_RETURN_IF_ERROR(Assign(GlBuffer::Create(cap * sizeof(uint32_t)), &keep));
-    SMOKE_GPU_RETURN_IF_ERROR(Assign(GlBuffer::Create(cap * sizeof(uint32_t)), &prefix));
-    SMOKE_GPU_RETURN_IF_ERROR(Assign(
+    SMOKE_GL_RETURN_IF_ERROR(Assign(GlBuffer::Create(cap * kParticleBytes), &particles_out));
+    SMOKE_GL_RETURN_IF_ERROR(Assign(GlBuffer::Create(cap * sizeof(uint32_t)), &ids_out));
+    SMOKE_GL_RETURN_IF_ERROR(Assign(GlBuffer::Create(cap * sizeof(uint32_t)), &keep));
+    SMOKE_GL_RETURN_IF_ERROR(Assign(GlBuffer::Create(cap * sizeof(uint32_t)), &prefix));
+    SMOKE_GL_RETURN_IF_ERROR(Assign(
         GlBuffer::Create(ComputeProgram::LaunchedGroups(cap) * sizeof(uint32_t)), &block_sums));
     particles_ = std::move(particles);
     ids_ = std::move(ids);
@@ -435,7 +468,7 @@ class GlesSolver final : public GpuSolver {
       staging_[4 * i + 3] = p.heat[i];
     }
     const auto first = static_cast<size_t>(at);
-    SMOKE_GPU_RETURN_IF_ERROR(
+    SMOKE_GL_RETURN_IF_ERROR(
         particles_.Write(first * kParticleBytes, staging_.data(), n * kParticleBytes));
     return ids_.Write(first * sizeof(uint32_t), p.id.data(), n * sizeof(uint32_t));
   }
@@ -443,7 +476,7 @@ class GlesSolver final : public GpuSolver {
   const CellMap& cells_;
   const ModelParams params_;
   const ModelTables tables_;
-  std::unique_ptr<EglContext> context_;
+  std::unique_ptr<gl::EglContext> context_;
 
   ComputeProgram clear_, splat_, scan_, block_sums_program_, scatter_, gather_, emit_;
   ComputeProgram update_programs_[2][2];  // [has open cells][has interior solid cells]
@@ -472,10 +505,14 @@ absl::StatusOr<std::unique_ptr<GpuSolver>> GpuSolver::Create(const CellMap& cell
   if (cells.padded_cells() > int64_t{1} << 31) {
     return absl::ResourceExhaustedError("gpu backend: grid too large for 32-bit indices");
   }
-  absl::StatusOr<std::unique_ptr<EglContext>> context = EglContext::Create(options.egl);
+  // The limits the simulation shaders rely on (sim_bindings.h): a device below them is skipped.
+  gl::EglOptions egl = options.egl;
+  egl.compute = gl::ComputeRequirements{SMOKE_WORKGROUP_SIZE, SMOKE_WORKGROUP_SIZE, 8,
+                                        SMOKE_SSBO_BINDINGS_USED};
+  absl::StatusOr<std::unique_ptr<gl::EglContext>> context = gl::EglContext::Create(egl);
   if (!context.ok()) return context.status();
   auto solver = std::make_unique<GlesSolver>(cells, params, *std::move(context));
-  SMOKE_GPU_RETURN_IF_ERROR(solver->Init(options.initial_capacity));
+  SMOKE_GL_RETURN_IF_ERROR(solver->Init(options.initial_capacity));
   return solver;
 }
 

@@ -18,7 +18,7 @@
 // and its exp and division differ from libm's in the last bits, so one step agrees with the
 // reference to about 1e-6 m (tests/gpu/gpu_parity_test.cc states the tolerances).
 //
-// Each solver owns its EGL context (egl_context.h) and makes it current on the calling thread at
+// Each solver owns its EGL context (gl/egl_context.h) and makes it current on the calling thread at
 // every call; not thread-safe, one caller at a time, as sim::Solver. Errors: Create fails with
 // Unavailable when no usable device exists, Internal/NotFound when a shader does not build;
 // Step and the reads with the named GL error (ResourceExhausted when GPU memory runs out,
@@ -33,7 +33,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "server/gpu/egl_context.h"
+#include "gl/egl_context.h"
 #include "server/sim/cell_map.h"
 #include "server/sim/model_params.h"
 #include "server/sim/solver.h"
@@ -41,7 +41,7 @@
 namespace smoke::gpu {
 
 struct GpuOptions {
-  EglOptions egl;
+  gl::EglOptions egl;
   // Particles the buffers hold before they first grow (they double as needed).
   int64_t initial_capacity = 4096;
 };

@@ -5,12 +5,12 @@
 #ifndef SMOKE_SERVER_REPORT_COLOR_MAP_H_
 #define SMOKE_SERVER_REPORT_COLOR_MAP_H_
 
-#include "server/report/rgb_image.h"
+#include "image/rgb_image.h"
 
 namespace smoke::report {
 
 // The colour of `t` in [0, 1]; values outside are clamped, NaN maps to 0.
-Rgb Viridis(double t);
+image::Rgb Viridis(double t);
 
 }  // namespace smoke::report
 

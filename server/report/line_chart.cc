@@ -6,15 +6,15 @@
 #include <limits>
 
 #include "absl/strings/str_format.h"
+#include "image/png_encoder.h"
 #include "server/report/pixel_font.h"
-#include "server/report/png_encoder.h"
 
 namespace smoke::report {
 namespace {
 
-constexpr Rgb kWhite{255, 255, 255};
-constexpr Rgb kBlack{0, 0, 0};
-constexpr Rgb kGridGrey{225, 225, 225};
+constexpr image::Rgb kWhite{255, 255, 255};
+constexpr image::Rgb kBlack{0, 0, 0};
+constexpr image::Rgb kGridGrey{225, 225, 225};
 constexpr int kMarginLeft = 90;
 constexpr int kMarginRight = 200;  // legend
 constexpr int kMarginTop = 40;
@@ -32,7 +32,8 @@ double NiceStep(double span, int ticks) {
 
 // Plots a line of thickness 2 from (x0, y0) to (x1, y1); `dash` counts pixels along dashed
 // lines across segments.
-void DrawLine(RgbImage* img, int x0, int y0, int x1, int y1, Rgb c, bool dashed, int* dash) {
+void DrawLine(image::RgbImage* img, int x0, int y0, int x1, int y1, image::Rgb c, bool dashed,
+              int* dash) {
   const int dx = std::abs(x1 - x0), sx = x0 < x1 ? 1 : -1;
   const int dy = -std::abs(y1 - y0), sy = y0 < y1 ? 1 : -1;
   int err = dx + dy;
@@ -60,7 +61,7 @@ std::string TickLabel(double v, double step) {
 
 }  // namespace
 
-absl::StatusOr<RgbImage> RenderLineChart(const LineChart& chart) {
+absl::StatusOr<image::RgbImage> RenderLineChart(const LineChart& chart) {
   double x_lo = std::numeric_limits<double>::infinity(), x_hi = -x_lo;
   double y_lo = x_lo, y_hi = -x_lo;
   for (const ChartSeries& s : chart.series) {
@@ -89,7 +90,7 @@ absl::StatusOr<RgbImage> RenderLineChart(const LineChart& chart) {
   if (!(x_hi > x_lo)) x_hi = x_lo + 1.0;
   if (!(y_hi > y_lo)) y_hi = y_lo + 1.0;
 
-  RgbImage img(chart.width, chart.height, kWhite);
+  image::RgbImage img(chart.width, chart.height, kWhite);
   const int px0 = kMarginLeft, py0 = kMarginTop;
   const int pw = chart.width - kMarginLeft - kMarginRight;
   const int ph = chart.height - kMarginTop - kMarginBottom;
@@ -166,9 +167,9 @@ absl::StatusOr<RgbImage> RenderLineChart(const LineChart& chart) {
 }
 
 absl::Status WriteLineChartPng(const LineChart& chart, const std::string& path) {
-  absl::StatusOr<RgbImage> img = RenderLineChart(chart);
+  absl::StatusOr<image::RgbImage> img = RenderLineChart(chart);
   if (!img.ok()) return img.status();
-  return WritePngFile(*img, path);
+  return image::WritePngFile(*img, path);
 }
 
 }  // namespace smoke::report

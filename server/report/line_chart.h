@@ -23,20 +23,20 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
-#include "server/report/rgb_image.h"
+#include "image/rgb_image.h"
 
 namespace smoke::report {
 
-inline constexpr Rgb kChartBlue{31, 119, 180};
-inline constexpr Rgb kChartOrange{255, 127, 14};
-inline constexpr Rgb kChartGreen{44, 160, 44};
-inline constexpr Rgb kChartRed{214, 39, 40};
-inline constexpr Rgb kChartPurple{148, 103, 189};
-inline constexpr Rgb kChartGrey{127, 127, 127};
+inline constexpr image::Rgb kChartBlue{31, 119, 180};
+inline constexpr image::Rgb kChartOrange{255, 127, 14};
+inline constexpr image::Rgb kChartGreen{44, 160, 44};
+inline constexpr image::Rgb kChartRed{214, 39, 40};
+inline constexpr image::Rgb kChartPurple{148, 103, 189};
+inline constexpr image::Rgb kChartGrey{127, 127, 127};
 
 struct ChartSeries {
   std::string name;
-  Rgb color;
+  image::Rgb color;
   bool dashed = false;
   bool markers = false;  // a square at every point; with no line when `points_only`
   std::vector<std::pair<double, double>> points;  // (x, y); non-finite points are skipped
@@ -54,7 +54,7 @@ struct LineChart {
   int height = 520;
 };
 
-absl::StatusOr<RgbImage> RenderLineChart(const LineChart& chart);
+absl::StatusOr<image::RgbImage> RenderLineChart(const LineChart& chart);
 absl::Status WriteLineChartPng(const LineChart& chart, const std::string& path);
 
 }  // namespace smoke::report

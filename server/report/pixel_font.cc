@@ -103,7 +103,8 @@ int TextWidth(absl::string_view text, int scale) {
   return static_cast<int>(text.size()) * (kGlyphWidth + 1) * scale - scale;
 }
 
-void DrawText(RgbImage* image, int x, int y, absl::string_view text, int scale, Rgb color) {
+void DrawText(image::RgbImage* image, int x, int y, absl::string_view text, int scale,
+              image::Rgb color) {
   for (const char c : text) {
     if (const Glyph* glyph = GlyphOf(c); glyph != nullptr) {
       for (int row = 0; row < kGlyphHeight; ++row) {

@@ -6,7 +6,7 @@
 #define SMOKE_SERVER_REPORT_PIXEL_FONT_H_
 
 #include "absl/strings/string_view.h"
-#include "server/report/rgb_image.h"
+#include "image/rgb_image.h"
 
 namespace smoke::report {
 
@@ -17,7 +17,8 @@ inline constexpr int kGlyphHeight = 5;
 int TextWidth(absl::string_view text, int scale);
 
 // Draws `text` with its top-left corner at (x, y).
-void DrawText(RgbImage* image, int x, int y, absl::string_view text, int scale, Rgb color);
+void DrawText(image::RgbImage* image, int x, int y, absl::string_view text, int scale,
+              image::Rgb color);
 
 }  // namespace smoke::report
 

@@ -8,16 +8,16 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "image/png_encoder.h"
 #include "server/report/color_map.h"
 #include "server/report/pixel_font.h"
-#include "server/report/png_encoder.h"
 
 namespace smoke::report {
 namespace {
 
-constexpr Rgb kBackground = {24, 24, 28};
-constexpr Rgb kInk = {210, 210, 210};
-constexpr Rgb kLayerLine = {255, 255, 255};
+constexpr image::Rgb kBackground = {24, 24, 28};
+constexpr image::Rgb kInk = {210, 210, 210};
+constexpr image::Rgb kLayerLine = {255, 255, 255};
 constexpr int kFontScale = 2;
 constexpr int kTickPx = 5;
 constexpr int kGapPx = 4;
@@ -91,7 +91,7 @@ int WidestLabel(const std::vector<Tick>& ticks) {
 
 }  // namespace
 
-absl::StatusOr<RgbImage> RenderProfilePlot(const ProfileSeries& series,
+absl::StatusOr<image::RgbImage> RenderProfilePlot(const ProfileSeries& series,
                                            const ProfilePlotOptions& options,
                                            ProfilePlotLayout* layout_out) {
   if (absl::Status status = Check(series); !status.ok()) return status;
@@ -135,7 +135,7 @@ absl::StatusOr<RgbImage> RenderProfilePlot(const ProfileSeries& series,
                left + plot_w + WidestLabel(x_ticks) / 2);
   const int width = right_extent + kMarginPx;
   const int height = top + plot_h + kTickPx + kGapPx + glyph_h + kMarginPx;
-  RgbImage image(width, height, kBackground);
+  image::RgbImage image(width, height, kBackground);
 
   const auto column_of = [&](int px) {
     return static_cast<int>(static_cast<int64_t>(px) * cols / plot_w);
@@ -221,9 +221,9 @@ absl::StatusOr<RgbImage> RenderProfilePlot(const ProfileSeries& series,
 
 absl::Status WriteProfilePlotPng(const ProfileSeries& series, const std::string& path,
                                  const ProfilePlotOptions& options) {
-  absl::StatusOr<RgbImage> image = RenderProfilePlot(series, options);
+  absl::StatusOr<image::RgbImage> image = RenderProfilePlot(series, options);
   if (!image.ok()) return image.status();
-  return WritePngFile(*image, path);
+  return image::WritePngFile(*image, path);
 }
 
 }  // namespace smoke::report

@@ -15,7 +15,7 @@
 //   absl::Status status = WriteProfilePlotPng(series, "out/profile.png");
 //
 // Errors: InvalidArgument when the series is malformed (named in the message); otherwise those of
-// WritePngFile (png_encoder.h). Pure functions of their inputs; thread-safe.
+// WritePngFile (image/png_encoder.h). Pure functions of their inputs; thread-safe.
 #ifndef SMOKE_SERVER_REPORT_PNG_PLOT_H_
 #define SMOKE_SERVER_REPORT_PNG_PLOT_H_
 
@@ -24,7 +24,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
-#include "server/report/rgb_image.h"
+#include "image/rgb_image.h"
 
 namespace smoke::report {
 
@@ -54,7 +54,7 @@ struct ProfilePlotLayout {
   int plot_height = 0;
 };
 
-absl::StatusOr<RgbImage> RenderProfilePlot(const ProfileSeries& series,
+absl::StatusOr<image::RgbImage> RenderProfilePlot(const ProfileSeries& series,
                                            const ProfilePlotOptions& options = {},
                                            ProfilePlotLayout* layout = nullptr);
 

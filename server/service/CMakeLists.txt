@@ -13,6 +13,8 @@ add_library(smoke_service STATIC
   server_metrics.cc
   service_log.cc
   smoke_server.cc
+  state_saver.cc
+  state_store.cc
   smoke_service.cc
   token_store.cc
 )

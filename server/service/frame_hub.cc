@@ -18,6 +18,8 @@ absl::StatusOr<std::shared_ptr<FrameStream>> FrameHub::Add(const FrameSetting& s
     options.grid.roi_m = setting.roi_m;
     options.particles.budget = setting.particle_budget;
     options.particles.position_bits = setting.position_bits;
+    options.particles.max_position_error_m = setting.max_position_error_m;
+    options.particles.heat_bits = setting.heat_bits;
     absl::StatusOr<codec::FrameEncoder> encoder = codec::FrameEncoder::Create(options);
     if (!encoder.ok()) return encoder.status();
     std::shared_ptr<FrameStream> stream(new FrameStream(setting, *std::move(encoder)));

@@ -14,7 +14,14 @@ std::string FrameSetting::Key() const {
                       ":", roi_m->max_m[0], ":", roi_m->max_m[1], ":", roi_m->max_m[2]);
     }
   }
-  if (particles) absl::StrAppend(&key, ",b", particle_budget, ",bits", position_bits);
+  if (particles) {
+    absl::StrAppend(&key, ",b", particle_budget, ",heat", heat_bits);
+    if (max_position_error_m > 0.0) {
+      absl::StrAppend(&key, ",err", max_position_error_m);  // shortest round-trip digits
+    } else {
+      absl::StrAppend(&key, ",bits", position_bits);
+    }
+  }
   return key;
 }
 

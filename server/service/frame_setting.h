@@ -16,6 +16,9 @@ inline constexpr double kDefaultRateHz = 10.0;
 inline constexpr double kMaxRateHz = 100.0;
 inline constexpr uint32_t kDefaultParticleBudget = 10000;
 inline constexpr int kDefaultPositionBits = 10;
+inline constexpr int kDefaultHeatBits = 8;
+inline constexpr double kMinPositionErrorM = 0.0005;
+inline constexpr double kMaxPositionErrorM = 1.0;
 
 struct FrameSetting {
   bool grid = false;
@@ -26,6 +29,8 @@ struct FrameSetting {
   std::optional<codec::AxisBox> roi_m;  // grid region of interest
   uint32_t particle_budget = kDefaultParticleBudget;
   int position_bits = kDefaultPositionBits;
+  double max_position_error_m = 0.0;  // > 0: overrides position_bits
+  int heat_bits = kDefaultHeatBits;
 
   // Equal for settings that produce the same frames; fields a channel does not use are left
   // out (a metrics-only subscriber shares with every other metrics-only one, whatever its lod).

@@ -176,6 +176,20 @@ absl::StatusOr<FrameSetting> SettingFromRequest(const smoke::v1::SubscribeReques
     }
     setting.position_bits = static_cast<int>(request.position_bits());
   }
+  if (request.has_max_position_error_m()) {
+    const double error_m = request.max_position_error_m();
+    if (!(error_m >= kMinPositionErrorM && error_m <= kMaxPositionErrorM)) {
+      return Invalid("max_position_error_m", absl::StrCat("must be in [", kMinPositionErrorM, ", ",
+                                                          kMaxPositionErrorM, "] m, got ", error_m));
+    }
+    setting.max_position_error_m = error_m;
+  }
+  if (request.has_heat_bits()) {
+    if (request.heat_bits() < 1 || request.heat_bits() > 8) {
+      return Invalid("heat_bits", absl::StrCat("must be in [1, 8], got ", request.heat_bits()));
+    }
+    setting.heat_bits = static_cast<int>(request.heat_bits());
+  }
   return setting;
 }
 

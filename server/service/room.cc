@@ -24,6 +24,33 @@ absl::StatusOr<std::shared_ptr<Room>> Room::Create(std::string id,
       new Room(std::move(id), *std::move(sim), clock, scheduler, metrics));
 }
 
+absl::StatusOr<std::shared_ptr<Room>> Room::Restore(const smoke::v1::RoomStateFile& saved,
+                                                    const RoomSimulationOptions& sim_options,
+                                                    RoomScheduler* scheduler,
+                                                    ServerMetrics* metrics) {
+  absl::StatusOr<std::unique_ptr<RoomSimulation>> sim =
+      RoomSimulation::Restore(saved.scenario(), saved.simulation(), sim_options);
+  if (!sim.ok()) return sim.status();
+  RoomClockOptions clock;
+  clock.time_scale = saved.time_scale();
+  clock.start_paused = saved.paused();
+  return std::shared_ptr<Room>(new Room(saved.room_id(), *std::move(sim), clock, scheduler, metrics));
+}
+
+absl::Status Room::Snapshot(smoke::v1::RoomStateFile* out, absl::Duration* locked_for) const {
+  out->Clear();
+  out->set_room_id(id_);
+  absl::MutexLock lock(&mu_);
+  const absl::Time locked = absl::Now();
+  *out->mutable_scenario() = sim_->scenario();
+  out->set_paused(paused_);
+  out->set_time_scale(time_scale_);
+  out->set_saved_unix_us(absl::ToUnixMicros(locked));
+  absl::Status status = sim_->SaveState(out->mutable_simulation());
+  if (locked_for != nullptr) *locked_for = absl::Now() - locked;
+  return status;
+}
+
 Room::Room(std::string id, std::unique_ptr<RoomSimulation> sim, const RoomClockOptions& clock,
            RoomScheduler* scheduler, ServerMetrics* metrics)
     : id_(std::move(id)),

@@ -27,11 +27,13 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/synchronization/mutex.h"
+#include "absl/time/time.h"
 #include "server/service/frame_hub.h"
 #include "server/service/room_simulation.h"
 #include "server/service/server_metrics.h"
 #include "smoke/v1/scenario.pb.h"
 #include "smoke/v1/service.pb.h"
+#include "smoke/v1/state.pb.h"
 
 namespace smoke::service {
 
@@ -58,7 +60,20 @@ class Room : public std::enable_shared_from_this<Room> {
                                                       RoomScheduler* scheduler,
                                                       ServerMetrics* metrics);
 
+  // A room saved by Snapshot (smoke-server --state-dir), continuing at its saved simulated
+  // time, paused or not and at its time scale as saved. Errors: RoomSimulation::Restore's.
+  static absl::StatusOr<std::shared_ptr<Room>> Restore(const smoke::v1::RoomStateFile& saved,
+                                                       const RoomSimulationOptions& sim_options,
+                                                       RoomScheduler* scheduler,
+                                                       ServerMetrics* metrics);
+
   const std::string& id() const { return id_; }
+
+  // Everything needed to bring the room back (Restore), copied under the room's lock between
+  // steps; serialising and writing it is the caller's, outside the lock. `*locked_for` (when
+  // given) gets how long the lock was held. Errors: the solver's read-back.
+  absl::Status Snapshot(smoke::v1::RoomStateFile* out, absl::Duration* locked_for = nullptr) const
+      ABSL_LOCKS_EXCLUDED(mu_);
 
   // Arms the first wake-up (unless paused).
   void Start() ABSL_LOCKS_EXCLUDED(mu_);

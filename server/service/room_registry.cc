@@ -3,12 +3,38 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "server/service/request_validation.h"
 
 namespace smoke::service {
 
 absl::StatusOr<std::shared_ptr<Room>> RoomRegistry::Create(const std::string& id,
                                                            const smoke::v1::Scenario& scenario,
                                                            const RoomClockOptions& clock) {
+  return Add(id, scenario, [&] {
+    return Room::Create(id, scenario, clock, sim_options_, scheduler_, metrics_);
+  });
+}
+
+absl::StatusOr<std::shared_ptr<Room>> RoomRegistry::Restore(
+    const smoke::v1::RoomStateFile& saved) {
+  if (absl::Status s = ValidateRoomId(saved.room_id()); !s.ok()) return s;
+  if (absl::Status s = ValidateTimeScale("time_scale", saved.time_scale(), limits_.max_time_scale);
+      !s.ok()) {
+    return s;
+  }
+  smoke::v1::CreateRoomRequest request;
+  request.set_room_id(saved.room_id());
+  *request.mutable_scenario() = saved.scenario();
+  absl::StatusOr<smoke::v1::Scenario> scenario = ScenarioFromRequest(request, limits_);
+  if (!scenario.ok()) return scenario.status();
+  return Add(saved.room_id(), saved.scenario(), [&] {
+    return Room::Restore(saved, sim_options_, scheduler_, metrics_);
+  });
+}
+
+absl::StatusOr<std::shared_ptr<Room>> RoomRegistry::Add(
+    const std::string& id, const smoke::v1::Scenario& scenario,
+    const std::function<absl::StatusOr<std::shared_ptr<Room>>()>& build) {
   const int64_t cells = RoomSimulation::CellsOf(scenario.room());
   const int64_t particles = scenario.settings().particle_budget();
   {
@@ -36,8 +62,7 @@ absl::StatusOr<std::shared_ptr<Room>> RoomRegistry::Create(const std::string& id
     cells_ += cells;
     particles_ += particles;
   }
-  absl::StatusOr<std::shared_ptr<Room>> room =
-      Room::Create(id, scenario, clock, sim_options_, scheduler_, metrics_);
+  absl::StatusOr<std::shared_ptr<Room>> room = build();
   absl::MutexLock lock(&mu_);
   pending_.erase(id);
   if (!room.ok()) {
@@ -73,6 +98,7 @@ absl::Status RoomRegistry::Delete(absl::string_view id) {
     particles_ -= room->particle_budget();
   }
   room->Close(absl::NotFoundError(absl::StrCat("room \"", id, "\" was deleted")));
+  if (on_delete_) on_delete_(std::string(id));
   return absl::OkStatus();
 }
 

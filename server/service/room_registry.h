@@ -8,6 +8,7 @@
 #define SMOKE_SERVER_SERVICE_ROOM_REGISTRY_H_
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -36,6 +37,16 @@ class RoomRegistry {
                                                const smoke::v1::Scenario& scenario,
                                                const RoomClockOptions& clock)
       ABSL_LOCKS_EXCLUDED(mu_);
+  // Brings back a room saved by Room::Snapshot (smoke-server --state-dir) under its saved id,
+  // checked as CreateRoom checks a request (InvalidArgument naming the field, ResourceExhausted
+  // over a limit), and with the errors of Create and Room::Restore.
+  absl::StatusOr<std::shared_ptr<Room>> Restore(const smoke::v1::RoomStateFile& saved)
+      ABSL_LOCKS_EXCLUDED(mu_);
+  // Called with the id of every room Delete removes, after it is closed (the state store drops
+  // its file). Set before the registry is shared.
+  void SetOnDelete(std::function<void(const std::string&)> on_delete) {
+    on_delete_ = std::move(on_delete);
+  }
   // NotFound "room_id: no room \"<id>\"".
   absl::StatusOr<std::shared_ptr<Room>> Find(absl::string_view id) const ABSL_LOCKS_EXCLUDED(mu_);
   // Removes the room and closes its streams with NotFound. NotFound for an unknown id.
@@ -49,10 +60,18 @@ class RoomRegistry {
   const ServiceLimits& limits() const { return limits_; }
 
  private:
+  // Reserves the limits for room `id`, builds it with `build` outside the lock, publishes and
+  // starts it.
+  absl::StatusOr<std::shared_ptr<Room>> Add(
+      const std::string& id, const smoke::v1::Scenario& scenario,
+      const std::function<absl::StatusOr<std::shared_ptr<Room>>()>& build)
+      ABSL_LOCKS_EXCLUDED(mu_);
+
   const ServiceLimits limits_;
   const RoomSimulationOptions sim_options_;
   RoomScheduler* const scheduler_;
   ServerMetrics* const metrics_;
+  std::function<void(const std::string&)> on_delete_;
 
   mutable absl::Mutex mu_;
   std::map<std::string, std::shared_ptr<Room>, std::less<>> rooms_ ABSL_GUARDED_BY(mu_);

@@ -14,6 +14,7 @@
 #include "server/backends/backend_factory.h"
 #include "server/sim/room_observer.h"
 #include "server/sim/simulation.h"
+#include "server/sim/simulation_state.h"
 #include "server/sim/vertical_profile.h"
 
 namespace smoke::service {
@@ -107,19 +108,63 @@ int64_t RoomSimulation::CellsOf(const smoke::v1::Room& room) {
                               sim::CellMap::CellsAlong(room.size_m().z(), h));
 }
 
-absl::Status RoomSimulation::Build() {
+absl::StatusOr<std::unique_ptr<RoomSimulation>> RoomSimulation::Restore(
+    const smoke::v1::Scenario& scenario, const smoke::v1::SavedSimulation& saved,
+    const RoomSimulationOptions& options) {
+  std::unique_ptr<RoomSimulation> room(new RoomSimulation(scenario, options));
+  if (absl::Status s = room->Build(&saved); !s.ok()) return s;
+  return room;
+}
+
+absl::Status RoomSimulation::SaveState(smoke::v1::SavedSimulation* out) const {
+  absl::StatusOr<sim::SimulationState> state = absl::UnknownError("not saved");
+  if (absl::Status s = OnSolverThread([&] {
+        state = sim_->SaveState();
+        return state.status();
+      });
+      !s.ok()) {
+    return s;
+  }
+  sim::StateToProto(*state, out);
+  for (const std::optional<double>& activated : observer_->detector_activations()) {
+    smoke::v1::SavedDetector* detector = out->add_detectors();
+    detector->set_activated(activated.has_value());
+    detector->set_activated_s(activated.value_or(0.0));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status RoomSimulation::Build(const smoke::v1::SavedSimulation* saved) {
   // Before the first build a GPU or auto backend may make a GPU solver: build it there.
   const smoke::v1::Backend backend = scenario_.settings().backend();
   if (sim_ == nullptr) gpu_ = backend == smoke::v1::BACKEND_GPU || backend == smoke::v1::BACKEND_AUTO;
-  absl::Status status = OnSolverThread([this]() -> absl::Status {
+  absl::Status status = OnSolverThread([this, saved]() -> absl::Status {
     sim::SolverOptions solver_options(options_.solver_threads);
     solver_options.factory = backends::AnySolverFactory();
-    absl::StatusOr<std::unique_ptr<sim::Simulation>> sim =
-        sim::Simulation::Create(scenario_, solver_options);
+    absl::StatusOr<std::unique_ptr<sim::Simulation>> sim = absl::UnknownError("not built");
+    std::vector<std::optional<double>> detectors;
+    if (saved == nullptr) {
+      sim = sim::Simulation::Create(scenario_, solver_options);
+    } else {
+      // Only a bound on what is read: Restore checks the particles against the real budget.
+      const int64_t budget = scenario_.settings().particle_budget();
+      absl::StatusOr<sim::SimulationState> state =
+          sim::StateFromProto(*saved, budget > 0 ? budget : int64_t{1} << 30);
+      if (!state.ok()) return state.status();
+      for (const smoke::v1::SavedDetector& detector : saved->detectors()) {
+        detectors.push_back(detector.activated() ? std::optional<double>(detector.activated_s())
+                                                 : std::nullopt);
+      }
+      sim = sim::Simulation::Restore(scenario_, *state, solver_options);
+    }
     if (!sim.ok()) return sim.status();
+    auto observer = std::make_unique<sim::RoomObserver>(scenario_.probes(), (*sim)->cells());
+    if (saved != nullptr) {
+      if (absl::Status s = observer->RestoreDetectorActivations(detectors); !s.ok()) return s;
+    }
     observer_.reset();
     sim_ = *std::move(sim);
-    observer_ = std::make_unique<sim::RoomObserver>(scenario_.probes(), sim_->cells());
+    observer_ = std::move(observer);
     return absl::OkStatus();
   });
   if (sim_ != nullptr) gpu_ = sim_->solver().name() == "gpu";

@@ -32,6 +32,7 @@
 #include "server/sim/particle_set.h"
 #include "smoke/v1/frame.pb.h"
 #include "smoke/v1/scenario.pb.h"
+#include "smoke/v1/state.pb.h"
 
 namespace smoke::sim {
 class RoomObserver;
@@ -51,6 +52,15 @@ class RoomSimulation {
   // Errors: those of sim::Simulation::Create (Unavailable when the backend cannot run here).
   static absl::StatusOr<std::unique_ptr<RoomSimulation>> Create(
       const smoke::v1::Scenario& scenario, const RoomSimulationOptions& options);
+  // A room saved by SaveState, continuing where it stopped. `scenario` is the one it ran (its
+  // scenario(), backend resolved). Errors: InvalidArgument naming the field for a state that
+  // does not fit the scenario (sim::Simulation::Restore, sim::StateFromProto), and Create's.
+  static absl::StatusOr<std::unique_ptr<RoomSimulation>> Restore(
+      const smoke::v1::Scenario& scenario, const smoke::v1::SavedSimulation& saved,
+      const RoomSimulationOptions& options);
+  // The whole simulation state into `*out` (replaced), detector latches included. Reads the
+  // particles back (errors: the solver's).
+  absl::Status SaveState(smoke::v1::SavedSimulation* out) const;
   ~RoomSimulation();
   // Interior cells of a validated room's grid (before anything is allocated).
   static int64_t CellsOf(const smoke::v1::Room& room);
@@ -97,7 +107,8 @@ class RoomSimulation {
 
  private:
   RoomSimulation(const smoke::v1::Scenario& scenario, const RoomSimulationOptions& options);
-  absl::Status Build();
+  // Builds the simulation; from `saved` when given.
+  absl::Status Build(const smoke::v1::SavedSimulation* saved = nullptr);
   // Runs `call` (returning absl::Status) where the solver may be used: inline for CPU
   // solvers, on the process's one GPU thread for GPU ones (see room_simulation.cc).
   template <typename Call>

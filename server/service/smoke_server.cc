@@ -16,6 +16,8 @@
 #include "server/service/server_metrics.h"
 #include "server/service/service_log.h"
 #include "server/service/smoke_service.h"
+#include "server/service/state_saver.h"
+#include "server/service/state_store.h"
 #include "server/service/token_store.h"
 
 namespace smoke::service {
@@ -94,6 +96,25 @@ absl::StatusOr<std::unique_ptr<SmokeServer>> SmokeServer::Start(
   server->scheduler_ = std::make_unique<RoomScheduler>(options.scheduler_threads);
   server->rooms_ = std::make_unique<RoomRegistry>(options.limits, options.sim,
                                                   server->scheduler_.get(), server->metrics_.get());
+  if (!options.state_dir.empty()) {
+    if (options.state_save_interval <= absl::ZeroDuration()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("--state_save_interval_s must be > 0, got ",
+                       absl::ToDoubleSeconds(options.state_save_interval)));
+    }
+    absl::StatusOr<std::unique_ptr<StateStore>> store = StateStore::Open(options.state_dir);
+    if (!store.ok()) return store.status();
+    server->state_store_ = *std::move(store);
+    server->state_saver_ = std::make_unique<StateSaver>(
+        server->state_store_.get(), server->rooms_.get(), options.state_save_interval);
+    StateSaver* saver = server->state_saver_.get();
+    server->rooms_->SetOnDelete([saver](const std::string& id) { saver->Forget(id); });
+    const StateSaver::RestoreResult restored = saver->RestoreAll();
+    LogEvent(absl::StrCat("state: ", restored.restored, " rooms restored, ", restored.skipped,
+                          " skipped, from \"", options.state_dir, "\"; saving every ",
+                          absl::FormatDuration(options.state_save_interval)));
+    saver->Start();
+  }
   server->service_ = std::make_unique<SmokeServiceImpl>(
       server->rooms_.get(), server->tokens_.get(), server->metrics_.get());
 
@@ -172,6 +193,15 @@ void SmokeServer::Shutdown() {
                       absl::ToChronoMilliseconds(options_.shutdown_grace));
   }
   if (scheduler_ != nullptr) scheduler_->Stop();
+  if (state_saver_ != nullptr) {
+    state_saver_->Stop();
+    const absl::Time start = absl::Now();
+    const absl::Status saved = state_saver_->SaveAll();
+    LogEvent(absl::StrCat("state: saved ", rooms_->size(), " rooms in ",
+                          absl::FormatDuration(absl::Now() - start),
+                          saved.ok() ? "" : absl::StrCat(" (", saved.ToString(), ")"), "; ",
+                          state_saver_->Summary()));
+  }
   metrics_http_.reset();
   LogEvent("stopped");
   done_.Notify();

@@ -14,7 +14,12 @@
 //     and without a token file every caller is an anonymous instructor.
 //
 // Shutdown: health turns NOT_SERVING, new calls get UNAVAILABLE, every open stream ends with
-// UNAVAILABLE, then the gRPC server shuts down with a grace period and the scheduler stops.
+// UNAVAILABLE, then the gRPC server shuts down with a grace period and the scheduler stops;
+// with a state directory every room is saved a last time.
+//
+// Persistence (state_dir set, docs/server.md "Persistence"): Start brings back the rooms saved
+// there before it takes calls, rooms are saved every state_save_interval and on shutdown, and a
+// deleted room's file is removed (StateSaver, StateStore).
 //
 // Thread-safety: Shutdown may be called from any thread (a signal watcher), once or more.
 #ifndef SMOKE_SERVER_SERVICE_SMOKE_SERVER_H_
@@ -40,6 +45,8 @@ class MetricsHttpServer;
 class RoomRegistry;
 class RoomScheduler;
 class SmokeServiceImpl;
+class StateSaver;
+class StateStore;
 class TokenStore;
 struct ServerMetrics;
 
@@ -59,12 +66,15 @@ struct SmokeServerOptions {
   int keepalive_timeout_ms = 10'000;  // and drops it when the ping is not answered in time
   int min_client_ping_interval_ms = 10'000;  // clients may ping at most this often
   absl::Duration shutdown_grace = absl::Seconds(5);
+  std::string state_dir;  // empty: rooms are not saved
+  absl::Duration state_save_interval = absl::Seconds(1);
 };
 
 class SmokeServer {
  public:
   // Errors: InvalidArgument for options breaking the rules above, NotFound / PermissionDenied
-  // for unreadable files, Unavailable when the address cannot be bound.
+  // for unreadable files, FailedPrecondition for a state directory that cannot be used,
+  // Unavailable when the address cannot be bound.
   static absl::StatusOr<std::unique_ptr<SmokeServer>> Start(const SmokeServerOptions& options);
   ~SmokeServer();
 
@@ -88,6 +98,8 @@ class SmokeServer {
   std::unique_ptr<TokenStore> tokens_;
   std::unique_ptr<RoomScheduler> scheduler_;
   std::unique_ptr<RoomRegistry> rooms_;
+  std::unique_ptr<StateStore> state_store_;
+  std::unique_ptr<StateSaver> state_saver_;
   std::unique_ptr<SmokeServiceImpl> service_;
   std::unique_ptr<grpc::Server> server_;
   std::unique_ptr<MetricsHttpServer> metrics_http_;

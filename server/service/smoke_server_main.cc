@@ -43,6 +43,11 @@ ABSL_FLAG(int, queue_frames, 8, "Latest-wins queue depth per subscriber, frames"
 ABSL_FLAG(int, keepalive_time_ms, 30000, "Keepalive ping interval on idle connections, ms");
 ABSL_FLAG(int, keepalive_timeout_ms, 10000, "Keepalive ping timeout, ms");
 ABSL_FLAG(double, shutdown_grace_s, 5.0, "Seconds calls get to finish on shutdown");
+ABSL_FLAG(std::string, state_dir, "",
+          "Directory where rooms are saved (one file each) and restored from at start-up; "
+          "empty: rooms are not saved");
+ABSL_FLAG(double, state_save_interval_s, 1.0,
+          "Wall seconds between two saves of every room (with --state_dir; also on shutdown)");
 
 namespace {
 
@@ -108,6 +113,8 @@ int main(int argc, char** argv) {
   options.keepalive_time_ms = absl::GetFlag(FLAGS_keepalive_time_ms);
   options.keepalive_timeout_ms = absl::GetFlag(FLAGS_keepalive_timeout_ms);
   options.shutdown_grace = absl::Seconds(absl::GetFlag(FLAGS_shutdown_grace_s));
+  options.state_dir = absl::GetFlag(FLAGS_state_dir);
+  options.state_save_interval = absl::Seconds(absl::GetFlag(FLAGS_state_save_interval_s));
 
   absl::StatusOr<std::unique_ptr<smoke::service::SmokeServer>> server =
       smoke::service::SmokeServer::Start(options);

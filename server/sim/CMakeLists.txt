@@ -3,6 +3,7 @@ add_library(smoke_sim STATIC
   birth_ledger.cc
   cell_map.cc
   cpu_solver.cc
+  curve_recipe.cc
   emission_plan.cc
   emitter.cc
   model_params.cc
@@ -10,6 +11,7 @@ add_library(smoke_sim STATIC
   reference_solver.cc
   sample_pattern.cc
   simulation.cc
+  simulation_state.cc
   solver.cc
   thread_pool.cc
   room_observer.cc

@@ -1,6 +1,9 @@
 #include "server/sim/birth_ledger.h"
 
 #include <algorithm>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
 
 namespace smoke::sim {
 
@@ -37,6 +40,21 @@ void BirthLedger::Prune(int64_t oldest_alive_serial) {
     return e.first_serial + e.count > oldest_alive_serial;
   });
   entries_.erase(entries_.begin(), keep);
+}
+
+absl::Status BirthLedger::Restore(std::vector<Entry> entries) {
+  int64_t end = 0;
+  for (size_t i = 0; i < entries.size(); ++i) {
+    const Entry& e = entries[i];
+    if (e.count == 0 || e.first_serial < end) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "births[", i, "]: entries must have count > 0 and ascending, disjoint serials (first ",
+          e.first_serial, ", count ", e.count, ", previous end ", end, ")"));
+    }
+    end = e.first_serial + e.count;
+  }
+  entries_ = std::move(entries);
+  return absl::OkStatus();
 }
 
 }  // namespace smoke::sim

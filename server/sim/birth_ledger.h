@@ -17,6 +17,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "absl/status/status.h"
+
 namespace smoke::sim {
 
 class BirthLedger {
@@ -35,12 +37,18 @@ class BirthLedger {
   size_t entries() const { return entries_.size(); }
   void Clear() { entries_.clear(); }
 
- private:
+  // The entries themselves, for saving a room.
   struct Entry {
     int64_t first_serial;
     uint32_t count;
     float value;
   };
+  const std::vector<Entry>& entry_list() const { return entries_; }
+  // Replaces the entries by a saved entry_list(). InvalidArgument when they are not what Add
+  // makes (counts > 0, serials >= 0, ranges ascending and disjoint); unchanged then.
+  absl::Status Restore(std::vector<Entry> entries);
+
+ private:
   std::vector<Entry> entries_;  // first_serial ascending, ranges disjoint
 };
 

@@ -102,6 +102,25 @@ absl::StatusOr<CellMap> CellMap::Build(const smoke::v1::Room& room) {
       return absl::InvalidArgumentError(absl::StrCat(
           "room.openings[", o, "]: the rectangle covers no cell centre of its wall"));
     }
+    cells_of.normal_axis = normal_axis;
+    cells_of.outward = outward;
+    if (v_axis == 1) {
+      // The interior cells in front of the opening, kOutflowDepthM deep (at least one row).
+      const int depth = std::max(
+          1, static_cast<int>(std::lround(kOutflowDepthM / static_cast<double>(map.cell_size_m_))));
+      for (size_t w = 0; w < cells_of.wall_cells.size(); ++w) {
+        CellCoord wc = map.CoordOf(cells_of.wall_cells[w]);
+        int c[3] = {wc.i, wc.j, wc.k};
+        if (c[normal_axis] != first) continue;  // the first halo layer only
+        for (int d = 1; d <= depth && d <= n[normal_axis]; ++d) {
+          int inner[3] = {c[0], c[1], c[2]};
+          inner[normal_axis] = first - outward * d;
+          cells_of.front_cells.push_back(map.Index(inner[0], inner[1], inner[2]));
+          cells_of.front_cell_y.push_back(inner[1]);
+        }
+      }
+      if (map.outflow_.empty()) map.outflow_.assign(3 * static_cast<size_t>(map.padded_cells()), 0.0f);
+    }
     OpeningGeometry geometry;
     geometry.name = op.name();
     geometry.side_wall = v_axis == 1;
@@ -123,17 +142,41 @@ void CellMap::ApplyOpening(const OpeningCells& opening) {
     const bool out = opening.open && opening.wall_cell_y[c] >= opening.inflow_below_j;
     types_[static_cast<size_t>(opening.wall_cells[c])] = out ? CellType::kOpen : CellType::kSolid;
   }
+  if (opening.front_cells.empty()) return;
+  const double h = cell_size_m_;
+  const double buoyancy = opening.upper_over_ambient > 1.0
+                              ? 2.0 * 9.81 * (1.0 - 1.0 / opening.upper_over_ambient)
+                              : 0.0;
+  for (size_t c = 0; c < opening.front_cells.size(); ++c) {
+    const auto at = static_cast<size_t>(opening.front_cells[c]);
+    const double above = (opening.front_cell_y[c] + 0.5) * h - opening.neutral_plane_m;
+    double v = 0.0;
+    if (opening.open && types_[at] == CellType::kFree && above > 0.0 && buoyancy > 0.0 &&
+        opening.front_cell_y[c] >= opening.inflow_below_j) {
+      v = kDischargeCoefficient * std::sqrt(buoyancy * above);
+    }
+    float* velocity = outflow_.data() + 3 * at;
+    velocity[0] = velocity[1] = velocity[2] = 0.0f;
+    velocity[opening.normal_axis] = static_cast<float>(opening.outward * v);
+  }
 }
 
-void CellMap::SetNeutralPlane(size_t index, double neutral_plane_m) {
+void CellMap::SetNeutralPlane(size_t index, double neutral_plane_m, double upper_over_ambient) {
   OpeningCells& opening = openings_[index];
   if (!geometry_[index].side_wall) return;
   // Cells whose centre, (j + 0.5) h, lies below the plane.
   const double cells = neutral_plane_m / static_cast<double>(cell_size_m_) - 0.5;
   const int below = std::isfinite(cells) ? static_cast<int>(std::ceil(std::clamp(cells, -1.0, 1e6)))
                                          : (cells > 0 ? 1000000 : -1);
-  if (below == opening.inflow_below_j) return;
+  const double ratio = std::isfinite(upper_over_ambient) ? upper_over_ambient : 1.0;
+  // The velocities follow the plane itself, the cell types only the rows it splits.
+  const bool velocities_move = ratio > 1.0 && opening.neutral_plane_m != neutral_plane_m;
+  const bool unchanged = below == opening.inflow_below_j &&
+                         ratio == opening.upper_over_ambient && !velocities_move;
+  opening.neutral_plane_m = neutral_plane_m;
+  if (unchanged) return;
   opening.inflow_below_j = below;
+  opening.upper_over_ambient = ratio;
   if (opening.open) {
     ApplyOpening(opening);
     ++version_;

@@ -16,6 +16,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include "absl/strings/string_view.h"
 #include <vector>
@@ -104,7 +105,15 @@ class CellMap {
   // inflow part reads as wall (no smoke leaves there, and no sample is drawn out through it).
   // Cells of opening `index` whose centre lies below `neutral_plane_m` (room frame, metres) act
   // as wall while it is open; -infinity (the default) opens it whole. Floor and ceiling
-  // openings ignore it. Bumps version() when a cell changes type.
+  // openings ignore it.
+  //
+  // Above the plane the hot layer is pushed out by its buoyancy, faster than the model's own
+  // spreading would carry it: the orifice velocity of a vent flow (Emmons, SFPE Handbook),
+  //   v(y) = Cd sqrt(2 g (y - N) (1 - Ta / Tu)),  Cd = kDischargeCoefficient,
+  // with `upper_over_ambient` = Tu / Ta (> 1; 1 or less: no push). The free cells within
+  // kOutflowDepthM in front of the open part carry v as an outward velocity, which every solver
+  // adds to the moves of the particles there (OutflowVelocity). Bumps version() when a cell
+  // changes type or a velocity changes.
   struct OpeningGeometry {
     std::string name;
     bool side_wall = false;  // in a wall whose v axis is the height
@@ -113,7 +122,16 @@ class CellMap {
     double head_m = 0.0;
   };
   const std::vector<OpeningGeometry>& openings() const { return geometry_; }
-  void SetNeutralPlane(size_t index, double neutral_plane_m);
+  void SetNeutralPlane(size_t index, double neutral_plane_m, double upper_over_ambient = 1.0);
+  static constexpr double kDischargeCoefficient = 0.7;
+  static constexpr double kOutflowDepthM = 0.25;
+  // Whether any cell can carry an outflow velocity (the room has a side-wall opening).
+  bool has_outflow() const { return !outflow_.empty(); }
+  // The outflow velocity of a padded cell, m/s per axis (x, y, z); all 0 away from openings.
+  // Only when has_outflow().
+  const float* OutflowVelocity(int64_t index) const {
+    return outflow_.data() + 3 * static_cast<size_t>(index);
+  }
   // Incremented whenever a cell changes type, so that solvers can refresh derived data.
   uint64_t version() const { return version_; }
 
@@ -124,6 +142,12 @@ class CellMap {
     std::vector<int64_t> wall_cells;  // indices of the cells in every halo layer it covers
     std::vector<int> wall_cell_y;     // each one's interior y index
     int inflow_below_j = -1;          // cells with y index below this act as wall while open
+    double neutral_plane_m = -std::numeric_limits<double>::infinity();
+    double upper_over_ambient = 1.0;  // Tu / Ta of the outflow
+    int normal_axis = 0;              // the wall's normal axis and outward sign
+    int outward = 0;
+    std::vector<int64_t> front_cells;  // interior cells within kOutflowDepthM of the opening
+    std::vector<int> front_cell_y;     // each one's y index
   };
 
   CellMap() = default;
@@ -135,6 +159,7 @@ class CellMap {
   float cell_size_m_ = 0.0f;
   float inv_cell_size_ = 0.0f;
   std::vector<CellType> types_;
+  std::vector<float> outflow_;  // 3 per padded cell when has_outflow()
   std::vector<OpeningCells> openings_;
   std::vector<OpeningGeometry> geometry_;  // parallel to openings_
   uint64_t version_ = 0;

@@ -74,6 +74,7 @@ class CpuSolver final : public Solver {
         tables_(ModelTables::Build(params)),
         pool_(threads),
         u_dt_(static_cast<float>(params.speed_scale_m_per_s * params.dt_s)),
+        dt_(static_cast<float>(params.dt_s)),
         kick_m_(static_cast<float>(params.TurbulentKickM())),
         params_seed_(params.seed),
         dt_over_tau_(static_cast<float>(params.dt_s / params.heat_decay_s)),
@@ -153,6 +154,15 @@ class CpuSolver final : public Solver {
     return absl::OkStatus();
   }
 
+  SolverCounters counters() const override { return {exited_, moves_}; }
+
+  absl::Status RestoreParticles(const ParticleSet& particles, const SolverCounters& counters) override {
+    if (absl::Status st = SetParticles(particles); !st.ok()) return st;
+    exited_ = counters.exited;
+    moves_ = counters.moves;
+    return absl::OkStatus();
+  }
+
  private:
   CellField Field(uint32_t cell) const {
     const uint32_t* grid = grid_.data() + cell;
@@ -213,6 +223,11 @@ class CpuSolver final : public Solver {
         p_.heat[i] = h * field.decay;
         float d[3] = {field.a0[0] + h * field.a1[0], field.a0[1] + h * field.a1[1],
                       field.a0[2] + h * field.a1[2]};
+        if (cells_.has_outflow()) {
+          const float* v = cells_.OutflowVelocity(cell_[i]);
+          d[0] += v[0] * dt_;  // side walls only: no vertical component
+          d[2] += v[2] * dt_;
+        }
         if (kick_m_ > 0.0f) AddTurbulentKick(params_seed_, moves_, p_.id[i], kick_m_, d);
         const float dx = d[0], dy = d[1], dz = d[2];
         if (field.clear && std::fabs(dx) <= h_cell && std::fabs(dy) <= h_cell &&
@@ -388,6 +403,7 @@ class CpuSolver final : public Solver {
   const ModelTables tables_;
   ThreadPool pool_;
   const float u_dt_;
+  const float dt_;      // the step, s (outflow velocities to moves)
   const float kick_m_;  // turbulent kick amplitude (particle_motion.h)
   const uint64_t params_seed_;
   uint64_t moves_ = 0;  // Step calls that moved particles: the turbulent kicks' counter

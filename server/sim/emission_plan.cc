@@ -11,7 +11,8 @@ BirthPosition PlaceBirth(const EmissionPlan::Burst& burst, uint64_t seed, uint64
   const auto stream = static_cast<uint32_t>(step);
   float x = burst.x_m +
             burst.half_side_m * (2.0f * UnitFloat(CounterHash(seed, stream, burst.fire, draw)) - 1.0f);
-  float y = burst.base_y_m + 0.5f * h * UnitFloat(CounterHash(seed, stream, burst.fire, draw + 1));
+  const float rise = 0.5f * h + burst.column_m;
+  float y = burst.base_y_m + rise * UnitFloat(CounterHash(seed, stream, burst.fire, draw + 1));
   float z = burst.z_m + burst.half_side_m *
                             (2.0f * UnitFloat(CounterHash(seed, stream, burst.fire, draw + 2)) - 1.0f);
   if (cells.TypeAt(x, y, z) != CellType::kFree) {

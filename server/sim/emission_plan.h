@@ -4,7 +4,7 @@
 // which ids they get; that decision is an EmissionPlan, a few words per fire. Where particle k
 // of a burst lands is then a pure function, PlaceBirth, of the burst, the seed, the step and k:
 // CounterHash(seed, step, fire, 3k + {0, 1, 2}) spread uniformly over the square burner, in the
-// bottom half of the cell layer it stands on. Every solver realises a plan in its own Step: the
+// bottom half of the cell layer it stands on and the burst's column above it. Every solver realises a plan in its own Step: the
 // CPU backends call PlaceBirth (or AppendBirths), the GPU backend evaluates the same arithmetic
 // in shaders/sim/emit.comp, so no particle data crosses the bus for births and every backend
 // starts from the same particles, bit for bit.
@@ -29,6 +29,9 @@ struct EmissionPlan {
     float z_m = 0.0f;
     float base_y_m = 0.0f;      // bottom of the cell layer the burner stands on
     float half_side_m = 0.0f;   // half the side of the square burner
+    // Births spread uniformly over [base_y_m, base_y_m + h / 2 + column_m]: 0 keeps them on
+    // the burner; a fire's plume column up to the smoke layer (emitter.h) otherwise.
+    float column_m = 0.0f;
     uint32_t count = 0;         // particles emitted
     uint32_t first_id = 0;      // id of the first; the k-th gets first_id + k (mod 2^32)
   };

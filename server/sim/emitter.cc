@@ -41,6 +41,7 @@ void Emitter::Plan(uint64_t step, double dt_s, int64_t room_left, EmissionPlan* 
     // The bottom half of the cell layer the burner stands on.
     burst.base_y_m = std::floor(src.y_m / h) * h;
     burst.half_side_m = src.half_side_m;
+    burst.column_m = src.column_m;
     burst.count = static_cast<uint32_t>(n);
     burst.first_id = static_cast<uint32_t>(emitted_);
     out->bursts.push_back(burst);
@@ -87,9 +88,10 @@ absl::Status Emitter::SetRate(absl::string_view fire, double particles_per_s) {
   return absl::OkStatus();
 }
 
-void Emitter::SetSource(size_t fire, double particles_per_s, bool burning) {
+void Emitter::SetSource(size_t fire, double particles_per_s, bool burning, double column_m) {
   Source& src = sources_[fire];
   src.rate_per_s = particles_per_s;
+  src.column_m = static_cast<float>(column_m);
   if (src.burning && !burning) src.carry = 0.0;
   src.burning = burning;
 }
@@ -97,6 +99,46 @@ void Emitter::SetSource(size_t fire, double particles_per_s, bool burning) {
 bool Emitter::any_burning() const {
   return std::any_of(sources_.begin(), sources_.end(),
                      [](const Source& s) { return s.burning && s.rate_per_s > 0.0; });
+}
+
+Emitter::State Emitter::state() const {
+  State out;
+  out.sources.reserve(sources_.size());
+  for (const Source& src : sources_) out.sources.push_back({src.rate_per_s, src.burning, src.carry});
+  out.emitted = emitted_;
+  out.refused = refused_;
+  return out;
+}
+
+absl::Status Emitter::Restore(const State& state) {
+  if (state.sources.size() != sources_.size()) {
+    return absl::InvalidArgumentError(absl::StrCat("emitter.sources: ", state.sources.size(),
+                                                   " sources for ", sources_.size(), " fires"));
+  }
+  for (size_t f = 0; f < state.sources.size(); ++f) {
+    const SourceState& src = state.sources[f];
+    if (!std::isfinite(src.rate_per_s) || src.rate_per_s < 0.0) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "emitter.sources[", f, "].rate_per_s: must be finite and >= 0, got ", src.rate_per_s));
+    }
+    if (!(src.carry >= 0.0 && src.carry < 1.0)) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "emitter.sources[", f, "].carry: must be in [0, 1), got ", src.carry));
+    }
+  }
+  if (state.emitted < 0 || state.refused < 0) {
+    return absl::InvalidArgumentError(absl::StrCat("emitter: negative counters (emitted ",
+                                                   state.emitted, ", refused ", state.refused,
+                                                   ")"));
+  }
+  for (size_t f = 0; f < sources_.size(); ++f) {
+    sources_[f].rate_per_s = state.sources[f].rate_per_s;
+    sources_[f].burning = state.sources[f].burning;
+    sources_[f].carry = state.sources[f].carry;
+  }
+  emitted_ = state.emitted;
+  refused_ = state.refused;
+  return absl::OkStatus();
 }
 
 }  // namespace smoke::sim

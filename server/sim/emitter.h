@@ -50,7 +50,10 @@ class Emitter {
   absl::Status SetRate(absl::string_view fire, double particles_per_s);
   // The same by the fire's index in the scenario, for a driver that sets every fire's rate each
   // step (fire physics): `particles_per_s` finite and >= 0, `fire` < the number of fires.
-  void SetSource(size_t fire, double particles_per_s, bool burning);
+  // `column_m` (finite, >= 0) spreads the births over that much plume column above the burner
+  // (emission_plan.h): a fire driven by its plume emits the smoke that the plume carries into
+  // the layer, so it is born where the plume meets the layer, not on the burner.
+  void SetSource(size_t fire, double particles_per_s, bool burning, double column_m = 0.0);
 
   bool any_burning() const;
   // Fire `fire` (scenario index) is emitting, and at what rate (particles/s) when it does.
@@ -60,6 +63,24 @@ class Emitter {
   int64_t emitted() const { return emitted_; }
   int64_t refused() const { return refused_; }
 
+  // The emitter's whole mutable state, for saving a room: per fire (scenario order) its rate,
+  // whether it burns and the fractional particle it owes, and the two counters.
+  struct SourceState {
+    double rate_per_s = 0.0;
+    bool burning = false;
+    double carry = 0.0;
+  };
+  struct State {
+    std::vector<SourceState> sources;
+    int64_t emitted = 0;
+    int64_t refused = 0;
+  };
+  State state() const;
+  // Puts back a state() of an emitter built from the same fires. InvalidArgument (naming the
+  // field) for a different number of fires, a negative or non-finite rate, a carry outside
+  // [0, 1) or negative counters; the emitter is unchanged then.
+  absl::Status Restore(const State& state);
+
  private:
   struct Source {
     std::string name;
@@ -68,6 +89,7 @@ class Emitter {
     double rate_per_s;
     bool burning;
     double carry = 0.0;  // fractional particles owed
+    float column_m = 0.0f;  // birth column above the burner's half cell (SetSource)
   };
   absl::StatusOr<Source*> Find(absl::string_view name);
 

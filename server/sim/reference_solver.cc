@@ -41,6 +41,7 @@ class ReferenceSolver final : public Solver {
     const float thin = static_cast<float>(params_.thin_cooling_factor);
     const auto kick_m = static_cast<float>(params_.TurbulentKickM());
     const float inv_rho0 = 1.0f / tables_.target_density;
+    const auto dt = static_cast<float>(params_.dt_s);
     std::vector<Particle> kept;
     kept.reserve(particles_.size());
     for (Particle p : particles_) {
@@ -65,6 +66,11 @@ class ReferenceSolver final : public Solver {
       const float inv_den = den > 0.0f ? 1.0f / den : 0.0f;
       p.heat *= HeatDecay(dt_over_tau, thin, static_cast<float>(own), inv_rho0);
       float d[3] = {num[0] * inv_den * u_dt, num[1] * inv_den * u_dt, num[2] * inv_den * u_dt};
+      if (cells_.has_outflow()) {
+        const float* v = cells_.OutflowVelocity(cells_.Index(c));
+        d[0] += v[0] * dt;  // side walls only: no vertical component
+        d[2] += v[2] * dt;
+      }
       if (kick_m > 0.0f) AddTurbulentKick(params_.seed, steps_, p.id, kick_m, d);
       if (MoveParticle(cells_, p.x, p.y, p.z, d[0], d[1], d[2]) == MoveResult::kExited) {
         ++exited_;
@@ -109,6 +115,15 @@ class ReferenceSolver final : public Solver {
     exited_ = 0;
     steps_ = 0;
     Recount();
+    return absl::OkStatus();
+  }
+
+  SolverCounters counters() const override { return {exited_, steps_}; }
+
+  absl::Status RestoreParticles(const ParticleSet& particles, const SolverCounters& counters) override {
+    if (absl::Status st = SetParticles(particles); !st.ok()) return st;
+    exited_ = counters.exited;
+    steps_ = counters.moves;
     return absl::OkStatus();
   }
 

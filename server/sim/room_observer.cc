@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "absl/strings/str_cat.h"
 #include "server/physics/tenability.h"
 #include "server/physics/two_zone.h"
 #include "server/sim/vertical_profile.h"
@@ -37,6 +38,14 @@ RoomObserver::RoomObserver(const google::protobuf::RepeatedPtrField<smoke::v1::P
   }
 }
 
+double RoomObserver::WallCoolingTimeS(const CellMap& cells) {
+  const double h = cells.cell_size_m();
+  const double x = cells.nx() * h, y = cells.ny() * h, z = cells.nz() * h;
+  const double volume_over_area = x * y * z / (2.0 * (x * y + y * z + x * z));
+  // rho_a cp of ambient air (1.2 kg/m^3, 1005 J/(kg K)).
+  return 1.2 * 1005.0 * volume_over_area / kWallHeatTransferWPerM2K;
+}
+
 absl::StatusOr<RoomObservation> RoomObserver::Observe(const Simulation& sim) {
   const Solver& solver = sim.solver();
   if (absl::Status st = solver.ReadDensity(&counts_); !st.ok()) return st;
@@ -48,13 +57,17 @@ absl::StatusOr<RoomObservation> RoomObserver::Observe(const Simulation& sim) {
   const double rho0 = sim.params().target_particles_per_cell;
   const int64_t next_serial = sim.next_serial();
 
-  // Heat per interior cell: sum of (birth rise * heat) over its particles.
+  // Heat per interior cell: sum of (birth rise * warmth) over its particles.
   heat_sum_.assign(counts_.size(), 0.0f);
   const BirthLedger& births = sim.births();
+  const float warmth_exponent =
+      static_cast<float>(sim.params().heat_decay_s / WallCoolingTimeS(cells_));
   for (size_t p = 0; p < particles_.size(); ++p) {
     const CellCoord c = cells_.CellOf(particles_.x[p], particles_.y[p], particles_.z[p]);
     if (c.i < 0 || c.j < 0 || c.k < 0 || c.i >= nx || c.j >= ny || c.k >= nz) continue;
-    heat_sum_[InteriorIndex(cells_, c.i, c.j, c.k)] += births.Lookup(particles_.id[p], next_serial) * particles_.heat[p];
+    const float warmth = std::pow(particles_.heat[p], warmth_exponent);
+    heat_sum_[InteriorIndex(cells_, c.i, c.j, c.k)] +=
+        births.Lookup(particles_.id[p], next_serial) * warmth;
   }
   const double soot_per_count = sim.soot_per_particle_kg() / (h * h * h);
   auto cell_rise_k = [&](size_t n) {
@@ -142,6 +155,30 @@ absl::StatusOr<RoomObservation> RoomObserver::Observe(const Simulation& sim) {
     out.probes.push_back(std::move(reading));
   }
   return out;
+}
+
+std::vector<std::optional<double>> RoomObserver::detector_activations() const {
+  std::vector<std::optional<double>> out;
+  out.reserve(probes_.size());
+  for (const Probe& probe : probes_) out.push_back(probe.activated_s);
+  return out;
+}
+
+absl::Status RoomObserver::RestoreDetectorActivations(
+    const std::vector<std::optional<double>>& activated_s) {
+  if (activated_s.size() != probes_.size()) {
+    return absl::InvalidArgumentError(absl::StrCat("probes: ", activated_s.size(),
+                                                   " detector states for ", probes_.size(),
+                                                   " probes"));
+  }
+  for (size_t p = 0; p < activated_s.size(); ++p) {
+    if (activated_s[p].has_value() && !(std::isfinite(*activated_s[p]) && *activated_s[p] >= 0.0)) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "probes[", p, "].detector_activated_s: must be finite and >= 0, got ", *activated_s[p]));
+    }
+  }
+  for (size_t p = 0; p < activated_s.size(); ++p) probes_[p].activated_s = activated_s[p];
+  return absl::OkStatus();
 }
 
 }  // namespace smoke::sim

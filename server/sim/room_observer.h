@@ -8,9 +8,15 @@
 //
 // Fields, from the particles (docs/physics.md has the derivations):
 //   * soot of a cell = count * soot_per_particle / h^3 (the room's pool shared equally);
-//   * temperature rise of a cell = sum over its particles of (birth rise * heat) / max(count,
-//     rho0): a particle carries its share of the plume's heat and cools as its heat decays, and
-//     a cell with fewer than rho0 particles is partly clear ambient air;
+//   * temperature rise of a cell = sum over its particles of (birth rise * warmth) / max(count,
+//     rho0): a particle carries its share of the plume's heat, and a cell with fewer than rho0
+//     particles is partly clear ambient air. The model's heat h drives buoyancy *relative to the
+//     surroundings*, which fades as a particle mixes into the layer (heat_decay_s, ~20 s); the
+//     layer's own temperature fades only as it loses heat to the walls, with the time constant
+//     of a well-mixed gas volume behind its bounding surface,
+//       tau_wall = rho_a cp (V / A) / kWallHeatTransferWPerM2K   (V, A: the room's volume and
+//       surface; 72 s for the 4 x 3 x 4 m FDS room),
+//     so warmth = h^(heat_decay_s / tau_wall): the same exponential with the slower constant;
 //   * profiles are horizontal means over the free cells of each cell layer;
 //   * layer_height_m: the soot profile scanned down from the ceiling, where it first falls below
 //     half its maximum (linear between cell centres); the room height until the densest layer
@@ -79,12 +85,24 @@ struct RoomObservation {
 
 class RoomObserver {
  public:
+  // Combined convective and radiative heat transfer from a smoke layer to cold walls, W/(m^2 K)
+  // (SFPE Handbook: 5-10 convective plus about 5 radiative at 50-150 C).
+  static constexpr double kWallHeatTransferWPerM2K = 10.0;
+  // tau_wall above for the room of `cells`, seconds.
+  static double WallCoolingTimeS(const CellMap& cells);
+
   // `probes` (validated: inside the room, in free cells) are copied; `cells` is borrowed.
   RoomObserver(const google::protobuf::RepeatedPtrField<smoke::v1::Probe>& probes,
                const CellMap& cells);
 
   // Errors: those of the solver's reads.
   absl::StatusOr<RoomObservation> Observe(const Simulation& sim);
+
+  // The latched detector activation times, per probe in scenario order (nullopt: not yet), for
+  // saving a room; Restore puts a saved list back (InvalidArgument for another probe count or
+  // a non-finite or negative time).
+  std::vector<std::optional<double>> detector_activations() const;
+  absl::Status RestoreDetectorActivations(const std::vector<std::optional<double>>& activated_s);
 
  private:
   struct Probe {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -33,7 +34,11 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(
     state.name = fire.name();
     state.base_y_m = fire.position_m().y();
     state.spec = *std::move(spec);
-    if (state.spec.has_value() && fire.ignited()) state.curve = state.spec->curve;
+    if (state.spec.has_value()) state.spec_recipe.base = fire.hrr();
+    if (state.spec.has_value() && fire.ignited()) {
+      state.curve = state.spec->curve;
+      state.curve_recipe = state.spec_recipe;
+    }
     sim->fires_.push_back(std::move(state));
   }
   sim->params_ = *params;
@@ -48,6 +53,8 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(
   sim->interface_every_steps_ = std::max<uint64_t>(
       1, static_cast<uint64_t>(std::llround(kInterfaceEvery_s / sim->params_.dt_s)));
   sim->interface_m_ = scenario.room().size_m().y();
+  sim->neutral_planes_m_.assign(sim->cells_->openings().size(),
+                                -std::numeric_limits<double>::infinity());
   sim->prune_every_steps_ = std::max<uint64_t>(
       1, static_cast<uint64_t>(std::llround(kLedgerPruneEvery_s / sim->params_.dt_s)));
   return sim;
@@ -73,6 +80,7 @@ absl::Status Simulation::IgniteFire(absl::string_view fire) {
   FireState& f = **state;
   if (!f.curve.has_value()) {
     f.curve = f.spec->curve;
+    f.curve_recipe = f.spec_recipe;
     f.origin_s = time_s();
     return absl::OkStatus();
   }
@@ -80,6 +88,7 @@ absl::Status Simulation::IgniteFire(absl::string_view fire) {
   absl::StatusOr<physics::HrrCurve> relit = f.curve->Reignite(time_s() - f.origin_s);
   if (!relit.ok()) return relit.status();
   f.curve = *std::move(relit);
+  f.curve_recipe->events.push_back({false, time_s() - f.origin_s, 0.0});
   return absl::OkStatus();
 }
 
@@ -93,10 +102,11 @@ absl::Status Simulation::ExtinguishFire(absl::string_view fire, std::optional<do
   if (!state.ok()) return state.status();
   FireState& f = **state;
   if (!f.curve.has_value() || f.curve->extinguished()) return absl::OkStatus();
-  absl::StatusOr<physics::HrrCurve> out =
-      f.curve->Extinguish(time_s() - f.origin_s, decay_s.value_or(f.spec->extinguish_decay_s));
+  const double out_decay_s = decay_s.value_or(f.spec->extinguish_decay_s);
+  absl::StatusOr<physics::HrrCurve> out = f.curve->Extinguish(time_s() - f.origin_s, out_decay_s);
   if (!out.ok()) return out.status();
   f.curve = *std::move(out);
+  f.curve_recipe->events.push_back({true, time_s() - f.origin_s, out_decay_s});
   return absl::OkStatus();
 }
 
@@ -110,11 +120,14 @@ absl::Status Simulation::SetFireHrr(absl::string_view fire, double hrr_kw) {
   // The new HRR is the fire's curve from now on: at once while it burns, from its next
   // ignition while it is out.
   f.spec->curve = *steady;
+  f.spec_recipe = SteadyRecipe(hrr_kw);
   if (f.curve.has_value()) {
+    f.curve_recipe = f.spec_recipe;
     if (f.curve->extinguished()) {
       absl::StatusOr<physics::HrrCurve> out = steady->Extinguish(0.0, 0.0);
       if (!out.ok()) return out.status();
       f.curve = *std::move(out);
+      f.curve_recipe->events.push_back({true, 0.0, 0.0});
     } else {
       f.curve = *std::move(steady);
     }
@@ -160,6 +173,11 @@ double Simulation::DriveFires() {
   const double t_mid = time_s() + 0.5 * params_.dt_s;
   const double h = cells_->cell_size_m();
   const double particles_per_m3 = params_.target_particles_per_cell / (h * h * h);
+  // The plume carries its smoke to the layer within a second or two, faster than the model's
+  // bias can lift particles (about 0.5 m/s): births spread over the plume column from the burner
+  // up to the interface (half a cell under the ceiling before a layer forms), so the ceiling
+  // layer forms as fast as the real one and no smoke pools round the burner.
+  const double column_top_m = std::min(interface_m_, h * cells_->ny() - 0.5 * h);
   double soot_kg = 0.0;
   for (size_t f = 0; f < fires_.size(); ++f) {
     FireState& fire = fires_[f];
@@ -168,7 +186,8 @@ double Simulation::DriveFires() {
     fire.production = physics::PlumeSmokeProduction(fire.hrr_kw, fire.spec->fuel,
                                                     interface_m_ - fire.base_y_m);
     fire.rate_per_s = fire.production.volume_flow_m3_per_s * particles_per_m3;
-    emitter_->SetSource(f, fire.rate_per_s, fire.hrr_kw > 0.0);
+    emitter_->SetSource(f, fire.rate_per_s, fire.hrr_kw > 0.0,
+                        std::max(0.0, column_top_m - fire.base_y_m - 0.5 * h));
     soot_kg += fire.production.soot_kg_per_s * params_.dt_s;
   }
   return soot_kg;
@@ -215,6 +234,7 @@ void Simulation::SetNeutralPlanes() {
     if (fire.hrr_kw > 0.0) rise_k = std::max(rise_k, fire.production.temperature_rise_k);
   }
   const double ratio = 1.0 + rise_k / physics::kAmbientTemperatureK;
+  vent_upper_over_ambient_ = ratio;
   const double h = cells_->cell_size_m();
   const std::vector<CellMap::OpeningGeometry>& openings = cells_->openings();
   for (size_t o = 0; o < openings.size(); ++o) {
@@ -224,7 +244,8 @@ void Simulation::SetNeutralPlanes() {
     // equal mass in and out puts the neutral plane at (head - N) / (N - sill) = (Tu/Ta)^(1/3).
     const double plane = g.sill_m + (g.head_m - g.sill_m) / (1.0 + std::cbrt(ratio));
     // Keep the top cell row open, so that even a one-row vent passes the outflow.
-    cells_->SetNeutralPlane(o, std::min(plane, g.head_m - h));
+    neutral_planes_m_[o] = std::min(plane, g.head_m - h);
+    cells_->SetNeutralPlane(o, neutral_planes_m_[o], ratio);
   }
 }
 

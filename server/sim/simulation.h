@@ -48,12 +48,15 @@
 #include "server/physics/smoke_source.h"
 #include "server/sim/birth_ledger.h"
 #include "server/sim/cell_map.h"
+#include "server/sim/curve_recipe.h"
 #include "server/sim/emitter.h"
 #include "server/sim/model_params.h"
 #include "server/sim/solver.h"
 #include "smoke/v1/scenario.pb.h"
 
 namespace smoke::sim {
+
+struct SimulationState;  // simulation_state.h
 
 struct SimCounters {
   int64_t emitted = 0;
@@ -92,6 +95,17 @@ class Simulation {
   // The solver comes from options.factory (default: CreateSolver, the CPU backends).
   static absl::StatusOr<std::unique_ptr<Simulation>> Create(const smoke::v1::Scenario& scenario,
                                                             const SolverOptions& options = {});
+
+  // Saving and restoring a room (simulation_state.h). SaveState copies the whole state (reads
+  // the particles back: errors are the solver's). Restore creates the simulation of `scenario`
+  // (errors as Create) and puts `state` back into it: `scenario` must be the one the state was
+  // saved from; InvalidArgument, naming the field, for a state that does not fit it (other
+  // fires, openings or particle budget, an event index past the end, particles outside free
+  // cells, a curve recipe that does not build).
+  absl::StatusOr<SimulationState> SaveState() const;
+  static absl::StatusOr<std::unique_ptr<Simulation>> Restore(const smoke::v1::Scenario& scenario,
+                                                             const SimulationState& state,
+                                                             const SolverOptions& options = {});
 
   // Advances one dt. Errors: those of the events being applied (the scenario was validated, so
   // only a solver failure in practice) and of Solver::Step.
@@ -145,6 +159,9 @@ class Simulation {
     double hrr_kw = 0.0;  // at the middle of the last step
     double rate_per_s = 0.0;
     physics::SmokeProduction production;
+    // How spec->curve and curve were built, so that a save can build them again.
+    CurveRecipe spec_recipe;
+    std::optional<CurveRecipe> curve_recipe;  // set with curve
   };
 
   Simulation() = default;
@@ -173,6 +190,8 @@ class Simulation {
   BirthLedger ledger_;
   EmissionPlan births_;  // the step's plan, reused
   std::vector<uint32_t> counts_;  // RefreshInterface's scratch
+  std::vector<double> neutral_planes_m_;  // per opening, as last set (saved with the state)
+  double vent_upper_over_ambient_ = 1.0;   // Tu / Ta the outflow was last set with (saved too)
   ParticleSet alive_;             // PruneBirths' scratch
 };
 

@@ -38,6 +38,12 @@
 
 namespace smoke::sim {
 
+// What a solver counts besides its particles.
+struct SolverCounters {
+  int64_t exited = 0;  // Solver::exited()
+  uint64_t moves = 0;  // Step calls that moved particles: the turbulent kicks' counter
+};
+
 class Solver {
  public:
   virtual ~Solver() = default;
@@ -63,6 +69,13 @@ class Solver {
   // grid; exited() restarts from 0. InvalidArgument when the arrays differ in length or a
   // particle is not in a free cell.
   virtual absl::Status SetParticles(const ParticleSet& particles) = 0;
+
+  // What the solver counts besides its particles (a saved room keeps it with them).
+  virtual SolverCounters counters() const = 0;
+  // SetParticles, then the counters as they were when `particles` were read: a restored room's
+  // next steps draw the kicks the saved one would have drawn. Errors as SetParticles.
+  virtual absl::Status RestoreParticles(const ParticleSet& particles,
+                                        const SolverCounters& counters) = 0;
 };
 
 struct SolverOptions;

@@ -34,7 +34,8 @@ void main() {
   float rz = UnitFloat(CounterHash(u.rng_seed_lo, u.rng_seed_hi, u.rng_a, u.rng_b, draw + 2u));
   SMOKE_PRECISE float ox = u.emit_half_side_m * (2.0 * rx - 1.0);
   SMOKE_PRECISE float x = u.emit_x_m + ox;
-  SMOKE_PRECISE float oy = 0.5 * h * ry;
+  SMOKE_PRECISE float rise = 0.5 * h + u.emit_column_m;
+  SMOKE_PRECISE float oy = rise * ry;
   SMOKE_PRECISE float y = u.emit_base_y_m + oy;
   SMOKE_PRECISE float oz = u.emit_half_side_m * (2.0 * rz - 1.0);
   SMOKE_PRECISE float z = u.emit_z_m + oz;

@@ -15,6 +15,8 @@
 //   SMOKE_HAS_OBSTACLES   0: every interior cell is free, so a move's cell type follows from its
 //                         coordinates (only halo cells, solid or open, are read, and with no
 //                         openings none are)
+//   SMOKE_HAS_OUTFLOW     1: the cell-types buffer carries each cell's outflow move along x and
+//                         z after the types (a room with a side-wall opening; gpu_solver.cc)
 #include "sim_bindings.h"
 #include "sim_common.glsl"
 #include "counter_rng.glsl"
@@ -33,6 +35,9 @@
 #endif
 #ifndef SMOKE_HAS_OBSTACLES
 #define SMOKE_HAS_OBSTACLES 1
+#endif
+#ifndef SMOKE_HAS_OUTFLOW
+#define SMOKE_HAS_OUTFLOW 0
 #endif
 // server/sim/particle_motion.h: kMaxSubSteps.
 #define SMOKE_MAX_SUB_STEPS 16
@@ -147,6 +152,12 @@ void main() {
   float heat = p.w * exp(-u.dt_over_tau * (1.0 + u.thin_factor * thin));
   vec3 d = vec3(num_x * inv_den * u.u_dt_m, num_y * inv_den * u.u_dt_m,
                 num_z * inv_den * u.u_dt_m);
+#if SMOKE_HAS_OPENINGS && SMOKE_HAS_OUTFLOW
+  // The outflow in front of an open side-wall opening (CellMap::OutflowVelocity): the moves per
+  // step along x and z follow the cell types (gpu_solver.cc).
+  d.x += uintBitsToFloat(cell_types[u.padded_cells + own]);
+  d.z += uintBitsToFloat(cell_types[2 * u.padded_cells + own]);
+#endif
   if (u.kick_m > 0.0) {
     // particle_motion.h: AddTurbulentKick (stream b = kKickStream).
     uint id = ids[i];

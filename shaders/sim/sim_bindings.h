@@ -89,6 +89,10 @@ struct StepParams {
   float emit_half_side_m;
   float kick_m;         // update: turbulent kick amplitude (particle_motion.h); rng_seed and
                         // rng_a (the step) name its stream
+  float emit_column_m;  // emit: height of the birth column above the burner's half cell
+  float pad0;           // std140: the block is a whole number of vec4s
+  float pad1;
+  float pad2;
 };
 
 // The sample pattern and the bias table (SamplePattern, ModelTables), one entry per sample.

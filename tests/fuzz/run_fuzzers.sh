@@ -1,21 +1,43 @@
 #!/usr/bin/env bash
-# Builds the codec fuzzers with clang (libFuzzer + AddressSanitizer + UBSan) and runs each one
-# for SECONDS seconds (default 20) on the seed corpora that make_fuzz_seeds writes.
+# Builds the fuzzers with clang (libFuzzer + AddressSanitizer + UBSan) and runs each one for
+# SECONDS seconds (default 20) on its seed corpus: the codec decoders (grid, particles, frame),
+# the scenario loader and validator (scenario) and the service's request handling (request).
 #
-#   tests/fuzz/run_fuzzers.sh [SECONDS]
+#   tests/fuzz/run_fuzzers.sh [SECONDS] [NAME...]     NAME: grid particles frame scenario request
 #
 # Environment: SMOKE_FUZZ_BUILD_DIR (default <repo>/build-fuzz), SMOKE_FUZZ_JOBS (build jobs,
 # default nproc), SMOKE_FUZZ_CXX (default clang++; libFuzzer comes with libclang-rt-dev).
+# Seeds: make_fuzz_seeds writes real encodings; the scenario corpus also gets scenarios/*.textproto
+# and the small hand-written files in tests/fuzz/seeds/scenario/ (broken ones among them).
 # The corpora grow under $SMOKE_FUZZ_BUILD_DIR/corpus and are reused by the next run; a crash
 # leaves its input in $SMOKE_FUZZ_BUILD_DIR/artifacts and makes the script exit non-zero
-# (reproduce with: <fuzzer> <that file>). Takes about 3 x SECONDS plus the build (about a
-# minute on 2 cores the first time, seconds after).
+# (reproduce with: <fuzzer> <that file>). Takes about 5 x SECONDS plus the build (several
+# minutes on 2 cores the first time: the simulation and the service are built instrumented;
+# seconds after). Longer runs: docs/reliability.md.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 seconds=${1:-20}
 if ! [[ $seconds =~ ^[0-9]+$ ]] || [[ $seconds -lt 1 ]]; then
-  echo "usage: $0 [SECONDS >= 1]" >&2
+  echo "usage: $0 [SECONDS >= 1] [grid|particles|frame|scenario|request ...]" >&2
   exit 2
+fi
+shift || true
+all=(grid:grid_decoder particles:particle_decoder frame:frame_decoder scenario:scenario
+     request:request)
+targets=()
+if [[ $# -eq 0 ]]; then
+  targets=("${all[@]}")
+else
+  for name in "$@"; do
+    found=
+    for t in "${all[@]}"; do
+      if [[ ${t%%:*} == "$name" ]]; then targets+=("$t"); found=1; fi
+    done
+    if [[ -z $found ]]; then
+      echo "run_fuzzers: unknown fuzzer \"$name\" (grid, particles, frame, scenario, request)" >&2
+      exit 2
+    fi
+  done
 fi
 build=${SMOKE_FUZZ_BUILD_DIR:-$root/build-fuzz}
 jobs=${SMOKE_FUZZ_JOBS:-$(nproc)}
@@ -29,22 +51,26 @@ generator=()
 if command -v ninja >/dev/null; then generator=(-G Ninja); fi
 cmake -S "$root/tests/fuzz" -B "$build" "${generator[@]}" -DCMAKE_CXX_COMPILER="$cxx" \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
-cmake --build "$build" -j "$jobs"
+fuzzers=(make_fuzz_seeds)
+for t in "${targets[@]}"; do fuzzers+=("${t#*:}_fuzzer"); done
+cmake --build "$build" -j "$jobs" --target "${fuzzers[@]}"
 
 seeds=$build/seeds
 rm -rf "$seeds"
-"$build/make_fuzz_seeds" "$seeds"
+"$build/make_fuzz_seeds" "$seeds" "$root"/scenarios/*.textproto
+cp "$root"/scenarios/*.textproto "$root"/tests/fuzz/seeds/scenario/*.textproto "$seeds/scenario/"
 mkdir -p "$build/artifacts"
 
 status=0
-for target in grid:grid_decoder particles:particle_decoder frame:frame_decoder; do
+for target in "${targets[@]}"; do
   name=${target%%:*}
   fuzzer=$build/${target#*:}_fuzzer
   corpus=$build/corpus/$name
   mkdir -p "$corpus"
   echo "== ${fuzzer##*/}: ${seconds}s"
   # New inputs go to the first directory; the seeds are read only. -timeout: one input may take
-  # at most that long; -rss_limit_mb: the decoders' limits keep memory far below it.
+  # at most that long; -rss_limit_mb: the decoders' and the fuzzers' limits keep memory far
+  # below it.
   if ! ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
       "$fuzzer" "$corpus" "$seeds/$name" -max_total_time="$seconds" -timeout=10 \
       -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 \

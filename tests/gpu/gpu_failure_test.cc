@@ -7,10 +7,10 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_replace.h"
+#include "gl/egl_context.h"
 #include "gtest/gtest.h"
 #include "server/backends/backend_factory.h"
 #include "server/gpu/compute_program.h"
-#include "server/gpu/egl_context.h"
 #include "server/gpu/gl_buffer.h"
 #include "server/gpu/gpu_solver.h"
 #include "server/sim/counter_rng.h"
@@ -56,7 +56,7 @@ TEST(GpuUnavailableTest, AMissingEglDeviceIsUnavailableAndNamesIt) {
   SMOKE_SKIP_IF_GPU_TESTS_OFF();
   const sim::CellMap cells = SmallRoom();
   GpuOptions options;
-  options.egl.platform = EglPlatform::kDevice;
+  options.egl.platform = gl::EglPlatform::kDevice;
   options.egl.device_index = 99;
   EXPECT_THAT(GpuSolver::Create(cells, sim::ModelParams{}, options),
               StatusIs(absl::StatusCode::kUnavailable, "no EGL device 99"));
@@ -76,8 +76,8 @@ TEST(GpuUnavailableTest, ForcedGpuWithoutADeviceFailsAndAutoFallsBackToCpu) {
 
 TEST(GpuUnavailableTest, ABadDeviceSettingIsInvalidArgument) {
   ScopedEnv bad("SMOKE_GPU_DEVICE", "gpu-please");
-  EXPECT_THAT(EglContext::Create(), StatusIs(absl::StatusCode::kInvalidArgument,
-                                             "SMOKE_GPU_DEVICE"));
+  EXPECT_THAT(gl::EglContext::Create(),
+              StatusIs(absl::StatusCode::kInvalidArgument, "SMOKE_GPU_DEVICE"));
 }
 
 TEST(BackendFactoryTest, NamedCpuBackendsAreTheSimOnes) {
@@ -98,12 +98,12 @@ class ShaderTest : public ::testing::Test {
  protected:
   void SetUp() override {
     SMOKE_SKIP_IF_GPU_TESTS_OFF();
-    absl::StatusOr<std::unique_ptr<EglContext>> context = EglContext::Create();
+    absl::StatusOr<std::unique_ptr<gl::EglContext>> context = gl::EglContext::Create();
     ASSERT_TRUE(context.ok()) << context.status();
     context_ = *std::move(context);
     ASSERT_TRUE(context_->MakeCurrent().ok());
   }
-  std::unique_ptr<EglContext> context_;
+  std::unique_ptr<gl::EglContext> context_;
 };
 
 TEST_F(ShaderTest, EveryEmbeddedKernelCompiles) {

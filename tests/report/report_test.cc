@@ -12,6 +12,8 @@
 namespace smoke::report {
 namespace {
 
+using ::smoke::image::Rgb;
+using ::smoke::image::RgbImage;
 using ::smoke::testing::IsOk;
 using ::smoke::testing::StatusIs;
 

@@ -188,6 +188,26 @@ TEST(StreamTest, SubscribersGetTheirOwnSettings) {
   }
 }
 
+TEST(StreamTest, ParticleErrorBoundAndHeatBitsReachTheEncoder) {
+  TestServer server;
+  auto stub = server.Stub();
+  CreateRoom(*stub, "r", SmallScenario(), 10.0);
+  smoke::v1::SubscribeRequest bounded = SubscribeRequest("r", {CHANNEL_PARTICLES}, 10.0);
+  bounded.set_max_position_error_m(0.01);
+  bounded.set_heat_bits(5);
+  bounded.set_position_bits(16);  // ignored: the error bound decides
+  Subscriber s(*stub, bounded);
+  ASSERT_TRUE(s.WaitForFrames(5));
+  for (const auto& r : s.frames()) {
+    const smoke::v1::EncodedParticles& p = r.frame().particles();
+    EXPECT_EQ(p.heat_bits(), 5u);
+    EXPECT_LE(p.max_position_error_m(), 0.01);
+    // 2 m at <= 1 cm per axis: 100 steps, far fewer than 16 bits' 65535.
+    EXPECT_EQ(p.steps_x(), 100u);
+    EXPECT_EQ(p.steps_y(), 100u);
+  }
+}
+
 TEST(StreamTest, SameSettingSharesOneEncodingAndTheSameBytes) {
   TestServer server;
   auto stub = server.Stub();

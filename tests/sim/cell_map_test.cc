@@ -1,5 +1,6 @@
 #include "server/sim/cell_map.h"
 
+#include <cmath>
 #include <limits>
 
 #include "gmock/gmock.h"
@@ -111,6 +112,41 @@ TEST(CellMapTest, NeutralPlaneTurnsTheLowerPartOfASideOpeningIntoInflowWall) {
   // A ceiling vent has no neutral plane.
   map.SetNeutralPlane(1, 10.0);
   EXPECT_EQ(map.Type(map.Index(8, 24, 8)), CellType::kOpen);
+}
+
+TEST(CellMapTest, HotSmokeFlowsOutAboveTheNeutralPlaneAtTheOrificeVelocity) {
+  smoke::v1::Room room = MakeRoom(4.0, 3.0, 4.0, 0.125);
+  AddOpening(&room, "door", smoke::v1::WALL_X_MAX, 1.5625, 2.4375, 0.0, 2.0, true);
+  AddOpening(&room, "window", smoke::v1::WALL_Z_MIN, 1.0, 2.0, 1.0, 2.0, false);
+  SMOKE_ASSERT_OK_AND_ASSIGN(CellMap map, CellMap::Build(room));
+  ASSERT_TRUE(map.has_outflow());
+  const auto vx = [&](int i, int j, int k) { return map.OutflowVelocity(map.Index(i, j, k))[0]; };
+  EXPECT_EQ(vx(31, 12, 16), 0.0f) << "no push until a plane and a temperature are set";
+  const uint64_t version = map.version();
+  map.SetNeutralPlane(0, 1.0, 1.2);  // Tu = 1.2 Ta
+  EXPECT_GT(map.version(), version);
+  // Row 12 (centre 1.5625 m) in front of the door, two rows (0.25 m) deep: +x, outward.
+  const double expected = 0.7 * std::sqrt(2.0 * 9.81 * 0.5625 * (1.0 - 1.0 / 1.2));
+  EXPECT_NEAR(vx(31, 12, 16), expected, 1e-6);
+  EXPECT_NEAR(vx(30, 12, 16), expected, 1e-6);
+  EXPECT_EQ(vx(29, 12, 16), 0.0f) << "beyond the outflow depth";
+  EXPECT_EQ(map.OutflowVelocity(map.Index(31, 12, 16))[1], 0.0f);
+  EXPECT_EQ(map.OutflowVelocity(map.Index(31, 12, 16))[2], 0.0f);
+  EXPECT_EQ(vx(31, 6, 16), 0.0f) << "below the plane: inflow, no push";
+  EXPECT_EQ(vx(31, 12, 8), 0.0f) << "beside the door";
+  EXPECT_GT(vx(31, 15, 16), vx(31, 12, 16)) << "faster higher up";
+  // Closing the door stops the flow; re-opening restores it; ambient smoke is not pushed.
+  ASSERT_THAT(map.SetOpening("door", false), IsOk());
+  EXPECT_EQ(vx(31, 12, 16), 0.0f);
+  ASSERT_THAT(map.SetOpening("door", true), IsOk());
+  EXPECT_NEAR(vx(31, 12, 16), expected, 1e-6);
+  map.SetNeutralPlane(0, 1.0, 1.0);
+  EXPECT_EQ(vx(31, 12, 16), 0.0f);
+  // The closed window (z = 0 wall) pushes nothing, along -z when open.
+  map.SetNeutralPlane(1, 1.0, 1.2);
+  EXPECT_EQ(map.OutflowVelocity(map.Index(12, 12, 0))[2], 0.0f);
+  ASSERT_THAT(map.SetOpening("window", true), IsOk());
+  EXPECT_LT(map.OutflowVelocity(map.Index(12, 12, 0))[2], 0.0f);
 }
 
 TEST(CellMapTest, CeilingVentUsesXAndZ) {

@@ -1,5 +1,7 @@
 #include "server/sim/emitter.h"
 
+#include <algorithm>
+
 #include "gtest/gtest.h"
 #include "tests/sim/sim_test_util.h"
 #include "tests/support/status_matchers.h"
@@ -40,6 +42,31 @@ TEST_F(EmitterTest, EmitsRateTimesDtOnTheBurnerWithSerialIds) {
     EXPECT_LT(out.y[i], 0.05f);
     EXPECT_EQ(cells_->TypeAt(out.x[i], out.y[i], out.z[i]), CellType::kFree);
   }
+}
+
+TEST_F(EmitterTest, ABirthColumnSpreadsTheBirthsUniformlyUpThePlume) {
+  Emitter emitter(*cells_, 1, scenario_.fires());
+  emitter.SetSource(0, 20000.0, true, /*column_m=*/1.45);  // births over y in [0, 1.5)
+  ParticleSet out;
+  emitter.Emit(0, 0.05, 1'000'000, &out);
+  ASSERT_EQ(out.size(), 1000u);
+  int upper_half = 0;
+  float top = 0.0f;
+  for (size_t i = 0; i < out.size(); ++i) {
+    EXPECT_GE(out.x[i], 0.75f);
+    EXPECT_LE(out.x[i], 1.25f);
+    EXPECT_GE(out.y[i], 0.0f);
+    EXPECT_LT(out.y[i], 1.5f);
+    upper_half += out.y[i] >= 0.75f;
+    top = std::max(top, out.y[i]);
+  }
+  EXPECT_NEAR(upper_half, 500, 60) << "uniform over the column (3 sigma ~ 47)";
+  EXPECT_GT(top, 1.45f);
+  // The plan carries the column, so every backend realises the same births.
+  EmissionPlan plan;
+  emitter.Plan(1, 0.05, 1'000'000, &plan);
+  ASSERT_EQ(plan.bursts.size(), 1u);
+  EXPECT_EQ(plan.bursts[0].column_m, 1.45f);
 }
 
 TEST_F(EmitterTest, FractionsCarryOverSoTheLongRunRateIsExact) {

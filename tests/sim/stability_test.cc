@@ -1,9 +1,11 @@
 // Stability of the simulation at the edges of what a scenario may ask for: extreme fires in
 // small rooms, an hour of simulated time, rooms one or two cells across, openings and fires
 // switched over and over, and a seeded sweep of accepted settings. After every step (every few
-// on the long run) the invariants hold:
+// on the long run) the invariants of tests/support/simulation_invariants.h hold (shared with
+// the stress suite and the scenario fuzzer):
 //   * every particle is finite, inside the room, in a free cell, with heat in [0, 1];
 //   * emitted == alive + exited exactly, alive <= the particle budget;
+//   * the density grid counts exactly the particles alive, none in a solid cell;
 //   * soot produced == in room + exited (relative 1e-9);
 //   * RoomObserver's layer heights lie in [0, H], its temperatures are finite and not below
 //     ambient, every probe's visibility lies in (0, 30] m.
@@ -23,9 +25,9 @@
 #include "server/sim/cell_map.h"
 #include "server/sim/model_params.h"
 #include "server/sim/particle_set.h"
-#include "server/sim/room_observer.h"
 #include "server/sim/simulation.h"
 #include "tests/sim/sim_test_util.h"
+#include "tests/support/simulation_invariants.h"
 #include "tests/support/status_matchers.h"
 
 namespace smoke::sim {
@@ -36,12 +38,6 @@ using ::smoke::testing::AddOpening;
 using ::smoke::testing::IsOk;
 using ::smoke::testing::MakeRoom;
 using ::smoke::testing::StatusIs;
-using ::testing::AssertionFailure;
-using ::testing::AssertionResult;
-using ::testing::AssertionSuccess;
-
-constexpr double kSootRelativeTolerance = 1e-9;
-constexpr double kMaxVisibilityM = 30.0;
 // Small rooms run on one worker: on a shared 2-core machine a pool costs more than it saves.
 const SolverOptions kOneThread(1);
 
@@ -82,161 +78,8 @@ void AddProbe(smoke::v1::Scenario* s, const std::string& name, double x_m, doubl
   probe->mutable_position_m()->set_z(z_m);
 }
 
-bool Finite(double v) { return std::isfinite(v); }
-
-// Checks every invariant of the file comment against the simulation's current instant.
-class InvariantChecker {
- public:
-  InvariantChecker(const smoke::v1::Scenario& scenario, const Simulation& sim)
-      : observer_(scenario.probes(), sim.cells()) {}
-
-  AssertionResult Check(const Simulation& sim) {
-    if (AssertionResult r = CheckParticlesAndCounters(sim); !r) return r;
-    if (AssertionResult r = CheckSoot(sim); !r) return r;
-    return CheckObservation(sim);
-  }
-
-  // Steps `steps` times, checking after every `every`-th step and after the last one.
-  AssertionResult StepAndCheck(Simulation& sim, int steps, int every = 1) {
-    for (int n = 1; n <= steps; ++n) {
-      if (absl::Status st = sim.Step(); !st.ok()) {
-        return AssertionFailure() << "Step failed at t = " << sim.time_s() << " s: " << st;
-      }
-      if (n % every != 0 && n != steps) continue;
-      if (AssertionResult r = Check(sim); !r) {
-        return r << " (t = " << sim.time_s() << " s, step " << sim.step_index() << ")";
-      }
-    }
-    return AssertionSuccess();
-  }
-
-  int64_t max_alive() const { return max_alive_; }
-
- private:
-  AssertionResult CheckParticlesAndCounters(const Simulation& sim) {
-    const SimCounters c = sim.counters();
-    if (c.emitted != c.alive + c.exited) {
-      return AssertionFailure() << "emitted " << c.emitted << " != alive " << c.alive
-                                << " + exited " << c.exited;
-    }
-    if (c.alive < 0 || c.exited < 0 || c.refused < 0) {
-      return AssertionFailure() << "negative counter: alive " << c.alive << ", exited "
-                                << c.exited << ", refused " << c.refused;
-    }
-    if (c.alive > sim.params().particle_budget) {
-      return AssertionFailure() << "alive " << c.alive << " over the budget "
-                                << sim.params().particle_budget;
-    }
-    max_alive_ = std::max(max_alive_, c.alive);
-    if (absl::Status st = sim.solver().ReadParticles(&particles_); !st.ok()) {
-      return AssertionFailure() << "ReadParticles: " << st;
-    }
-    if (static_cast<int64_t>(particles_.size()) != c.alive) {
-      return AssertionFailure() << particles_.size() << " particles read, alive() says "
-                                << c.alive;
-    }
-    const CellMap& cells = sim.cells();
-    const float h = cells.cell_size_m();
-    const float extent[3] = {h * static_cast<float>(cells.nx()),
-                             h * static_cast<float>(cells.ny()),
-                             h * static_cast<float>(cells.nz())};
-    for (size_t p = 0; p < particles_.size(); ++p) {
-      const float pos[3] = {particles_.x[p], particles_.y[p], particles_.z[p]};
-      const float heat = particles_.heat[p];
-      auto where = [&] {
-        return absl::StrCat("particle ", p, " (id ", particles_.id[p], ") at (", pos[0], ", ",
-                            pos[1], ", ", pos[2], "), heat ", heat);
-      };
-      for (int axis = 0; axis < 3; ++axis) {
-        if (!std::isfinite(pos[axis]) || pos[axis] < 0.0f || pos[axis] >= extent[axis]) {
-          return AssertionFailure() << where() << ": outside the room [0, " << extent[0]
-                                    << ") x [0, " << extent[1] << ") x [0, " << extent[2]
-                                    << ")";
-        }
-      }
-      if (cells.TypeAt(pos[0], pos[1], pos[2]) != CellType::kFree) {
-        return AssertionFailure() << where() << ": not in a free cell (type "
-                                  << static_cast<int>(cells.TypeAt(pos[0], pos[1], pos[2]))
-                                  << ")";
-      }
-      if (!(heat >= 0.0f && heat <= 1.0f)) {
-        return AssertionFailure() << where() << ": heat outside [0, 1]";
-      }
-    }
-    return AssertionSuccess();
-  }
-
-  static AssertionResult CheckSoot(const Simulation& sim) {
-    const SootBudget& soot = sim.soot();
-    if (!(Finite(soot.produced_kg) && Finite(soot.in_room_kg) && Finite(soot.exited_kg) &&
-          soot.produced_kg >= 0.0 && soot.in_room_kg >= 0.0 && soot.exited_kg >= 0.0)) {
-      return AssertionFailure() << "soot budget not finite and >= 0: produced "
-                                << soot.produced_kg << ", in room " << soot.in_room_kg
-                                << ", exited " << soot.exited_kg;
-    }
-    const double gap = std::fabs(soot.produced_kg - (soot.in_room_kg + soot.exited_kg));
-    if (gap > kSootRelativeTolerance * soot.produced_kg) {
-      return AssertionFailure() << "soot not conserved: produced " << soot.produced_kg
-                                << " kg, in room " << soot.in_room_kg << " + exited "
-                                << soot.exited_kg << " (gap " << gap << " kg)";
-    }
-    const double per_particle = sim.soot_per_particle_kg();
-    if (!(Finite(per_particle) && per_particle >= 0.0)) {
-      return AssertionFailure() << "soot per particle " << per_particle;
-    }
-    for (const FireReading& fire : sim.fires()) {
-      if (!(Finite(fire.hrr_kw) && fire.hrr_kw >= 0.0 && Finite(fire.emission_particles_per_s) &&
-            fire.emission_particles_per_s >= 0.0 &&
-            Finite(fire.production.temperature_rise_k))) {
-        return AssertionFailure() << "fire " << fire.name << ": hrr " << fire.hrr_kw
-                                  << " kW, emission " << fire.emission_particles_per_s
-                                  << " /s, rise " << fire.production.temperature_rise_k << " K";
-      }
-    }
-    return AssertionSuccess();
-  }
-
-  AssertionResult CheckObservation(const Simulation& sim) {
-    absl::StatusOr<RoomObservation> seen = observer_.Observe(sim);
-    if (!seen.ok()) return AssertionFailure() << "Observe: " << seen.status();
-    const double room_h =
-        static_cast<double>(sim.cells().cell_size_m()) * static_cast<double>(sim.cells().ny());
-    const double slack = 1e-6;
-    for (double layer : {seen->layer_height_m, seen->layer_height_thermal_m}) {
-      if (!(Finite(layer) && layer >= -slack && layer <= room_h + slack)) {
-        return AssertionFailure() << "layer height " << seen->layer_height_m << " m (thermal "
-                                  << seen->layer_height_thermal_m << " m) outside [0, "
-                                  << room_h << "]";
-      }
-    }
-    auto warm = [&](double t_c) { return Finite(t_c) && t_c >= kAmbientTemperatureC - slack; };
-    if (!warm(seen->upper_temperature_c) || !warm(seen->lower_temperature_c)) {
-      return AssertionFailure() << "upper " << seen->upper_temperature_c << " C, lower "
-                                << seen->lower_temperature_c << " C";
-    }
-    for (const ProfileLayer& layer : seen->profile) {
-      if (!warm(layer.temperature_c) || !Finite(layer.soot_kg_m3) || layer.soot_kg_m3 < 0.0 ||
-          !Finite(layer.particles_per_cell)) {
-        return AssertionFailure() << "profile layer at " << layer.y_m << " m: "
-                                  << layer.temperature_c << " C, " << layer.soot_kg_m3
-                                  << " kg/m3, " << layer.particles_per_cell << " per cell";
-      }
-    }
-    for (const ProbeObservation& probe : seen->probes) {
-      if (!(probe.visibility_m > 0.0 && probe.visibility_m <= kMaxVisibilityM) ||
-          !warm(probe.temperature_c) || !Finite(probe.soot_kg_m3) || probe.soot_kg_m3 < 0.0) {
-        return AssertionFailure() << "probe " << probe.name << ": visibility "
-                                  << probe.visibility_m << " m, " << probe.temperature_c
-                                  << " C, soot " << probe.soot_kg_m3 << " kg/m3";
-      }
-    }
-    return AssertionSuccess();
-  }
-
-  RoomObserver observer_;
-  ParticleSet particles_;
-  int64_t max_alive_ = 0;
-};
+// The invariants of the file comment, shared with the stress suite and the scenario fuzzer.
+using InvariantChecker = ::smoke::testing::SimulationInvariants;
 
 std::string BackendName(smoke::v1::Backend backend) {
   return backend == smoke::v1::BACKEND_REFERENCE ? "Reference" : "Cpu";
@@ -267,21 +110,24 @@ TEST_P(StabilityExtremeFireTest, FiveMegawattsInAThreeMetreRoomHitsTheBudgetClea
   InvariantChecker check(s, *sim);
   const int steps_per_s = static_cast<int>(std::lround(1.0 / sim->params().dt_s));
 
-  ASSERT_TRUE(check.StepAndCheck(*sim, 5 * steps_per_s, 2));
+  ASSERT_THAT(check.StepAndCheck(*sim, 5 * steps_per_s, 2), IsOk());
   EXPECT_GT(sim->fires()[0].production.volume_flow_m3_per_s, 5.0);
-  EXPECT_EQ(check.max_alive(), c.budget) << "5 MW fills the room to its budget";
+  // Births top the room up to its budget each step; the door's outflow takes a few out again
+  // within the same step.
+  EXPECT_LE(check.max_alive(), c.budget);
+  EXPECT_GE(check.max_alive(), c.budget - c.budget / 100) << "5 MW fills the room to its budget";
   const int64_t refused_open = sim->counters().refused;
   EXPECT_GT(refused_open, 0);
   EXPECT_GT(sim->counters().exited, 0) << "the open door lets smoke out";
 
   ASSERT_THAT(sim->SetOpening("door", false), IsOk());
-  ASSERT_TRUE(check.StepAndCheck(*sim, 3 * steps_per_s, 2));
+  ASSERT_THAT(check.StepAndCheck(*sim, 3 * steps_per_s, 2), IsOk());
   const SimCounters closed = sim->counters();
   EXPECT_EQ(closed.alive, c.budget);
   EXPECT_GT(closed.refused, refused_open) << "the closed room keeps refusing";
   // Closed and full: nothing leaves, nothing is born, so the soot stays in the room.
   const int64_t exited_closed = closed.exited;
-  ASSERT_TRUE(check.StepAndCheck(*sim, steps_per_s, 2));
+  ASSERT_THAT(check.StepAndCheck(*sim, steps_per_s, 2), IsOk());
   EXPECT_EQ(sim->counters().exited, exited_closed);
   EXPECT_EQ(sim->counters().alive, c.budget);
 }
@@ -326,7 +172,7 @@ TEST(StabilityLongRunTest, OneSimulatedHourKeepsEveryInvariant) {
   SMOKE_ASSERT_OK_AND_ASSIGN(std::unique_ptr<Simulation> sim, Simulation::Create(s, kOneThread));
   InvariantChecker check(s, *sim);
 
-  ASSERT_TRUE(check.StepAndCheck(*sim, 3600, 20));
+  ASSERT_THAT(check.StepAndCheck(*sim, 3600, 20), IsOk());
   EXPECT_DOUBLE_EQ(sim->time_s(), 3600.0);
   EXPECT_GT(sim->counters().exited, 0);
   EXPECT_GT(sim->soot().exited_kg, 0.0);
@@ -361,15 +207,15 @@ TEST_P(StabilityTinyRoomTest, KeepsEveryInvariant) {
   ASSERT_THAT(scenario::ValidateScenario(s), IsOk());
   SMOKE_ASSERT_OK_AND_ASSIGN(std::unique_ptr<Simulation> sim, Simulation::Create(s, kOneThread));
   InvariantChecker check(s, *sim);
-  ASSERT_TRUE(check.StepAndCheck(*sim, 100));
+  ASSERT_THAT(check.StepAndCheck(*sim, 100), IsOk());
   EXPECT_GT(sim->counters().emitted, 0);
   if (room.door) {
     ASSERT_THAT(sim->SetOpening("door", false), IsOk());
-    ASSERT_TRUE(check.StepAndCheck(*sim, 40));
+    ASSERT_THAT(check.StepAndCheck(*sim, 40), IsOk());
     ASSERT_THAT(sim->SetOpening("door", true), IsOk());
   }
   ASSERT_THAT(sim->ExtinguishFire("fire"), IsOk());
-  ASSERT_TRUE(check.StepAndCheck(*sim, 40));
+  ASSERT_THAT(check.StepAndCheck(*sim, 40), IsOk());
 }
 
 INSTANTIATE_TEST_SUITE_P(Stability, StabilityTinyRoomTest,
@@ -446,13 +292,13 @@ TEST_P(StabilityToggleTest, OpeningsAndFiresSwitchedOverAndOver) {
         ASSERT_THAT(sim->SetFireHrr("bin", hrr_kw[(round / 3 + 2) % 5]), IsOk());
         break;
     }
-    ASSERT_TRUE(check.StepAndCheck(*sim, 40)) << "round " << round;
+    ASSERT_THAT(check.StepAndCheck(*sim, 40), IsOk()) << "round " << round;
     // Both at once, mid-round: extinguish and relight on the same step.
     if (round % 4 == 3) {
       ASSERT_THAT(sim->ExtinguishFire("sofa", 5.0), IsOk());
       ASSERT_THAT(sim->IgniteFire("sofa"), IsOk());
     }
-    ASSERT_TRUE(check.StepAndCheck(*sim, 20)) << "round " << round;
+    ASSERT_THAT(check.StepAndCheck(*sim, 20), IsOk()) << "round " << round;
   }
   EXPECT_GT(sim->counters().exited, 0);
 }
@@ -494,8 +340,8 @@ TEST_P(StabilityToggleTest, TimedEventsSwitchOpeningsAndFires) {
   ASSERT_THAT(scenario::ValidateScenario(s), IsOk());
   SMOKE_ASSERT_OK_AND_ASSIGN(std::unique_ptr<Simulation> sim, Simulation::Create(s, kOneThread));
   InvariantChecker check(s, *sim);
-  ASSERT_TRUE(check.StepAndCheck(
-      *sim, static_cast<int>(std::lround(end_s / sim->params().dt_s))));
+  ASSERT_THAT(check.StepAndCheck(
+      *sim, static_cast<int>(std::lround(end_s / sim->params().dt_s))), IsOk());
 }
 
 INSTANTIATE_TEST_SUITE_P(Stability, StabilityToggleTest,
@@ -600,7 +446,7 @@ TEST_P(StabilityTunnelTest, AcceptedSettingsNeverJumpAOneCellWall) {
   InvariantChecker check(s, *sim);
   ParticleSet particles;
   for (int step = 0; step < 30; ++step) {
-    ASSERT_TRUE(check.StepAndCheck(*sim, 1));
+    ASSERT_THAT(check.StepAndCheck(*sim, 1), IsOk());
     ASSERT_THAT(sim->solver().ReadParticles(&particles), IsOk());
     const auto beyond = std::count_if(particles.x.begin(), particles.x.end(),
                                       [&](float x) { return x >= 0.5f; });
@@ -699,7 +545,7 @@ TEST(StabilityValidationTest, EveryAcceptedRandomScenarioRunsCleanly) {
     absl::StatusOr<std::unique_ptr<Simulation>> sim = Simulation::Create(s, kOneThread);
     ASSERT_TRUE(sim.ok()) << "seed " << seed << ": " << sim.status();
     InvariantChecker check(s, **sim);
-    ASSERT_TRUE(check.StepAndCheck(**sim, 50))
+    ASSERT_THAT(check.StepAndCheck(**sim, 50), IsOk())
         << "seed " << seed << ": " << s.ShortDebugString();
   }
   // The sweep must exercise the simulation, not only the validator.

@@ -307,5 +307,33 @@ TEST_P(SolverSuite, BuffersGrowPastTheirInitialCapacityKeepingEveryParticle) {
   EXPECT_EQ(ids, expected);
 }
 
+TEST_P(SolverSuite, BirthsFillTheBurstsPlumeColumn) {
+  const CellMap cells = Build(MakeRoom(1.0, 2.0, 1.0, 0.1));
+  std::unique_ptr<Solver> solver = Make(cells, ModelParams{});
+  ASSERT_NE(solver, nullptr);
+  EmissionPlan plan;
+  plan.seed = 11;
+  EmissionPlan::Burst burst;
+  burst.x_m = 0.5f;
+  burst.z_m = 0.5f;
+  burst.half_side_m = 0.2f;
+  burst.column_m = 1.45f;  // births over y in [0, 1.5)
+  burst.count = 2000;
+  plan.bursts.push_back(burst);
+  ASSERT_TRUE(solver->Step(plan).ok());
+  ExpectInvariants(cells, *solver, 2000);
+  ParticleSet now;
+  ASSERT_TRUE(solver->ReadParticles(&now).ok());
+  ASSERT_EQ(now.size(), 2000u);
+  // Placed by PlaceBirth on every backend; a step moves a particle by at most one cell.
+  int upper_half = 0;
+  for (size_t i = 0; i < now.size(); ++i) {
+    EXPECT_LT(now.y[i], 1.5f + 0.1f);
+    upper_half += now.y[i] >= 0.75f;
+  }
+  EXPECT_GT(upper_half, 800);
+  EXPECT_LT(upper_half, 1200);
+}
+
 }  // namespace
 }  // namespace smoke::sim

@@ -1,0 +1,87 @@
+#version 310 es
+// The final image: ray-marches the density grid front to back from the eye to the room's
+// surface, compositing the particle layer where the ray passes the pixel's nearest particle,
+// then the room behind what light is left.
+//
+// Smoke: extinction sigma = extinction_per_m * density / full_density (the texture holds
+// density / full_density), so a step of length ds keeps exp(-sigma ds) of the light and adds
+// the smoke's own grey, darker low in the room and lighter under the ceiling. The march stops
+// once less than 0.4 % of the light is left.
+#include "render_bindings.h"
+#include "render_common.glsl"
+
+layout(binding = SMOKE_RENDER_TEX_ROOM_COLOR) uniform sampler2D room_color;
+layout(binding = SMOKE_RENDER_TEX_ROOM_DEPTH) uniform sampler2D room_depth;
+layout(binding = SMOKE_RENDER_TEX_PARTICLE_COLOR) uniform sampler2D particle_color;
+layout(binding = SMOKE_RENDER_TEX_PARTICLE_DEPTH) uniform sampler2D particle_depth;
+layout(binding = SMOKE_RENDER_TEX_DENSITY) uniform sampler3D density;
+
+layout(location = 0) out vec4 out_color;
+
+const float kFar = 1e30;
+
+// Distance along the unit ray `dir` from the eye to the point at window depth `depth`.
+float DistanceAt(vec2 ndc, float depth, vec3 dir) {
+  return dot(WorldAt(ndc, depth) - u.eye_m.xyz, dir);
+}
+
+vec3 SmokeColor(float y_m) {
+  float h = clamp(y_m / max(u.room_size_m.y, 1e-3), 0.0, 1.0);
+  return mix(vec3(0.20, 0.20, 0.21), vec3(0.36, 0.36, 0.37), h);
+}
+
+void main() {
+  ivec2 px = ivec2(gl_FragCoord.xy);
+  vec2 ndc = NdcOf(gl_FragCoord.xy);
+  vec3 eye = u.eye_m.xyz;
+  vec3 dir = RayDirection(ndc);
+
+  vec3 room = texelFetch(room_color, px, 0).rgb;
+  float room_d = texelFetch(room_depth, px, 0).r;
+  float room_t = room_d < 1.0 ? DistanceAt(ndc, room_d, dir) : kFar;
+
+  vec4 particles = u.particle_flags.x > 0.5 ? texelFetch(particle_color, px, 0) : vec4(0.0);
+  float particle_d = texelFetch(particle_depth, px, 0).r;
+  float particle_t = particle_d < 1.0 ? DistanceAt(ndc, particle_d, dir) : kFar;
+  bool particles_pending = particles.a > 0.0;
+
+  vec3 color = vec3(0.0);
+  float transmittance = 1.0;
+  if (u.volume_texture_min_m.w > 0.5) {
+    // The ray's stretch inside the grid's box (slab test), in front of the room's surface.
+    vec3 inv = 1.0 / dir;
+    vec3 t_a = (u.volume_clip_min_m.xyz - eye) * inv;
+    vec3 t_b = (u.volume_clip_max_m.xyz - eye) * inv;
+    vec3 t_lo = min(t_a, t_b);
+    vec3 t_hi = max(t_a, t_b);
+    float t0 = max(max(max(t_lo.x, t_lo.y), t_lo.z), 0.0);
+    float t1 = min(min(min(t_hi.x, t_hi.y), t_hi.z), room_t);
+    if (t0 < t1) {
+      float steps = min(ceil((t1 - t0) / u.volume_clip_min_m.w), float(SMOKE_RENDER_MAX_STEPS));
+      float ds = (t1 - t0) / steps;
+      float sigma_scale = u.volume_clip_max_m.w * ds;
+      int n = int(steps);
+      for (int i = 0; i < n; ++i) {
+        float t = t0 + (float(i) + 0.5) * ds;
+        if (particles_pending && t > particle_t) {
+          color += transmittance * particles.rgb;
+          transmittance *= 1.0 - particles.a;
+          particles_pending = false;
+        }
+        vec3 p = eye + dir * t;
+        vec3 uvw = (p - u.volume_texture_min_m.xyz) / u.volume_texture_size_m.xyz;
+        float rho = max(texture(density, uvw).r, 0.0);
+        float keep = exp(-rho * sigma_scale);
+        color += transmittance * (1.0 - keep) * SmokeColor(p.y);
+        transmittance *= keep;
+        if (transmittance < 0.004) break;
+      }
+    }
+  }
+  if (particles_pending) {
+    color += transmittance * particles.rgb;
+    transmittance *= 1.0 - particles.a;
+  }
+  color += transmittance * room;
+  out_color = vec4(color, 1.0);
+}
