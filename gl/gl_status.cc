@@ -1,5 +1,7 @@
 #include "gl/gl_status.h"
 
+#include <algorithm>
+
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
 #include <GLES3/gl31.h>
@@ -74,6 +76,24 @@ absl::Status CheckGl(absl::string_view what) {
   }
   if (code == absl::StatusCode::kOk) return absl::OkStatus();
   return absl::Status(code, absl::StrCat(what, ": ", names));
+}
+
+std::string GlInfoLog(unsigned object, bool is_program) {
+  GLint length = 0;
+  if (is_program) {
+    glGetProgramiv(object, GL_INFO_LOG_LENGTH, &length);
+  } else {
+    glGetShaderiv(object, GL_INFO_LOG_LENGTH, &length);
+  }
+  std::string log(static_cast<size_t>(std::max(length, 1)), '\0');
+  GLsizei written = 0;
+  if (is_program) {
+    glGetProgramInfoLog(object, static_cast<GLsizei>(log.size()), &written, log.data());
+  } else {
+    glGetShaderInfoLog(object, static_cast<GLsizei>(log.size()), &written, log.data());
+  }
+  log.resize(static_cast<size_t>(std::max(written, 0)));
+  return log;
 }
 
 }  // namespace smoke::gl

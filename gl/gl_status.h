@@ -28,6 +28,10 @@ absl::Status EglError(absl::string_view what);
 // OK when no GL error is pending; else the status naming every pending error and `what`.
 absl::Status CheckGl(absl::string_view what);
 
+// The info log of a shader (`is_program` false) or a program object: what the compiler or linker
+// said, for the error message of a failed compile or link.
+std::string GlInfoLog(unsigned object, bool is_program);
+
 }  // namespace smoke::gl
 
 // Returns from the enclosing function when `expr` (an absl::Status) is not OK.

@@ -39,4 +39,5 @@ add_custom_command(
 
 add_library(smoke_shaders STATIC embedded_shaders.cc "${_generated}")
 target_include_directories(smoke_shaders PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(smoke_shaders PUBLIC absl::strings PRIVATE smoke_warnings)
+target_link_libraries(smoke_shaders PUBLIC absl::strings absl::status absl::statusor absl::span
+  PRIVATE smoke_warnings)

@@ -69,7 +69,7 @@ Connection flags:
 constexpr char kStreamHelp[] = R"(
 Stream flags (smoke.v1.SubscribeRequest; docs/server.md):
   --channels LIST        comma list of grid, particles, metrics
-  --rate_hz X            frames per simulated second, (0, 100] (default 10)
+  --rate_hz X            frames per simulated second, [0.01, 100] (default 10)
   --lod N                grid level of detail: 0 full, 1 2x, 2 4x downsampled
   --roi X0,Y0,Z0,X1,Y1,Z1  grid region of interest, metres
   --particle_budget N    most particles per batch (default: the server's 10,000)

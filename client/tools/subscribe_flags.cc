@@ -11,7 +11,7 @@
 
 ABSL_FLAG(std::string, channels, "",
           "Comma list of grid, particles, metrics (default: the subcommand's)");
-ABSL_FLAG(double, rate_hz, 10.0, "Frames per simulated second, (0, 100]");
+ABSL_FLAG(double, rate_hz, 10.0, "Frames per simulated second, [0.01, 100]");
 ABSL_FLAG(int32_t, lod, 0, "Grid level of detail: 0 full, 1 2x, 2 4x downsampled");
 ABSL_FLAG(std::string, roi, "",
           "Grid region of interest in metres, \"xmin,ymin,zmin,xmax,ymax,zmax\" (default: the "
@@ -109,8 +109,9 @@ absl::StatusOr<smoke::v1::SubscribeRequest> SubscribeRequestFromFlags(
   for (smoke::v1::Channel channel : channels) request.add_channels(channel);
 
   const double rate_hz = absl::GetFlag(FLAGS_rate_hz);
-  if (!(rate_hz > 0.0 && rate_hz <= 100.0)) {
-    return absl::InvalidArgumentError(absl::StrCat("--rate_hz: must be in (0, 100], got ", rate_hz));
+  if (!(rate_hz >= 0.01 && rate_hz <= 100.0)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--rate_hz: must be in [0.01, 100], got ", rate_hz));
   }
   request.set_rate_hz(rate_hz);
   const int lod = absl::GetFlag(FLAGS_lod);

@@ -13,6 +13,7 @@
 #include "absl/strings/string_view.h"
 #include "server/physics/fire_spec.h"
 #include "server/sim/cell_map.h"
+#include "server/sim/emitter.h"
 #include "server/sim/model_params.h"
 
 namespace smoke::scenario {
@@ -52,6 +53,14 @@ absl::Status CheckPositive(absl::string_view path, double value) {
 absl::Status CheckNonNegative(absl::string_view path, double value) {
   if (std::isfinite(value) && value >= 0.0) return absl::OkStatus();
   return Invalid(path, ": must be finite and >= 0, got ", value);
+}
+
+// A bare source's particle rate: [0, Emitter::kMaxRatePerS].
+absl::Status CheckEmissionRate(absl::string_view path, double value) {
+  if (std::isfinite(value) && value >= 0.0 && value <= sim::Emitter::kMaxRatePerS) {
+    return absl::OkStatus();
+  }
+  return Invalid(path, ": must be in [0, ", sim::Emitter::kMaxRatePerS, "] particles/s, got ", value);
 }
 
 absl::Status CheckFinite(absl::string_view path, double value) {
@@ -272,7 +281,7 @@ absl::Status CheckFires(const smoke::v1::Scenario& scenario, const CellMap& map)
     }
     if (absl::Status st = CheckPositive(path + ".area_m2", fire.area_m2()); !st.ok()) return st;
     if (absl::Status st =
-            CheckNonNegative(path + ".emission_particles_per_s", fire.emission_particles_per_s());
+            CheckEmissionRate(path + ".emission_particles_per_s", fire.emission_particles_per_s());
         !st.ok()) {
       return st;
     }
@@ -336,7 +345,7 @@ absl::Status CheckEvents(const smoke::v1::Scenario& scenario) {
             return Invalid(path, ".change_fire.hrr_kw: fire \"", change.fire(),
                            "\" is a bare model source without an hrr curve");
           }
-          if (absl::Status st = CheckNonNegative(path + ".change_fire.emission_particles_per_s",
+          if (absl::Status st = CheckEmissionRate(path + ".change_fire.emission_particles_per_s",
                                                  change.emission_particles_per_s());
               !st.ok()) {
             return st;

@@ -13,6 +13,7 @@
 namespace smoke::service {
 
 inline constexpr double kDefaultRateHz = 10.0;
+inline constexpr double kMinRateHz = 0.01;  // a frame every 100 simulated seconds
 inline constexpr double kMaxRateHz = 100.0;
 inline constexpr uint32_t kDefaultParticleBudget = 10000;
 inline constexpr int kDefaultPositionBits = 10;

@@ -7,6 +7,7 @@
 #include "absl/strings/str_cat.h"
 #include "server/scenario/scenario_validator.h"
 #include "server/service/room_simulation.h"
+#include "server/sim/emitter.h"
 
 namespace smoke::service {
 namespace {
@@ -47,15 +48,20 @@ absl::Status ValidateName(absl::string_view field, absl::string_view name) {
 }
 
 absl::Status ValidateTimeScale(absl::string_view field, double time_scale, double max) {
-  if (!std::isfinite(time_scale) || time_scale <= 0.0 || time_scale > max) {
-    return Invalid(field, absl::StrCat("must be in (0, ", max, "], got ", time_scale));
+  // Below kMinTimeScale a step's wall-clock wait overflows the clock's nanoseconds (found by
+  // tests/fuzz/request_fuzzer with 1e-306); a thousandth of real time is slow enough to study.
+  if (!std::isfinite(time_scale) || time_scale < kMinTimeScale || time_scale > max) {
+    return Invalid(field, absl::StrCat("must be in [", kMinTimeScale, ", ", max, "], got ",
+                                       time_scale));
   }
   return absl::OkStatus();
 }
 
 absl::Status ValidateRate(absl::string_view field, double particles_per_s) {
-  if (!std::isfinite(particles_per_s) || particles_per_s < 0.0) {
-    return Invalid(field, absl::StrCat("must be finite and >= 0, got ", particles_per_s));
+  if (!std::isfinite(particles_per_s) || particles_per_s < 0.0 ||
+      particles_per_s > sim::Emitter::kMaxRatePerS) {
+    return Invalid(field, absl::StrCat("must be in [0, ", sim::Emitter::kMaxRatePerS, "], got ",
+                                       particles_per_s));
   }
   return absl::OkStatus();
 }
@@ -131,8 +137,10 @@ absl::StatusOr<FrameSetting> SettingFromRequest(const smoke::v1::SubscribeReques
     *flag = true;
   }
   const double rate_hz = request.has_rate_hz() ? request.rate_hz() : kDefaultRateHz;
-  if (!std::isfinite(rate_hz) || rate_hz <= 0.0 || rate_hz > kMaxRateHz) {
-    return Invalid("rate_hz", absl::StrCat("must be in (0, ", kMaxRateHz, "], got ", rate_hz));
+  // From kMinRateHz on the frame period, 1 / (rate dt) steps, stays far inside uint64_t.
+  if (!std::isfinite(rate_hz) || rate_hz < kMinRateHz || rate_hz > kMaxRateHz) {
+    return Invalid("rate_hz", absl::StrCat("must be in [", kMinRateHz, ", ", kMaxRateHz, "], got ",
+                                           rate_hz));
   }
   setting.period_ticks =
       static_cast<uint64_t>(std::max(1.0, std::round(1.0 / (rate_hz * dt_s))));

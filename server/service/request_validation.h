@@ -22,7 +22,9 @@ namespace smoke::service {
 absl::Status ValidateRoomId(absl::string_view room_id);
 // A fire or opening name: non-empty, at most 256 bytes (existence is the room's NotFound).
 absl::Status ValidateName(absl::string_view field, absl::string_view name);
-// Finite, > 0 and <= max.
+// The slowest a room may run: a thousandth of real time.
+inline constexpr double kMinTimeScale = 0.001;
+// Finite, >= kMinTimeScale and <= max.
 absl::Status ValidateTimeScale(absl::string_view field, double time_scale, double max);
 absl::Status ValidateRate(absl::string_view field, double particles_per_s);
 

@@ -78,8 +78,10 @@ Room::Wake Room::ArmLocked(SteadyClock::time_point due) { return {due, ++wake_se
 
 SteadyClock::time_point Room::NextDueLocked() const {
   const double wall_s = (sim_->time_s() + dt_s_ - anchor_sim_s_) / time_scale_;
+  // Bounded so that the conversion to the clock's integer nanoseconds cannot overflow, whatever
+  // the time scale (validation keeps it >= kMinTimeScale; a day is far beyond any step).
   return anchor_wall_ + std::chrono::duration_cast<SteadyClock::duration>(
-                            std::chrono::duration<double>(std::max(0.0, wall_s)));
+                            std::chrono::duration<double>(std::clamp(wall_s, 0.0, 86400.0)));
 }
 
 void Room::Start() {

@@ -78,9 +78,9 @@ absl::Status Emitter::Extinguish(absl::string_view fire) {
 }
 
 absl::Status Emitter::SetRate(absl::string_view fire, double particles_per_s) {
-  if (!std::isfinite(particles_per_s) || particles_per_s < 0.0) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("emission_particles_per_s: must be finite and >= 0, got ", particles_per_s));
+  if (!std::isfinite(particles_per_s) || particles_per_s < 0.0 || particles_per_s > kMaxRatePerS) {
+    return absl::InvalidArgumentError(absl::StrCat("emission_particles_per_s: must be in [0, ",
+                                                   kMaxRatePerS, "], got ", particles_per_s));
   }
   absl::StatusOr<Source*> src = Find(fire);
   if (!src.ok()) return src.status();
@@ -90,7 +90,7 @@ absl::Status Emitter::SetRate(absl::string_view fire, double particles_per_s) {
 
 void Emitter::SetSource(size_t fire, double particles_per_s, bool burning, double column_m) {
   Source& src = sources_[fire];
-  src.rate_per_s = particles_per_s;
+  src.rate_per_s = std::min(particles_per_s, kMaxRatePerS);
   src.column_m = static_cast<float>(column_m);
   if (src.burning && !burning) src.carry = 0.0;
   src.burning = burning;

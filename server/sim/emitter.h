@@ -29,6 +29,10 @@ namespace smoke::sim {
 
 class Emitter {
  public:
+  // The largest rate a source may have, particles/s: far above any budget's fill rate (1e8
+  // particles in one 0.1 s step), and small enough that a step's births fit any integer.
+  static constexpr double kMaxRatePerS = 1e9;
+
   // `fires` must have passed scenario validation (inside the room, on a free cell). `cells` is
   // borrowed and must outlive the emitter.
   Emitter(const CellMap& cells, uint64_t seed,
@@ -43,14 +47,15 @@ class Emitter {
   // AppendBirths places them.
   void Emit(uint64_t step, double dt_s, int64_t room_left, ParticleSet* out);
 
-  // Fire control by name; NotFound for an unknown fire, InvalidArgument for a negative or
-  // non-finite rate.
+  // Fire control by name; NotFound for an unknown fire, InvalidArgument for a rate that is not
+  // in [0, kMaxRatePerS].
   absl::Status Ignite(absl::string_view fire);
   absl::Status Extinguish(absl::string_view fire);
   absl::Status SetRate(absl::string_view fire, double particles_per_s);
   // The same by the fire's index in the scenario, for a driver that sets every fire's rate each
   // step (fire physics): `particles_per_s` finite and >= 0, `fire` < the number of fires.
-  // `column_m` (finite, >= 0) spreads the births over that much plume column above the burner
+  // A rate above kMaxRatePerS is taken as kMaxRatePerS (a plume's volume flow in tiny cells can
+  // exceed it; the budget caps the room long before). `column_m` (finite, >= 0) spreads the births over that much plume column above the burner
   // (emission_plan.h): a fire driven by its plume emits the smoke that the plume carries into
   // the layer, so it is born where the plume meets the layer, not on the burner.
   void SetSource(size_t fire, double particles_per_s, bool burning, double column_m = 0.0);

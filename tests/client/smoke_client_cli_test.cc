@@ -78,7 +78,7 @@ TEST(ClientCliTest, UsageErrorsExitTwoWithTheReason) {
       {"watch r --bogus", "unknown flag --bogus for watch"},
       {"watch r --lod 9", "--lod: must be 0, 1 or 2, got 9"},
       {"watch r --rate_hz fast", "--rate_hz"},
-      {"watch r --rate_hz 0", "--rate_hz: must be in (0, 100]"},
+      {"watch r --rate_hz 0", "--rate_hz: must be in [0.01, 100]"},
       {"watch r --channels grid,smell", "unknown channel \"smell\""},
       {"watch r --channels grid,grid", "\"grid\" repeated"},
       {"watch r --roi 0,0,0,1,1", "--roi: want 6 numbers"},

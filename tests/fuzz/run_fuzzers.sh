@@ -8,7 +8,8 @@
 # Environment: SMOKE_FUZZ_BUILD_DIR (default <repo>/build-fuzz), SMOKE_FUZZ_JOBS (build jobs,
 # default nproc), SMOKE_FUZZ_CXX (default clang++; libFuzzer comes with libclang-rt-dev).
 # Seeds: make_fuzz_seeds writes real encodings; the scenario corpus also gets scenarios/*.textproto
-# and the small hand-written files in tests/fuzz/seeds/scenario/ (broken ones among them).
+# and the small hand-written files in tests/fuzz/seeds/scenario/ (broken ones among them); the
+# request corpus the inputs in tests/fuzz/seeds/request/ that once found a bug.
 # The corpora grow under $SMOKE_FUZZ_BUILD_DIR/corpus and are reused by the next run; a crash
 # leaves its input in $SMOKE_FUZZ_BUILD_DIR/artifacts and makes the script exit non-zero
 # (reproduce with: <fuzzer> <that file>). Takes about 5 x SECONDS plus the build (several
@@ -59,6 +60,9 @@ seeds=$build/seeds
 rm -rf "$seeds"
 "$build/make_fuzz_seeds" "$seeds" "$root"/scenarios/*.textproto
 cp "$root"/scenarios/*.textproto "$root"/tests/fuzz/seeds/scenario/*.textproto "$seeds/scenario/"
+# Inputs that once crashed a fuzzer, kept as regression seeds (tests/fuzz/seeds/request/).
+mkdir -p "$seeds/request"
+cp "$root"/tests/fuzz/seeds/request/* "$seeds/request/"
 mkdir -p "$build/artifacts"
 
 status=0

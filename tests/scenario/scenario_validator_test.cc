@@ -332,10 +332,10 @@ const MutationCase kMutations[] = {
     {"FireAreaNaN", [](Scenario& s) { s.mutable_fires(0)->set_area_m2(kNaN); },
      "fires[0].area_m2: must be finite and > 0, got nan"},
     {"FireEmissionNegative", [](Scenario& s) { s.mutable_fires(1)->set_emission_particles_per_s(-1); },
-     "fires[1].emission_particles_per_s: must be finite and >= 0, got -1"},
+     "fires[1].emission_particles_per_s: must be in [0, 1e+09] particles/s, got -1"},
     {"FireEmissionInfinite",
      [](Scenario& s) { s.mutable_fires(0)->set_emission_particles_per_s(kInf); },
-     "fires[0].emission_particles_per_s: must be finite and >= 0, got inf"},
+     "fires[0].emission_particles_per_s: must be in [0, 1e+09] particles/s, got inf"},
     {"FirePositionNaN", [](Scenario& s) { s.mutable_fires(0)->mutable_position_m()->set_x(kNaN); },
      "fires[0].position_m.x: must be finite, got nan"},
     {"FireBelowFloor", [](Scenario& s) { s.mutable_fires(0)->mutable_position_m()->set_y(-0.1); },
@@ -411,7 +411,7 @@ const MutationCase kMutations[] = {
      [](Scenario& s) {
        s.mutable_events(2)->mutable_change_fire()->set_emission_particles_per_s(-3);
      },
-     "events[2].change_fire.emission_particles_per_s: must be finite and >= 0, got -3"},
+     "events[2].change_fire.emission_particles_per_s: must be in [0, 1e+09] particles/s, got -3"},
     {"ChangeFireHrrOnBareSource",
      [](Scenario& s) { s.mutable_events(2)->mutable_change_fire()->set_hrr_kw(10); },
      "events[2].change_fire.hrr_kw: fire \"bin\" is a bare model source without an hrr curve"},

@@ -138,7 +138,10 @@ std::vector<BadRequest> Table() {
        "time_scale"},
       {"CreateTimeScaleOverMax",
        [](Stub& s) { return Create(s, [](CR* r) { r->set_time_scale(1000); }); }, kInvalid,
-       "time_scale: must be in (0, 50]"},
+       "time_scale: must be in [0.001, 50]"},
+      {"CreateTimeScaleTiny",  // request_fuzzer: a wait of 1e306 s overflowed the clock
+       [](Stub& s) { return Create(s, [](CR* r) { r->set_time_scale(1e-306); }); }, kInvalid,
+       "time_scale: must be in [0.001, 50], got 1e-306"},
       {"CreateParticleBudgetOverLimit",
        [](Stub& s) {
          return Create(s, [](CR* r) {
@@ -208,7 +211,15 @@ std::vector<BadRequest> Table() {
            r->set_emission_particles_per_s(-5);
          });
        },
-       kInvalid, "emission_particles_per_s: must be finite and >= 0"},
+       kInvalid, "emission_particles_per_s: must be in [0, 1e+09]"},
+      {"ChangeFireHugeRate",  // a step's births would overflow the emitter's integer count
+       [](Stub& s) {
+         return Control<smoke::v1::ChangeFireRequest>(&Stub::ChangeFire, s, [](auto* r) {
+           r->set_fire("f1");
+           r->set_emission_particles_per_s(1e300);
+         });
+       },
+       kInvalid, "emission_particles_per_s: must be in [0, 1e+09], got 1e+300"},
       {"ChangeFireInfiniteRate",
        [](Stub& s) {
          return Control<smoke::v1::ChangeFireRequest>(&Stub::ChangeFire, s, [](auto* r) {
@@ -248,6 +259,11 @@ std::vector<BadRequest> Table() {
          return Control<smoke::v1::SetTimeScaleRequest>(&Stub::SetTimeScale, s, [](auto* r) { r->set_time_scale(-1); });
        },
        kInvalid, "time_scale"},
+      {"SetTimeScaleTiny",
+       [](Stub& s) {
+         return Control<smoke::v1::SetTimeScaleRequest>(&Stub::SetTimeScale, s, [](auto* r) { r->set_time_scale(1e-306); });
+       },
+       kInvalid, "time_scale: must be in [0.001, 50]"},
       {"SetTimeScaleOverMax",
        [](Stub& s) {
          return Control<smoke::v1::SetTimeScaleRequest>(&Stub::SetTimeScale, s, [](auto* r) { r->set_time_scale(51); });
@@ -284,7 +300,10 @@ std::vector<BadRequest> Table() {
        kInvalid, "rate_hz"},
       {"SubscribeRateTooHigh",
        [](Stub& s) { return Subscribe(s, [](SR* r) { r->set_rate_hz(1000); }); }, kInvalid,
-       "rate_hz: must be in (0, 100]"},
+       "rate_hz: must be in [0.01, 100]"},
+      {"SubscribeRateTiny",  // the frame period 1 / (rate dt) overflowed uint64_t
+       [](Stub& s) { return Subscribe(s, [](SR* r) { r->set_rate_hz(1e-300); }); }, kInvalid,
+       "rate_hz: must be in [0.01, 100], got 1e-300"},
       {"SubscribeLodThree", [](Stub& s) { return Subscribe(s, [](SR* r) { r->set_lod(3); }); },
        kInvalid, "lod: must be 0, 1 or 2, got 3"},
       {"SubscribeRoiEmpty", [](Stub& s) { return Subscribe(s, [](SR* r) { Roi(r, 1.0, 1.0); }); },
