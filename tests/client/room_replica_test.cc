@@ -352,7 +352,12 @@ TEST(ClientRoomReplicaTest, StatsCountFramesBytesAndRates) {
   EXPECT_GT(stats.stream.frames_per_s, 6.0);
   EXPECT_LT(stats.stream.frames_per_s, 14.0);
   EXPECT_GE(stats.stream.frames, 25u);
-  EXPECT_EQ(stats.stream.frames, stats.snapshots + stats.undecodable + stats.awaiting_keyframe);
+  // The stream's and the replica's counters are read one after the other while frames arrive;
+  // once the network thread is joined every frame counted is in exactly one of the three.
+  replica->Stop();
+  const ReplicaStats settled = replica->Stats();
+  EXPECT_EQ(settled.stream.frames,
+            settled.snapshots + settled.undecodable + settled.awaiting_keyframe);
   const double bytes_per_frame =
       static_cast<double>(stats.stream.bytes) / static_cast<double>(stats.stream.frames);
   EXPECT_GT(bytes_per_frame, 20.0);  // room id, tick, metrics with a probe and two fires
