@@ -14,6 +14,13 @@
 
 namespace smoke::client {
 
+absl::Status FromGrpcStatus(const grpc::Status& status, absl::string_view rpc) {
+  if (status.ok()) return absl::OkStatus();
+  const auto code = static_cast<absl::StatusCode>(status.error_code());
+  if (rpc.empty()) return absl::Status(code, status.error_message());
+  return absl::Status(code, absl::StrCat(rpc, ": ", status.error_message()));
+}
+
 absl::StatusOr<std::string> ReadTextFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {

@@ -29,7 +29,9 @@
 #include <memory>
 #include <string>
 
+#include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
 #include "absl/time/time.h"
 #include "grpcpp/grpcpp.h"
 #include "smoke/v1/service.grpc.pb.h"
@@ -66,6 +68,10 @@ class Connection {
   std::string address_;
   std::string token_;
 };
+
+// The absl::Status of a gRPC status (the codes are the same numbers); with `rpc`, the message
+// reads "<rpc>: <message>".
+absl::Status FromGrpcStatus(const grpc::Status& status, absl::string_view rpc = {});
 
 // Reads a whole text file (PEM, token); NotFound or PermissionDenied name the path.
 absl::StatusOr<std::string> ReadTextFile(const std::string& path);

@@ -50,11 +50,6 @@ const char* ConnectionStateName(ConnectionState state) {
   return "unknown";
 }
 
-absl::Status FromGrpcStatus(const grpc::Status& status) {
-  if (status.ok()) return absl::OkStatus();
-  return absl::Status(static_cast<absl::StatusCode>(status.error_code()), status.error_message());
-}
-
 bool IsPermanentSubscribeError(const absl::Status& status) {
   switch (status.code()) {
     case absl::StatusCode::kNotFound:

@@ -139,9 +139,6 @@ class FrameSubscription {
   std::thread thread_;
 };
 
-// The absl::Status of a gRPC status (the codes are the same numbers).
-absl::Status FromGrpcStatus(const grpc::Status& status);
-
 // Whether a stream that ended with `status` must not be retried (see the top).
 bool IsPermanentSubscribeError(const absl::Status& status);
 

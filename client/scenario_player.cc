@@ -73,12 +73,6 @@ std::string DescribeEvent(const v1::Event& event) {
   return "no action";
 }
 
-absl::Status FromGrpcStatus(const grpc::Status& status, const std::string& rpc) {
-  if (status.ok()) return absl::OkStatus();
-  return absl::Status(static_cast<absl::StatusCode>(status.error_code()),
-                      absl::StrCat(rpc, ": ", status.error_message()));
-}
-
 ScenarioPlayer::ScenarioPlayer(Connection connection, v1::Scenario scenario,
                                PlaybackOptions options, std::FILE* out)
     : connection_(std::move(connection)),

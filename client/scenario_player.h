@@ -93,9 +93,6 @@ std::string DescribeEvent(const smoke::v1::Event& event);
 // OK, or InvalidArgument naming the option ("room: must match ...", "duration_s: ...").
 absl::Status ValidatePlaybackOptions(const PlaybackOptions& options);
 
-// The absl::Status for a failed gRPC call: same code, message "<rpc>: <message>".
-absl::Status FromGrpcStatus(const grpc::Status& status, const std::string& rpc);
-
 class ScenarioPlayer {
  public:
   ScenarioPlayer(Connection connection, smoke::v1::Scenario scenario, PlaybackOptions options,

@@ -34,8 +34,7 @@ absl::Status RunRecord(const Connection& connection, const RecordOptions& option
   if (grpc::Status got = connection.Stub()->GetRoom(connection.NewContext(absl::Seconds(10)).get(),
                                                      get, &info);
       !got.ok()) {
-    const absl::Status status = FromGrpcStatus(got);
-    return absl::Status(status.code(), absl::StrCat("GetRoom: ", status.message()));
+    return FromGrpcStatus(got, "GetRoom");
   }
   absl::StatusOr<std::unique_ptr<FrameRecordingWriter>> writer =
       FrameRecordingWriter::Create(options.out_path, info);

@@ -68,8 +68,7 @@ absl::Status RunRender(const Connection& connection, const LiveRenderOptions& op
   if (grpc::Status got = connection.Stub()->GetRoom(connection.NewContext(absl::Seconds(10)).get(),
                                                      get, &info);
       !got.ok()) {
-    const absl::Status status = FromGrpcStatus(got);
-    return absl::Status(status.code(), absl::StrCat("GetRoom: ", status.message()));
+    return FromGrpcStatus(got, "GetRoom");
   }
   absl::StatusOr<std::unique_ptr<FramePngWriter>> png =
       FramePngWriter::Create(options.settings, options.out_dir);
