@@ -59,6 +59,20 @@ target_compile_options(smoke_warnings INTERFACE
   -Wunused -Woverloaded-virtual -Wnull-dereference -Wdouble-promotion -Wformat=2
   -Wimplicit-fallthrough -Werror)
 
+# TSan: Debian's Abseil (and so gRPC's locks, which are absl::Mutex) is not built with TSan, so
+# TSan would not see absl::Mutex and would report races on data it guards. Every target links
+# first to this small library, which defines the out-of-line absl::Mutex / CondVar /
+# Notification functions, tells TSan what each does and forwards to Abseil's; the dynamic
+# linker binds Abseil's callers (ours, gRPC's, Abseil's own) to it. See the file's contract and
+# tests/sanitizers/README.md.
+if(SMOKE_SANITIZE AND "thread" IN_LIST smoke_sanitizers)
+  add_library(smoke_tsan_absl_annotations SHARED tests/sanitizers/tsan_absl_annotations.cc)
+  target_link_libraries(smoke_tsan_absl_annotations PRIVATE absl::synchronization absl::time
+    ${CMAKE_DL_LIBS} smoke_warnings)
+  # For the targets created from here on; first on their link lines, so loaded before Abseil.
+  link_libraries(smoke_tsan_absl_annotations)
+endif()
+
 include(CTest)
 
 add_subdirectory(proto)

@@ -110,12 +110,15 @@ void RoomReplica::OnFrame(const smoke::v1::SubscribeResponse& response, absl::Ti
   snapshot.tick_time_unix_us = response.tick_time_unix_us();
   // The deleter keeps the pooled entry alive (a reader may outlive the replica) and marks it
   // spare once the last reference, published or held by a reader, is gone.
-  published_.store(std::shared_ptr<const RoomSnapshot>(
-                       &snapshot,
-                       [entry = std::move(pooled)](const RoomSnapshot*) {
-                         entry->in_use.store(false, std::memory_order_release);
-                       }),
-                   std::memory_order_release);
+  std::shared_ptr<const RoomSnapshot> next(
+      &snapshot, [entry = std::move(pooled)](const RoomSnapshot*) {
+        entry->in_use.store(false, std::memory_order_release);
+      });
+  {
+    absl::MutexLock lock(&published_mu_);
+    published_.swap(next);
+  }
+  next.reset();  // the previous snapshot: marked spare here, outside the lock, if unreferenced
   absl::MutexLock lock(&mu_);
   ++snapshots_;
 }

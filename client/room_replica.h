@@ -21,12 +21,13 @@
 //
 // Threading. A FrameSubscription thread reads the stream and decodes each frame with a
 // codec::FrameDecoder into a spare snapshot (a small pool; a snapshot's last reference, on
-// whichever thread drops it, marks it spare with one atomic store), then publishes it through
-// std::atomic<std::shared_ptr<const RoomSnapshot>>. A snapshot a reader holds stays valid after
-// the replica is destroyed. Snapshot() is one
-// atomic load (libstdc++ guards the reference count with a spin bit held for a few instructions,
-// never across decoding or I/O): it never waits on the network thread. Stats() takes a mutex
-// the network thread holds only to copy counters. WaitForSnapshot() is for tools and tests.
+// whichever thread drops it, marks it spare with one atomic store), then publishes it by
+// swapping one std::shared_ptr under a reader-writer mutex held only for that pointer copy or
+// swap, never across decoding or I/O: Snapshot() never waits on the network thread. (Not
+// std::atomic<std::shared_ptr>: GCC 12's libstdc++ releases its spin bit with a relaxed store
+// in load(), a data race with the next store that ThreadSanitizer reports.) A snapshot a reader
+// holds stays valid after the replica is destroyed. Stats() takes a mutex the network thread
+// holds only to copy counters. WaitForSnapshot() is for tools and tests.
 //
 // Reconnects and resync. As FrameSubscription (exponential backoff with jitter, capped;
 // permanent errors stop it). Each new stream starts with a fresh decoder, so a delta is never
@@ -93,9 +94,11 @@ class RoomReplica {
   RoomReplica(const RoomReplica&) = delete;
   RoomReplica& operator=(const RoomReplica&) = delete;
 
-  // The latest decoded frame, or null before the first. Never blocks; any thread.
-  std::shared_ptr<const RoomSnapshot> Snapshot() const {
-    return published_.load(std::memory_order_acquire);
+  // The latest decoded frame, or null before the first. Never waits on decoding or I/O; any
+  // thread.
+  std::shared_ptr<const RoomSnapshot> Snapshot() const ABSL_LOCKS_EXCLUDED(published_mu_) {
+    absl::ReaderMutexLock lock(&published_mu_);
+    return published_;
   }
 
   // Waits up to `timeout` for a snapshot with sequence > `after_sequence`; null on timeout
@@ -126,7 +129,9 @@ class RoomReplica {
   uint64_t sequence_ = 0;
   std::vector<std::shared_ptr<PooledSnapshot>> pool_;
 
-  std::atomic<std::shared_ptr<const RoomSnapshot>> published_;
+  // Held only to copy (readers) or swap (the network thread) the pointer.
+  mutable absl::Mutex published_mu_;
+  std::shared_ptr<const RoomSnapshot> published_ ABSL_GUARDED_BY(published_mu_);
 
   mutable absl::Mutex mu_;
   uint64_t snapshots_ ABSL_GUARDED_BY(mu_) = 0;

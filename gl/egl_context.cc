@@ -23,41 +23,59 @@ namespace smoke::gl {
 namespace {
 
 // EGL displays are not reference counted: eglTerminate ends every context on them. Contexts on
-// one display share it through this count, and the last one out terminates it.
+// one display share it through this count. A display that has given out a usable context stays
+// initialised after its last context goes, until the process exits: terminating it makes Mesa
+// unload its driver (dlclose), so the next context would load and initialise it again, and what
+// the driver keeps in its own globals is lost at each unload (Mesa 22.3's swrast_dri.so keeps
+// the executable heap of its run-time assembler, rtasm, there once it has drawn: a 10 MiB
+// mapping and two u_mm blocks, which LeakSanitizer reports as leaked once the module is gone).
+// A display that never gave a usable context is terminated as soon as no caller holds it.
 class DisplayRegistry {
  public:
   static DisplayRegistry& Get() {
     static DisplayRegistry* registry = new DisplayRegistry;
     return *registry;
   }
-  // Initialises `display` if no context holds it yet.
+  // Initialises `display` unless it already is.
   absl::Status Acquire(EGLDisplay display) {
     absl::MutexLock lock(&mu_);
-    int& users = users_[display];
-    if (users == 0) {
+    Use& use = uses_[display];
+    if (!use.initialised) {
       EGLint major = 0;
       EGLint minor = 0;
       if (!eglInitialize(display, &major, &minor)) {
-        users_.erase(display);
+        uses_.erase(display);
         return EglError("eglInitialize");
       }
+      use.initialised = true;
     }
-    ++users;
+    ++use.holders;
     return absl::OkStatus();
+  }
+  // `display` has given out a usable context: it is never terminated from now on.
+  void Keep(EGLDisplay display) {
+    absl::MutexLock lock(&mu_);
+    auto it = uses_.find(display);
+    if (it != uses_.end()) it->second.keep = true;
   }
   void Release(EGLDisplay display) {
     absl::MutexLock lock(&mu_);
-    auto it = users_.find(display);
-    if (it == users_.end()) return;
-    if (--it->second == 0) {
+    auto it = uses_.find(display);
+    if (it == uses_.end() || it->second.holders == 0) return;
+    if (--it->second.holders == 0 && !it->second.keep) {
       eglTerminate(display);
-      users_.erase(it);
+      uses_.erase(it);
     }
   }
 
  private:
+  struct Use {
+    int holders = 0;  // Acquire calls not yet released
+    bool initialised = false;
+    bool keep = false;
+  };
   absl::Mutex mu_;
-  std::map<EGLDisplay, int> users_ ABSL_GUARDED_BY(mu_);
+  std::map<EGLDisplay, Use> uses_ ABSL_GUARDED_BY(mu_);
 };
 
 template <typename F>
@@ -287,6 +305,7 @@ absl::StatusOr<std::unique_ptr<EglContext>> EglContext::Create(const EglOptions&
       callback(PrintDebugMessage, nullptr);
     }
 #endif
+    DisplayRegistry::Get().Keep(candidate.display);
     return out;
   }
   return absl::UnavailableError(absl::StrCat("no usable EGL device with OpenGL ES 3.1: ",

@@ -16,8 +16,10 @@
 // each one answered, EGL errors by name); Unavailable also when the context lacks the compute
 // limits asked for in EglOptions::compute; InvalidArgument for a malformed SMOKE_GPU_DEVICE.
 // Thread-safety: a context is current on one thread at a time; callers call MakeCurrent() on the
-// thread that issues GL calls. Contexts on the same EGL display share it safely: the display is
-// terminated when its last context goes.
+// thread that issues GL calls. Contexts on the same EGL display share it safely. A display that
+// has given out a context stays initialised until the process exits (terminating it would make
+// Mesa unload and later reload its driver); one that gave none is terminated when Create is done
+// with it.
 #ifndef SMOKE_GL_EGL_CONTEXT_H_
 #define SMOKE_GL_EGL_CONTEXT_H_
 

@@ -6,10 +6,12 @@
 #   asan  AddressSanitizer + LeakSanitizer + UndefinedBehaviorSanitizer (UB aborts the test) in
 #         <repo>/build-asan; runs every test unless ctest arguments narrow it.
 #   tsan  ThreadSanitizer in <repo>/build-tsan; builds and runs only the suites labelled server,
-#         client, persistence and stress (where threads meet). Caveat: Debian's Abseil is not
-#         built with TSan, so TSan cannot see absl::Mutex and reports races on data that a
-#         mutex does guard; until an instrumented Abseil is used, read its reports by hand
-#         (tests/sanitizers/README.md). It is not part of scripts/test.sh.
+#         client, persistence and stress (where threads meet), and tsan (the check of what
+#         follows). Debian's Abseil is not built with TSan: every binary links
+#         tests/sanitizers/tsan_absl_annotations.cc first, which announces each absl::Mutex /
+#         CondVar / Notification operation to TSan (also those of gRPC, whose locks are
+#         absl::Mutex), so a report is a race to fix. scripts/test.sh runs it after the ASan
+#         stage; tests/sanitizers/README.md says what TSan still cannot see.
 #
 # Extra arguments go to ctest, e.g. `scripts/sanitize.sh asan -R Codec` or `-E Stability`.
 # The build uses -O1 -g1 with assertions on: a checking build, not a fast one.
@@ -47,8 +49,9 @@ case $kind in
   tsan)
     sanitize=thread
     default_build=$root/build-tsan
-    # The suites where threads meet: the server, its persistence and stress tests, the client.
-    ctest_filter=(-L '^(server|client|persistence|stress)$')
+    # The suites where threads meet: the server, its persistence and stress tests, the client;
+    # and the check of the Abseil annotations themselves (tsan_absl_annotations_test).
+    ctest_filter=(-L '^(server|client|persistence|stress|tsan)$')
     ;;
   *)
     echo "sanitize.sh: unknown sanitizer '$kind' (expected asan or tsan)" >&2
@@ -63,10 +66,14 @@ jobs=${SMOKE_SANITIZE_JOBS:-$(nproc)}
 supp=$root/tests/sanitizers
 # Set before the build too: test discovery runs the instrumented test binaries. halt_on_error:
 # a report fails the test instead of scrolling by; GCC's runtimes symbolize the stacks.
+# ignore_noninstrumented_modules: what the uninstrumented Debian libraries (gRPC, protobuf,
+# Abseil) do through intercepted calls (malloc, free, memcpy, sendmsg) is not recorded, as their
+# own loads and stores are not: TSan would pair them with invisible lock-free handoffs inside
+# gRPC and report races there. Races between accesses of instrumented code are all reported.
 export ASAN_OPTIONS="detect_leaks=1:detect_stack_use_after_return=1:check_initialization_order=1:strict_init_order=1:halt_on_error=1${ASAN_OPTIONS:+:$ASAN_OPTIONS}"
 export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$supp/ubsan.supp${UBSAN_OPTIONS:+:$UBSAN_OPTIONS}"
-export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp${TSAN_OPTIONS:+:$TSAN_OPTIONS}"
+export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:ignore_noninstrumented_modules=1:suppressions=$supp/tsan.supp${TSAN_OPTIONS:+:$TSAN_OPTIONS}"
 
 start=$SECONDS
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
@@ -80,7 +87,7 @@ else
   # The test binaries of those suites and the binaries their scripts start.
   mapfile -t targets < <(cmake --build "$build" --target help |
     sed -n 's/^\([A-Za-z0-9_.-]*\): phony$/\1/p' |
-    grep -E '^(smoke_server_test|persistence_test|stress_test|scenario_cli_test|.*client.*_test|smoke-server|smoke-client|smoke-scenario)$' || true)
+    grep -E '^(smoke_server_test|persistence_test|stress_test|scenario_cli_test|.*client.*_test|tsan_absl_annotations_test|smoke-server|smoke-client|smoke-scenario|smoke_python_stubs)$' || true)
 fi
 echo "sanitize.sh: $kind build in $build (targets: ${targets[*]})" >&2
 nice -n 10 cmake --build "$build" -j "$jobs" --target "${targets[@]}"

@@ -3,12 +3,14 @@
 // (client/scenario_player.h) driven directly.
 #include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <memory>
-#include <regex>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
@@ -72,14 +74,35 @@ struct EventLine {
 };
 
 // "event N at T s: ..., applied at sim time T' s" (or "passed on the server at sim time").
+// Parsed by hand rather than with <regex>: GCC 12's <regex> trips -Wmaybe-uninitialized (a
+// false positive inside libstdc++) in the -O1 sanitizer builds, and -Werror makes that fatal.
+std::optional<EventLine> ParseEventLine(absl::string_view line) {
+  const size_t start = line.find("event ");
+  if (start == absl::string_view::npos) return std::nullopt;
+  line.remove_prefix(start + std::strlen("event "));
+  const size_t at = line.find(" at ");
+  const size_t colon = line.find(" s: ");
+  const size_t sim = line.rfind("at sim time ");
+  if (at == absl::string_view::npos || colon == absl::string_view::npos || colon < at ||
+      sim == absl::string_view::npos || sim < colon) {
+    return std::nullopt;
+  }
+  absl::string_view applied = line.substr(sim + std::strlen("at sim time "));
+  const size_t unit = applied.find(" s");
+  if (unit == absl::string_view::npos) return std::nullopt;
+  EventLine event;
+  if (!absl::SimpleAtoi(line.substr(0, at), &event.index) ||
+      !absl::SimpleAtod(line.substr(at + 4, colon - at - 4), &event.due_s) ||
+      !absl::SimpleAtod(applied.substr(0, unit), &event.applied_s)) {
+    return std::nullopt;
+  }
+  return event;
+}
+
 std::vector<EventLine> EventLines(const std::string& output) {
-  static const std::regex kLine(R"(event (\d+) at ([0-9.]+) s: .*at sim time ([0-9.]+) s)");
   std::vector<EventLine> lines;
   for (absl::string_view line : absl::StrSplit(output, '\n')) {
-    std::match_results<absl::string_view::const_iterator> m;
-    if (std::regex_search(line.begin(), line.end(), m, kLine)) {
-      lines.push_back({std::stoi(m[1]), std::stod(m[2]), std::stod(m[3])});
-    }
+    if (std::optional<EventLine> event = ParseEventLine(line)) lines.push_back(*event);
   }
   return lines;
 }
@@ -210,7 +233,8 @@ class ScenarioCliRun : public ::testing::Test {
   std::string scenario_file_;
 };
 
-void ExpectEveryEventOnceInOrder(const std::string& output, double max_late_s) {
+// Every event of PlaybackScenario once, in order, none before its time.
+void ExpectEveryEventOnceInOrder(const std::string& output) {
   const smoke::v1::Scenario scenario = PlaybackScenario();
   const std::vector<EventLine> lines = EventLines(output);
   ASSERT_EQ(lines.size(), static_cast<size_t>(scenario.events_size())) << output;
@@ -219,19 +243,23 @@ void ExpectEveryEventOnceInOrder(const std::string& output, double max_late_s) {
     EXPECT_EQ(lines[i].index, static_cast<int>(i)) << output;
     EXPECT_DOUBLE_EQ(lines[i].due_s, scenario.events(static_cast<int>(i)).time_s());
     EXPECT_GE(lines[i].applied_s, lines[i].due_s) << "event " << i << " early\n" << output;
-    EXPECT_LE(lines[i].applied_s, lines[i].due_s + max_late_s) << "event " << i << "\n" << output;
     EXPECT_GE(lines[i].applied_s, previous_s);
     previous_s = lines[i].applied_s;
+  }
+}
+
+// No event more than `max_late_s` of simulated time after its due time.
+void ExpectEveryEventWithin(const std::string& output, double max_late_s) {
+  for (const EventLine& line : EventLines(output)) {
+    EXPECT_LE(line.applied_s, line.due_s + max_late_s) << "event " << line.index << "\n"
+                                                       << output;
   }
 }
 
 TEST_F(ScenarioCliRun, ClientSidePlaysEveryEventOnceInOrderAtOrAfterItsTime) {
   const CommandResult result = RunTool(RunArgs("client-side", {}));
   ASSERT_EQ(result.exit_code, 0) << result.output;
-  // At time scale 10 a poll lands within a few wall milliseconds of the due time and the RPC
-  // takes a few more; 1.5 s of simulated time (150 ms of wall time) leaves room for a loaded
-  // machine.
-  ExpectEveryEventOnceInOrder(result.output, 1.5);
+  ExpectEveryEventOnceInOrder(result.output);
   EXPECT_THAT(result.output, HasSubstr("client-side playback"));
   EXPECT_THAT(result.output, HasSubstr("applied at sim time"));
   EXPECT_THAT(result.output, HasSubstr("done: 5 of 5 events played"));
@@ -246,11 +274,24 @@ TEST_F(ScenarioCliRun, ClientSidePlaysEveryEventOnceInOrderAtOrAfterItsTime) {
   EXPECT_TRUE(OpeningOpen(status, "door"));
 }
 
+// The timing half of the test above, on its own so that a sanitizer build, whose server cannot
+// step this room at 10x real time, can leave it out (tests/sanitizers/asan-exclude.txt).
+TEST_F(ScenarioCliRun, ClientSideAppliesEveryEventPromptlyAtTimeScale10) {
+  const CommandResult result = RunTool(RunArgs("client-side", {}));
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  ExpectEveryEventOnceInOrder(result.output);
+  // At time scale 10 a poll lands within a few wall milliseconds of the due time and the RPC
+  // takes a few more; 1.5 s of simulated time (150 ms of wall time) leaves room for a loaded
+  // machine.
+  ExpectEveryEventWithin(result.output, 1.5);
+}
+
 TEST_F(ScenarioCliRun, ServerSideHandsTheEventsToTheServer) {
   const CommandResult result = RunTool(RunArgs("server-side", {"--server_side", "--delete"}));
   ASSERT_EQ(result.exit_code, 0) << result.output;
   // Seen passed by the poll: within one poll interval (200 ms wall, 2 s simulated) at most.
-  ExpectEveryEventOnceInOrder(result.output, 2.0);
+  ExpectEveryEventOnceInOrder(result.output);
+  ExpectEveryEventWithin(result.output, 2.0);
   EXPECT_THAT(result.output, HasSubstr("server-side playback"));
   EXPECT_THAT(result.output, HasSubstr("passed on the server"));
   EXPECT_THAT(result.output, HasSubstr("deleted room server-side"));

@@ -77,8 +77,15 @@ TEST(StreamTest, FiresAndOpeningsChangeTheStream) {
   ignite.set_fire("f1");
   smoke::v1::RoomStatus status;
   ASSERT_TRUE(stub->IgniteFire(Context().get(), ignite, &status).ok());
-  const size_t seen = sub.count();
-  ASSERT_TRUE(sub.WaitForFrames(seen + 10));
+  // Frames of ticks before the ignition may still be in flight to a slow reader (seen under
+  // TSan: 10 frames later still none burning): wait for one the room stepped after it.
+  bool stepped_after_ignition = false;
+  for (int i = 0; i < 400 && !stepped_after_ignition; ++i) {
+    ASSERT_TRUE(sub.WaitForFrames(sub.count() + 1));
+    stepped_after_ignition = sub.frames().back().frame().tick() > status.tick();
+  }
+  ASSERT_TRUE(stepped_after_ignition);
+  ASSERT_TRUE(sub.WaitForFrames(sub.count() + 10));
   const smoke::v1::FrameMetrics after = sub.frames().back().frame().metrics();
   EXPECT_TRUE(after.fires(0).burning());
   EXPECT_GT(after.particles().alive(), 0);
