@@ -117,16 +117,23 @@ std::vector<SweepConfig> SweepConfigs(bool full) {
     set(c);
     out.push_back(c);
   };
-  // One factor at a time, cheaper than the default.
-  for (double h : {0.25, 0.2}) with([h](SweepConfig& c) { c.cell_size_m = h; });
-  for (double dt : {0.1, 0.2}) with([dt](SweepConfig& c) { c.dt_s = dt; });
-  for (double rho : {4.0, 2.0}) with([rho](SweepConfig& c) { c.rho0 = rho; });
-  for (int levels : {2, 1}) with([levels](SweepConfig& c) { c.sample_levels = levels; });
-  // One factor at a time, finer (they cannot dominate the default, but show the front's slope).
-  with([](SweepConfig& c) { c.cell_size_m = 0.1; });
-  with([](SweepConfig& c) { c.dt_s = 0.025; });
-  with([](SweepConfig& c) { c.rho0 = 16; });
-  // A few combined cheap points.
+  // One factor at a time, cheaper than the default (cells that divide the 4 x 3 x 4 m room).
+  for (double f : {4.0 / 3.0, 2.0}) {
+    with([&](SweepConfig& c) { c.cell_size_m = d.cell_size_m * f; });
+  }
+  with([&](SweepConfig& c) { c.dt_s = 2.0 * d.dt_s; });
+  with([&](SweepConfig& c) { c.rho0 = 0.5 * d.rho0; });
+  if (d.sample_levels > 1) with([&](SweepConfig& c) { c.sample_levels = d.sample_levels - 1; });
+  // One factor at a time, finer (they cannot dominate the default by cost, but show the front's
+  // slope: a finer setting the default beats on error too means the default is not a
+  // compromise).
+  for (double f : {0.8, 0.5}) {
+    with([&](SweepConfig& c) { c.cell_size_m = d.cell_size_m * f; });
+  }
+  for (double f : {0.5, 0.25}) with([&](SweepConfig& c) { c.dt_s = d.dt_s * f; });
+  for (double f : {2.0, 4.0}) with([&](SweepConfig& c) { c.rho0 = d.rho0 * f; });
+  if (d.sample_levels < 3) with([&](SweepConfig& c) { c.sample_levels = d.sample_levels + 1; });
+  // A few combined points round it.
   auto add = [&](double h, double dt, double rho, int levels) {
     SweepConfig c = d;
     c.cell_size_m = h;
@@ -138,10 +145,9 @@ std::vector<SweepConfig> SweepConfigs(bool full) {
     }
     out.push_back(c);
   };
-  add(0.125, 0.1, 4, 3);
-  add(0.25, 0.1, 8, 3);
+  add(0.125, 0.05, 8, 3);  // the defaults before the calibration of this sweep
   add(0.2, 0.1, 4, 2);
-  add(0.25, 0.1, 4, 1);
+  add(0.25, 0.05, 8, 3);
   add(0.25, 0.2, 2, 1);
   if (full) {
     for (double h : {0.25, 0.2, 0.125, 0.1}) {

@@ -12,6 +12,7 @@
 #include "google/protobuf/text_format.h"
 #include "server/scenario/scenario_validator.h"
 #include "server/sim/cell_map.h"
+#include "server/sim/model_params.h"
 
 namespace smoke::bench {
 namespace {
@@ -61,7 +62,14 @@ bool SweepConfig::SameModel(const SweepConfig& other) const {
          sample_levels == other.sample_levels;
 }
 
-SweepConfig DefaultSweepConfig() { return SweepConfig(); }
+SweepConfig DefaultSweepConfig() {
+  const sim::ModelParams model;
+  SweepConfig c;
+  c.dt_s = model.dt_s;
+  c.rho0 = model.target_particles_per_cell;
+  c.sample_levels = model.sample_levels;
+  return c;
+}
 
 const char* BackendName(smoke::v1::Backend backend) {
   switch (backend) {

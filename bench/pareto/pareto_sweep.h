@@ -38,20 +38,20 @@ namespace smoke::bench {
 
 // The settings one sweep point varies; everything else keeps the scenario's value.
 struct SweepConfig {
-  double cell_size_m = 0.125;  // room.cell_size_m
-  double dt_s = 0.05;          // settings.dt_s
-  double rho0 = 8.0;           // settings.target_particles_per_cell
-  int sample_levels = 3;       // settings.sample_levels
+  double cell_size_m = 0.25;  // room.cell_size_m (the FDS scenarios' grid)
+  double dt_s = 0.1;          // settings.dt_s
+  double rho0 = 4.0;          // settings.target_particles_per_cell
+  int sample_levels = 2;      // settings.sample_levels
   smoke::v1::Backend backend = smoke::v1::BACKEND_CPU;
 
-  // "h=0.125 dt=0.05 rho0=8 L3 cpu".
+  // "h=0.25 dt=0.1 rho0=4 L2 cpu".
   std::string Label() const;
-  // A file-name-safe form of the model settings (not the backend): "h0.125_dt0.05_rho8_L3".
+  // A file-name-safe form of the model settings (not the backend): "h0.25_dt0.1_rho4_L2".
   std::string Key() const;
   bool SameModel(const SweepConfig& other) const;
 };
 
-// The model's defaults (scenario.proto, the sim's ModelParams) on the FDS mesh.
+// The model's defaults (scenario.proto, the sim's ModelParams) on the FDS scenarios' grid.
 SweepConfig DefaultSweepConfig();
 
 // "cpu", "reference", "gpu", "auto".

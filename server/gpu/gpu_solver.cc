@@ -356,7 +356,7 @@ class GlesSolver final : public GpuSolver {
     params_block_.rng_a = static_cast<uint32_t>(plan.step);
     for (const EmissionPlan::Burst& burst : plan.bursts) {
       if (burst.count == 0) continue;
-      params_block_.rng_b = burst.fire;
+      params_block_.rng_b = burst.stream;
       params_block_.emit_first_id = burst.first_id;
       params_block_.emit_x_m = burst.x_m;
       params_block_.emit_z_m = burst.z_m;

@@ -22,6 +22,14 @@ double PlumeMassFlowKgPerS(double qc_kw, double z_m) {
   return 0.071 * std::cbrt(qc_kw) * std::pow(z_m, 5.0 / 3.0) + 0.0018 * qc_kw;
 }
 
+double PlumeCentrelineVelocityMPerS(double qc_kw, double z_m) {
+  if (!(qc_kw > 0.0) || !(z_m > 0.0)) return std::isnan(qc_kw + z_m) ? qc_kw + z_m : 0.0;
+  constexpr double kGravityMPerS2 = 9.81;
+  const double rho_cp_t = AirDensityKgPerM3(kAmbientTemperatureK) * kAirSpecificHeatKjPerKgK *
+                          kAmbientTemperatureK;  // kJ/m^3, so Qc in kW gives m^3/s^3 below
+  return 3.4 * std::cbrt(kGravityMPerS2 / rho_cp_t) * std::cbrt(qc_kw) / std::cbrt(z_m);
+}
+
 double SmokeVolumeFlowM3PerS(double mass_flow_kg_per_s, double temperature_k,
                              double pressure_pa) {
   return mass_flow_kg_per_s / AirDensityKgPerM3(temperature_k, pressure_pa);

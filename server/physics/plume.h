@@ -48,6 +48,11 @@ double MeanFlameHeightM(double qc_kw);
 // z = L (0.00531 Qc below, 0.00536 Qc above); the function is not exactly continuous there.
 double PlumeMassFlowKgPerS(double qc_kw, double z_m);
 
+// Time-mean centreline velocity u0 = 3.4 (g / (cp rho_a T_a))^(1/3) Qc^(1/3) z^(-1/3) (m/s) of
+// the plume above the flame (Heskestad, SFPE Handbook ch. 13, with ambient air: 1.03 Qc^(1/3)
+// z^(-1/3); 3.7 m/s at 1.5 m for Qc = 70 kW). z from the fuel surface.
+double PlumeCentrelineVelocityMPerS(double qc_kw, double z_m);
+
 // Volume flow V = m / rho(T) (m^3/s) of a smoke mass flow at `temperature_k` (ideal gas,
 // molar mass of air, `pressure_pa`).
 double SmokeVolumeFlowM3PerS(double mass_flow_kg_per_s, double temperature_k,

@@ -183,9 +183,13 @@ class CpuSolver final : public Solver {
     float a1[3] = {0.0f, 0.0f, 0.0f};
     float den = 0.0f;
     for (int j = 0; j < n; ++j) {
-      const bool attract = f[j] >= 0.0f;
-      const float fb = f[j] * (attract ? tables_.attract_base[j] : tables_.repel_base[j]);
-      const float fs = f[j] * (attract ? tables_.attract_slope[j] : tables_.repel_slope[j]);
+      // f * (f >= 0 ? attract : repel), without a branch on the data (the sign of f changes
+      // from sample to sample, so a branch mispredicts about as often as not): one of the two
+      // parts is exactly zero.
+      const float pos = std::max(f[j], 0.0f);
+      const float neg = std::min(f[j], 0.0f);
+      const float fb = pos * tables_.attract_base[j] + neg * tables_.repel_base[j];
+      const float fs = pos * tables_.attract_slope[j] + neg * tables_.repel_slope[j];
       a0[0] += sx_[j] * fb, a0[1] += sy_[j] * fb, a0[2] += sz_[j] * fb;
       a1[0] += sx_[j] * fs, a1[1] += sy_[j] * fs, a1[2] += sz_[j] * fs;
       den += std::fabs(f[j]);

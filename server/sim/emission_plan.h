@@ -21,10 +21,15 @@
 
 namespace smoke::sim {
 
+inline constexpr uint32_t kPlumeStreamBit = 0x80000000u;
+
 struct EmissionPlan {
   // The particles one fire emits in the step.
   struct Burst {
-    uint32_t fire = 0;          // index of the fire in the scenario: the hash stream
+    uint32_t fire = 0;          // index of the fire in the scenario
+    // The counter hash's stream for the births' positions: the fire's index, with
+    // kPlumeStreamBit set for the second burst a fire may emit in one step (emitter.h).
+    uint32_t stream = 0;
     float x_m = 0.0f;           // burner centre
     float z_m = 0.0f;
     float base_y_m = 0.0f;      // bottom of the cell layer the burner stands on

@@ -38,14 +38,38 @@ void Emitter::Plan(uint64_t step, double dt_s, int64_t room_left, EmissionPlan* 
     burst.fire = static_cast<uint32_t>(f);
     burst.x_m = src.x_m;
     burst.z_m = src.z_m;
-    // The bottom half of the cell layer the burner stands on.
-    burst.base_y_m = std::floor(src.y_m / h) * h;
     burst.half_side_m = src.half_side_m;
-    burst.column_m = src.column_m;
-    burst.count = static_cast<uint32_t>(n);
-    burst.first_id = static_cast<uint32_t>(emitted_);
-    out->bursts.push_back(burst);
-    emitted_ += n;
+    // The bottom of the cell layer the burner stands on.
+    const float burner_cell_m = std::floor(src.y_m / h) * h;
+    const BirthSpread& spread = src.spread;
+    // The plume column's share, as the difference of floor(fraction * serial) at both ends of
+    // this step's serials: exact over time without a carry to keep, never more than n.
+    int64_t in_plume = 0;
+    if (spread.plume_fraction > 0.0 && spread.column_base_m >= static_cast<double>(h)) {
+      const double share = std::min(spread.plume_fraction, 1.0);
+      in_plume = static_cast<int64_t>(std::floor(share * static_cast<double>(emitted_ + n))) -
+                 static_cast<int64_t>(std::floor(share * static_cast<double>(emitted_)));
+      in_plume = std::clamp<int64_t>(in_plume, 0, n);
+    }
+    if (in_plume > 0) {
+      EmissionPlan::Burst plume = burst;
+      plume.stream = burst.fire | kPlumeStreamBit;
+      plume.base_y_m = burner_cell_m;
+      plume.column_m = static_cast<float>(spread.column_base_m) - 0.5f * h;
+      plume.count = static_cast<uint32_t>(in_plume);
+      plume.first_id = static_cast<uint32_t>(emitted_);
+      out->bursts.push_back(plume);
+      emitted_ += in_plume;
+    }
+    if (n > in_plume) {
+      burst.stream = burst.fire;
+      burst.base_y_m = burner_cell_m + static_cast<float>(spread.column_base_m);
+      burst.column_m = static_cast<float>(spread.column_m);
+      burst.count = static_cast<uint32_t>(n - in_plume);
+      burst.first_id = static_cast<uint32_t>(emitted_);
+      out->bursts.push_back(burst);
+      emitted_ += n - in_plume;
+    }
   }
 }
 
@@ -88,10 +112,11 @@ absl::Status Emitter::SetRate(absl::string_view fire, double particles_per_s) {
   return absl::OkStatus();
 }
 
-void Emitter::SetSource(size_t fire, double particles_per_s, bool burning, double column_m) {
+void Emitter::SetSource(size_t fire, double particles_per_s, bool burning,
+                        const BirthSpread& spread) {
   Source& src = sources_[fire];
   src.rate_per_s = std::min(particles_per_s, kMaxRatePerS);
-  src.column_m = static_cast<float>(column_m);
+  src.spread = spread;
   if (src.burning && !burning) src.carry = 0.0;
   src.burning = burning;
 }

@@ -27,6 +27,19 @@
 
 namespace smoke::sim {
 
+// Where a source's births go. The main burst spreads uniformly over
+// [b + column_base_m, b + column_base_m + h / 2 + column_m] above the bottom b of the burner's
+// cell layer (all zeros: on the burner); with plume_fraction > 0 and column_base_m >= h, that
+// share of the births goes to a second burst over the plume column below it,
+// [b, b + column_base_m). Every value finite and >= 0, column_base_m a multiple of h,
+// plume_fraction <= 1. A fire driven by its plume emits the smoke its plume delivers into the
+// layer: born in the layer above the interface, and partly in the column that carries it there.
+struct BirthSpread {
+  double column_m = 0.0;
+  double column_base_m = 0.0;
+  double plume_fraction = 0.0;
+};
+
 class Emitter {
  public:
   // The largest rate a source may have, particles/s: far above any budget's fill rate (1e8
@@ -55,10 +68,9 @@ class Emitter {
   // The same by the fire's index in the scenario, for a driver that sets every fire's rate each
   // step (fire physics): `particles_per_s` finite and >= 0, `fire` < the number of fires.
   // A rate above kMaxRatePerS is taken as kMaxRatePerS (a plume's volume flow in tiny cells can
-  // exceed it; the budget caps the room long before). `column_m` (finite, >= 0) spreads the births over that much plume column above the burner
-  // (emission_plan.h): a fire driven by its plume emits the smoke that the plume carries into
-  // the layer, so it is born where the plume meets the layer, not on the burner.
-  void SetSource(size_t fire, double particles_per_s, bool burning, double column_m = 0.0);
+  // exceed it; the budget caps the room long before). `spread` places the births (BirthSpread).
+  void SetSource(size_t fire, double particles_per_s, bool burning,
+                 const BirthSpread& spread = {});
 
   bool any_burning() const;
   // Fire `fire` (scenario index) is emitting, and at what rate (particles/s) when it does.
@@ -94,7 +106,7 @@ class Emitter {
     double rate_per_s;
     bool burning;
     double carry = 0.0;  // fractional particles owed
-    float column_m = 0.0f;  // birth column above the burner's half cell (SetSource)
+    BirthSpread spread = {};  // SetSource
   };
   absl::StatusOr<Source*> Find(absl::string_view name);
 

@@ -17,15 +17,15 @@ inline constexpr double kDefaultTurbulentDiffusivityM2PerS = 0.005;
 inline constexpr double kMaxTurbulentDiffusivityM2PerS = 1.0;
 
 struct ModelParams {
-  double dt_s = 0.05;
+  double dt_s = 0.1;
   double speed_scale_m_per_s = 0.6;
-  double target_particles_per_cell = 8.0;
+  double target_particles_per_cell = 4.0;
   double sigmoid_steepness = 3.0;
-  int sample_levels = 3;
+  int sample_levels = 2;
   int64_t particle_budget = 1'000'000;
   uint64_t seed = 1;
   smoke::v1::Backend backend = smoke::v1::BACKEND_AUTO;
-  double heat_decay_s = 20.0;
+  double heat_decay_s = 60.0;
   double thin_cooling_factor = 2.0;
   double rise_bias = 1.5;
   double sink_bias = 0.1;

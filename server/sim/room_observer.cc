@@ -25,11 +25,18 @@ size_t InteriorIndex(const CellMap& cells, int i, int j, int k) {
 RoomObserver::RoomObserver(const google::protobuf::RepeatedPtrField<smoke::v1::Probe>& probes,
                            const CellMap& cells)
     : cells_(cells) {
+  const double h = cells.cell_size_m();
   for (const smoke::v1::Probe& p : probes) {
+    // Cell-layer centres are at (j + 1/2) h; clamped to the room's rows.
+    const double row = std::clamp(p.position_m().y() / h - 0.5, 0.0, cells.ny() - 1.0);
+    const int below = static_cast<int>(std::floor(row));
     probes_.push_back(Probe{
         p.name(),
         cells.CellOf(static_cast<float>(p.position_m().x()), static_cast<float>(p.position_m().y()),
                      static_cast<float>(p.position_m().z())),
+        below,
+        std::min(below + 1, cells.ny() - 1),
+        row - below,
         p.has_visibility_factor() ? p.visibility_factor()
                                   : physics::VisibilityFactor(physics::SignKind::kLightReflecting),
         p.has_detector_obscuration_percent_per_m() ? p.detector_obscuration_percent_per_m()
@@ -115,16 +122,17 @@ absl::StatusOr<RoomObservation> RoomObserver::Observe(const Simulation& sim) {
   out.lower_temperature_c = zones.lower_k - kKelvinOffset;
 
   for (Probe& probe : probes_) {
-    double count_sum = 0.0;
-    double rise_sum = 0.0;
-    int block = 0;
-    for (int dk = -1; dk <= 1; ++dk) {
-      for (int dj = -1; dj <= 1; ++dj) {
+    // Mean count and temperature rise over the free cells of the 3x3 block round the probe's
+    // column in cell layer j; false when none of them is free.
+    auto layer_mean = [&](int j, double* count, double* rise) {
+      double count_sum = 0.0;
+      double rise_sum = 0.0;
+      int block = 0;
+      for (int dk = -1; dk <= 1; ++dk) {
         for (int di = -1; di <= 1; ++di) {
           const int i = probe.cell.i + di;
-          const int j = probe.cell.j + dj;
           const int k = probe.cell.k + dk;
-          if (i < 0 || j < 0 || k < 0 || i >= nx || j >= ny || k >= nz) continue;
+          if (i < 0 || k < 0 || i >= nx || k >= nz) continue;
           if (cells_.Type(cells_.Index(i, j, k)) != CellType::kFree) continue;
           const size_t m = InteriorIndex(cells_, i, j, k);
           count_sum += counts_[m];
@@ -132,13 +140,24 @@ absl::StatusOr<RoomObservation> RoomObserver::Observe(const Simulation& sim) {
           ++block;
         }
       }
-    }
+      if (block == 0) return false;
+      *count = count_sum / static_cast<double>(block);
+      *rise = rise_sum / static_cast<double>(block);
+      return true;
+    };
+    double count_below = 0.0, rise_below = 0.0, count_above = 0.0, rise_above = 0.0;
+    const bool has_below = layer_mean(probe.layer_below, &count_below, &rise_below);
+    const bool has_above = layer_mean(probe.layer_above, &count_above, &rise_above);
+    double w = probe.weight_above;
+    if (!has_above) w = 0.0;
+    if (!has_below) w = has_above ? 1.0 : 0.0;
+    const double count = (1.0 - w) * count_below + w * count_above;
+    const double rise = (1.0 - w) * rise_below + w * rise_above;
     ProbeObservation reading;
     reading.name = probe.name;
-    const double cells_in_block = static_cast<double>(std::max(block, 1));
-    reading.particles_per_cell = count_sum / cells_in_block;
+    reading.particles_per_cell = count;
     reading.soot_kg_m3 = reading.particles_per_cell * soot_per_count;
-    reading.temperature_c = kAmbientTemperatureC + rise_sum / cells_in_block;
+    reading.temperature_c = kAmbientTemperatureC + rise;
     const double extinction_per_m = physics::ExtinctionCoefficientPerM(reading.soot_kg_m3);
     reading.visibility_m =
         extinction_per_m > 0.0

@@ -23,8 +23,12 @@
 //     holds kLayerMinSootKgM3; 0 once even the lowest layer is above half;
 //   * layer_height_thermal_m / upper / lower temperature: Janssens-Tran (physics/two_zone.h) on
 //     the mean temperature profile;
-//   * a probe reads the mean over the free cells of the 3x3x3 block around its cell: at rho0 = 8
-//     a single cell's count has ~35 % Poisson noise, the block's ~7 %.
+//   * a probe reads, in each of the two cell layers whose centres bracket its height, the mean
+//     over the free cells of the 3x3 block round its column, and interpolates linearly between
+//     the two in height: the horizontal block damps the Poisson noise of single cells (~50 % at
+//     rho0 = 4, ~12 % over the 18 cells), the interpolation keeps the reading at the probe's
+//     height (a 3-cell tall block would read the smoke a cell above it: 0.25 m early on a
+//     0.25 m grid, where the layer's leading edge crosses head height).
 // Detector activation is latched: the first observation at or over the threshold gives its
 // time, so its resolution is the interval between observations.
 //
@@ -108,6 +112,11 @@ class RoomObserver {
   struct Probe {
     std::string name;
     CellCoord cell;
+    // The two cell layers whose centres bracket the probe's height (equal at the floor and
+    // ceiling rows) and the weight of the upper one.
+    int layer_below = 0;
+    int layer_above = 0;
+    double weight_above = 0.0;
     double visibility_factor;
     double detector_threshold_percent_per_m;
     std::optional<double> activated_s;

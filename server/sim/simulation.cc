@@ -33,6 +33,8 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(
     FireState state;
     state.name = fire.name();
     state.base_y_m = fire.position_m().y();
+    state.x_m = fire.position_m().x();
+    state.z_m = fire.position_m().z();
     state.spec = *std::move(spec);
     if (state.spec.has_value()) state.spec_recipe.base = fire.hrr();
     if (state.spec.has_value() && fire.ignited()) {
@@ -173,11 +175,10 @@ double Simulation::DriveFires() {
   const double t_mid = time_s() + 0.5 * params_.dt_s;
   const double h = cells_->cell_size_m();
   const double particles_per_m3 = params_.target_particles_per_cell / (h * h * h);
-  // The plume carries its smoke to the layer within a second or two, faster than the model's
-  // bias can lift particles (about 0.5 m/s): births spread over the plume column from the burner
-  // up to the interface (half a cell under the ceiling before a layer forms), so the ceiling
-  // layer forms as fast as the real one and no smoke pools round the burner.
-  const double column_top_m = std::min(interface_m_, h * cells_->ny() - 0.5 * h);
+  // The plume rises through the layer it feeds (it is hotter than the layer) and spreads under
+  // the ceiling, so its smoke joins the layer between the interface and the ceiling (PlumeBirths).
+  const double ceiling_m = h * cells_->ny();
+  const double layer_bottom_m = std::floor(std::min(interface_m_, ceiling_m - h) / h) * h;
   double soot_kg = 0.0;
   for (size_t f = 0; f < fires_.size(); ++f) {
     FireState& fire = fires_[f];
@@ -186,11 +187,41 @@ double Simulation::DriveFires() {
     fire.production = physics::PlumeSmokeProduction(fire.hrr_kw, fire.spec->fuel,
                                                     interface_m_ - fire.base_y_m);
     fire.rate_per_s = fire.production.volume_flow_m3_per_s * particles_per_m3;
-    emitter_->SetSource(f, fire.rate_per_s, fire.hrr_kw > 0.0,
-                        std::max(0.0, column_top_m - fire.base_y_m - 0.5 * h));
+    emitter_->SetSource(f, fire.rate_per_s, fire.hrr_kw > 0.0, PlumeBirths(fire, layer_bottom_m));
     soot_kg += fire.production.soot_kg_per_s * params_.dt_s;
   }
   return soot_kg;
+}
+
+BirthSpread Simulation::PlumeBirths(const FireState& fire, double layer_bottom_m) const {
+  const double h = cells_->cell_size_m();
+  const double ceiling_m = h * cells_->ny();
+  const double burner_cell_m = std::floor(fire.base_y_m / h) * h;
+  const double bottom_m = std::max(burner_cell_m, layer_bottom_m);
+  // Every cell from the burner up to the ceiling above the burner's centre must be free for the
+  // plume to reach the ceiling there; under an obstacle (a table over a fire) the smoke is born
+  // on the burner and finds its own way round.
+  for (double y = burner_cell_m + 0.5 * h; y < ceiling_m; y += h) {
+    if (cells_->TypeAt(static_cast<float>(fire.x_m), static_cast<float>(y),
+                       static_cast<float>(fire.z_m)) != CellType::kFree) {
+      return {};
+    }
+  }
+  BirthSpread spread;
+  // Births over the layer: from the interface's cell layer to the lower half of the top one
+  // (only the top layer before any layer has formed). Born below it, hot particles had to climb
+  // through the layer and packed it from below; born on the burner, smoke pooled round the fire.
+  spread.column_base_m = bottom_m - burner_cell_m;
+  spread.column_m = std::max(0.0, ceiling_m - h - bottom_m);
+  // The column below the interface holds the smoke in transit, which the plume carries up at
+  // its centreline velocity u0 (several m/s) while the model's particles rise at about the
+  // speed scale: a particle born there stays u0 / u times longer than the gas it stands for,
+  // so the column gets that much smaller a share of the births (0.16 for 100 kW under a 3 m
+  // ceiling) and holds as much smoke as the real plume. Without it no smoke rose from the fire.
+  const double mid_m = std::max(0.5 * h, 0.5 * spread.column_base_m);
+  const double u0 = physics::PlumeCentrelineVelocityMPerS(fire.production.convective_kw, mid_m);
+  if (u0 > 0.0) spread.plume_fraction = std::min(1.0, params_.speed_scale_m_per_s / u0);
+  return spread;
 }
 
 absl::Status Simulation::RefreshInterface() {

@@ -152,6 +152,7 @@ class Simulation {
   struct FireState {
     std::string name;
     double base_y_m = 0.0;
+    double x_m = 0.0, z_m = 0.0;  // burner centre
     std::optional<physics::FireSpec> spec;
     // The curve in force, in its own time (t - origin_s); nullopt until first ignited.
     std::optional<physics::HrrCurve> curve;
@@ -169,6 +170,10 @@ class Simulation {
   absl::StatusOr<FireState*> FindPhysical(absl::string_view fire, absl::string_view control);
   // Sets every physical fire's emission for the step that starts now; returns the soot made.
   double DriveFires();
+  // Where a plume-driven fire's births go (Emitter::SetSource): the layer from the interface's
+  // cell layer up to the ceiling, and the plume's share in the column below it; on the burner
+  // when a solid cell stands over it.
+  BirthSpread PlumeBirths(const FireState& fire, double layer_bottom_m) const;
   absl::Status RefreshInterface();
   // Splits every open side-wall opening into outflow above its neutral plane and inflow below.
   void SetNeutralPlanes();

@@ -48,6 +48,9 @@ smoke::v1::Scenario SmallScenario() {
   smoke::v1::SimSettings* settings = s.mutable_settings();
   settings->set_backend(smoke::v1::BACKEND_CPU);
   settings->set_seed(7);
+  // 20 steps per simulated second (the default is 10): the tests count ticks at this rate
+  // (10 Hz frames are every 2nd step, 5 Hz every 4th).
+  settings->set_dt_s(0.05);
   settings->set_particle_budget(50000);
   smoke::v1::Fire* f1 = s.add_fires();
   f1->set_name("f1");

@@ -46,7 +46,7 @@ TEST_F(EmitterTest, EmitsRateTimesDtOnTheBurnerWithSerialIds) {
 
 TEST_F(EmitterTest, ABirthColumnSpreadsTheBirthsUniformlyUpThePlume) {
   Emitter emitter(*cells_, 1, scenario_.fires());
-  emitter.SetSource(0, 20000.0, true, /*column_m=*/1.45);  // births over y in [0, 1.5)
+  emitter.SetSource(0, 20000.0, true, {.column_m = 1.45});  // births over y in [0, 1.5)
   ParticleSet out;
   emitter.Emit(0, 0.05, 1'000'000, &out);
   ASSERT_EQ(out.size(), 1000u);
@@ -67,6 +67,39 @@ TEST_F(EmitterTest, ABirthColumnSpreadsTheBirthsUniformlyUpThePlume) {
   emitter.Plan(1, 0.05, 1'000'000, &plan);
   ASSERT_EQ(plan.bursts.size(), 1u);
   EXPECT_EQ(plan.bursts[0].column_m, 1.45f);
+}
+
+// A layer burst above the interface and the plume's share in the column below it, from two
+// hash streams; the shares add up exactly over steps.
+TEST_F(EmitterTest, PlumeShareGoesToTheColumnBelowTheLayer) {
+  Emitter emitter(*cells_, 1, scenario_.fires());
+  // Layer from y = 1.0 (column_base 1.0) over [1.0, 1.5); a fifth of the births below it.
+  emitter.SetSource(0, 20000.0, true,
+                    {.column_m = 0.45, .column_base_m = 1.0, .plume_fraction = 0.2});
+  int64_t plume = 0, layer = 0;
+  for (uint64_t step = 0; step < 7; ++step) {
+    EmissionPlan plan;
+    emitter.Plan(step, 0.05, 1'000'000, &plan);
+    ASSERT_EQ(plan.bursts.size(), 2u);
+    const EmissionPlan::Burst& low = plan.bursts[0];
+    const EmissionPlan::Burst& high = plan.bursts[1];
+    EXPECT_EQ(low.fire, 0u);
+    EXPECT_EQ(high.fire, 0u);
+    EXPECT_EQ(low.stream, kPlumeStreamBit);
+    EXPECT_EQ(high.stream, 0u);
+    EXPECT_EQ(high.first_id, low.first_id + low.count);
+    ParticleSet out;
+    AppendBirths(plan, *cells_, &out);
+    for (size_t i = 0; i < out.size(); ++i) {
+      const bool in_low = i < low.count;
+      EXPECT_GE(out.y[i], in_low ? 0.0f : 1.0f) << i;
+      EXPECT_LT(out.y[i], in_low ? 1.0f : 1.5f) << i;
+    }
+    plume += low.count;
+    layer += high.count;
+  }
+  EXPECT_EQ(plume + layer, 7000);
+  EXPECT_EQ(plume, 1400);  // floor(0.2 * 7000): exact, no carry
 }
 
 TEST_F(EmitterTest, FractionsCarryOverSoTheLongRunRateIsExact) {

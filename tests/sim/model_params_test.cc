@@ -10,9 +10,10 @@ using ::smoke::testing::StatusIs;
 
 TEST(ModelParamsTest, UnsetFieldsTakeTheDocumentedDefaults) {
   SMOKE_ASSERT_OK_AND_ASSIGN(ModelParams p, ModelParams::FromSettings({}));
-  EXPECT_EQ(p.dt_s, 0.05);
-  EXPECT_EQ(p.target_particles_per_cell, 8.0);
-  EXPECT_EQ(p.sample_levels, 3);
+  EXPECT_EQ(p.dt_s, 0.1);
+  EXPECT_EQ(p.target_particles_per_cell, 4.0);
+  EXPECT_EQ(p.sample_levels, 2);
+  EXPECT_EQ(p.heat_decay_s, 60.0);
   EXPECT_EQ(p.particle_budget, 1'000'000);
   EXPECT_EQ(p.backend, smoke::v1::BACKEND_AUTO);
   EXPECT_EQ(p.bias_mode, BiasMode::kBuoyant);

@@ -39,8 +39,9 @@ TEST(ModelTablesTest, SolidSamplesReadFullOrTheLastFreeCellOnTheirWay) {
 
 TEST(ModelTablesTest, AttractionFallsMonotonicallyAndSteepnessSharpensIt) {
   ModelParams soft;
+  soft.target_particles_per_cell = 8.0;
   soft.sigmoid_steepness = 1.0;
-  ModelParams sharp;
+  ModelParams sharp = soft;
   sharp.sigmoid_steepness = 6.0;
   const ModelTables a = ModelTables::Build(soft);
   const ModelTables b = ModelTables::Build(sharp);

@@ -37,8 +37,10 @@ class SimulationTest : public ::testing::TestWithParam<smoke::v1::Backend> {};
 // The paper's headline behaviour: in a closed room with a fire the smoke reaches the ceiling
 // first, and the layer then descends, filling the room from the top down.
 TEST_P(SimulationTest, ClosedRoomFillsFromTheCeilingDown) {
+  // 750 particles/s fill the 6,000 cells to 2.5 particles per cell in 20 s: below the default
+  // rho0 of 4, so a layer and clearer air under it can both exist.
   SMOKE_ASSERT_OK_AND_ASSIGN(std::unique_ptr<Simulation> sim,
-                             Simulation::Create(SmallFireScenario(GetParam())));
+                             Simulation::Create(SmallFireScenario(GetParam(), 750.0)));
   const double h = sim->cells().cell_size_m();
   const double threshold = kLayerThresholdOfTarget * sim->params().target_particles_per_cell;
   auto mean = [](const std::vector<double>& p, size_t begin, size_t end) {
@@ -139,7 +141,7 @@ TEST_P(SimulationTest, QuietRoomSkipsTheSolver) {
   s.mutable_fires(0)->set_ignited(false);
   SMOKE_ASSERT_OK_AND_ASSIGN(std::unique_ptr<Simulation> sim, Simulation::Create(s));
   ASSERT_TRUE(sim->RunUntil(100.0).ok());
-  EXPECT_EQ(sim->step_index(), 2000u);
+  EXPECT_EQ(sim->step_index(), static_cast<uint64_t>(std::llround(100.0 / sim->params().dt_s)));
   EXPECT_EQ(sim->counters().alive, 0);
   EXPECT_THAT(sim->IgniteFire("nope"), StatusIs(absl::StatusCode::kNotFound, "nope"));
   EXPECT_THAT(sim->SetOpening("nope", true), StatusIs(absl::StatusCode::kNotFound, "nope"));

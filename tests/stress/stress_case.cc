@@ -146,8 +146,9 @@ void DrawSettings(Draw& d, uint64_t seed, smoke::v1::Backend backend,
                   const BackendBounds& bounds, double h, smoke::v1::SimSettings* s) {
   s->set_backend(backend);
   s->set_seed(seed);
-  const double dt = d.Chance(0.2) ? 0.05 : d.LogUniform(0.01, 1.0);
-  if (dt != 0.05 || d.Chance(0.5)) s->set_dt_s(dt);
+  const double default_dt = sim::ModelParams{}.dt_s;
+  const double dt = d.Chance(0.2) ? default_dt : d.LogUniform(0.01, 1.0);
+  if (dt != default_dt || d.Chance(0.5)) s->set_dt_s(dt);
   double diffusivity = sim::kDefaultTurbulentDiffusivityM2PerS;
   switch (d.Int(0, 2)) {
     case 0:
@@ -467,7 +468,7 @@ StressCase MakeStressCase(uint64_t seed) {
   if (!cells.ok()) return c;
   const int fires = d.Int(1, 3);
   for (int f = 0; f < fires; ++f) DrawFire(d, f, *cells, s.add_fires());
-  const double dt_s = s.settings().has_dt_s() ? s.settings().dt_s() : 0.05;
+  const double dt_s = s.settings().has_dt_s() ? s.settings().dt_s() : sim::ModelParams{}.dt_s;
   DrawEvents(d, c.steps * dt_s, &s);
   const int probes = d.Int(0, 3);
   for (int p = 0; p < probes; ++p) {

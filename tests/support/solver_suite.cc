@@ -325,10 +325,11 @@ TEST_P(SolverSuite, BirthsFillTheBurstsPlumeColumn) {
   ParticleSet now;
   ASSERT_TRUE(solver->ReadParticles(&now).ok());
   ASSERT_EQ(now.size(), 2000u);
-  // Placed by PlaceBirth on every backend; a step moves a particle by at most one cell.
+  // Placed by PlaceBirth on every backend; a step moves a particle by at most MaxStepCells.
+  const auto reach = static_cast<float>(ModelParams{}.MaxStepCells(0.1) * 0.1);
   int upper_half = 0;
   for (size_t i = 0; i < now.size(); ++i) {
-    EXPECT_LT(now.y[i], 1.5f + 0.1f);
+    EXPECT_LT(now.y[i], 1.5f + reach);
     upper_half += now.y[i] >= 0.75f;
   }
   EXPECT_GT(upper_half, 800);
