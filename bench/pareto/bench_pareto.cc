@@ -117,10 +117,9 @@ std::vector<SweepConfig> SweepConfigs(bool full) {
     set(c);
     out.push_back(c);
   };
-  // One factor at a time, cheaper than the default (cells that divide the 4 x 3 x 4 m room).
-  for (double f : {4.0 / 3.0, 2.0}) {
-    with([&](SweepConfig& c) { c.cell_size_m = d.cell_size_m * f; });
-  }
+  // One factor at a time, cheaper than the default. Not coarser cells: the reference room's
+  // 0.25 m leak then covers no cell centre of its wall (1/3 m and 1/2 m cells), which the
+  // scenario validator rejects.
   with([&](SweepConfig& c) { c.dt_s = 2.0 * d.dt_s; });
   with([&](SweepConfig& c) { c.rho0 = 0.5 * d.rho0; });
   if (d.sample_levels > 1) with([&](SweepConfig& c) { c.sample_levels = d.sample_levels - 1; });
