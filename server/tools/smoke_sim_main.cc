@@ -45,13 +45,17 @@ Example:
   smoke-sim --scenario scenarios/closed-room.textproto --duration_s 60 --out out/closed-room
 
 Outputs, in DIR:
-  layer.csv    time_s,particles,exited,layer_height_m: one row per sample. particles = alive in
-               the room, exited = left through openings so far, layer_height_m = height of the
-               smoke interface (the mean density per layer, scanned down from the ceiling, first
-               falls below half the target density rho0; the room height while no layer
-               reaches it).
-  profile.csv  time_s,y_m,particles_per_cell: one row per cell layer per sample; y_m is the
-               layer's cell-centre height, particles_per_cell its mean count per free cell.
+  layer.csv    one row per sample: time_s, particles (alive in the room), exited (left through
+               openings so far), layer_height_m (where the horizontally averaged soot profile,
+               scanned down from the ceiling, first falls below half its maximum; the room
+               height while no layer has formed), layer_height_thermal_m, upper_temperature_c,
+               lower_temperature_c (Janssens-Tran two-zone reduction of the temperature
+               profile, as FDS's LAYER HEIGHT), soot_in_room_kg, soot_exited_kg, then
+               <fire>_hrr_kw per fire and <probe>_soot_kg_m3, _visibility_m,
+               _optical_density_per_m, _temperature_c, _detector per probe (docs/physics.md).
+  profile.csv  time_s,y_m,particles_per_cell,soot_kg_m3,temperature_c: one row per cell layer
+               per sample; y_m is the layer's cell-centre height, the rest its means over the
+               free cells.
   profile.png  heat map of profile.csv: x = time (s, one column per sample, tick labels in
                seconds), y = height (m, floor at the bottom, ceiling at the top), colour =
                particles per cell (viridis, dark = 0, yellow = the run's maximum; colour bar
