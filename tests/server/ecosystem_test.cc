@@ -108,6 +108,15 @@ TEST(EcosystemTest, PrometheusMetricsCountFrames) {
     Subscriber b(*stub, SubscribeRequest("r", {smoke::v1::CHANNEL_GRID}, 20.0));
     ASSERT_TRUE(a.WaitForFrames(10));
     ASSERT_TRUE(b.WaitForFrames(10));
+    // Counters at a point where both subscribers are streaming (the first may have had frames
+    // to itself before the second joined, each encoded for one), then ten frames later.
+    auto value_in = [](const std::string& text, const std::string& name) {
+      const size_t at = text.find("\n" + name + " ");
+      return at == std::string::npos ? -1.0 : std::stod(text.substr(at + name.size() + 2));
+    };
+    const std::string before = HttpGet(server.server().metrics_port(), "/metrics");
+    ASSERT_TRUE(a.WaitForFrames(a.frames().size() + 10));
+    ASSERT_TRUE(b.WaitForFrames(b.frames().size() + 10));
     const std::string text = HttpGet(server.server().metrics_port(), "/metrics");
     EXPECT_THAT(text, HasSubstr("HTTP/1.0 200 OK"));
     EXPECT_THAT(text, HasSubstr("text/plain; version=0.0.4"));
@@ -115,13 +124,13 @@ TEST(EcosystemTest, PrometheusMetricsCountFrames) {
     EXPECT_THAT(text, HasSubstr("\nsmoke_subscribers 2\n"));
     EXPECT_THAT(text, HasSubstr("smoke_step_seconds_bucket{le=\"+Inf\"}"));
     EXPECT_THAT(text, HasSubstr("smoke_encode_seconds_count"));
-    // Two subscribers, one setting: about twice as many frames sent as encoded.
-    auto value = [&text](const std::string& name) {
-      const size_t at = text.find("\n" + name + " ");
-      return at == std::string::npos ? -1.0 : std::stod(text.substr(at + name.size() + 2));
+    // Two subscribers, one setting: about twice as many frames sent as encoded meanwhile.
+    auto grew = [&](const std::string& name) {
+      return value_in(text, name) - value_in(before, name);
     };
-    EXPECT_GT(value("smoke_frames_sent_total"), 1.5 * value("smoke_frames_encoded_total"));
-    EXPECT_GT(value("smoke_bytes_sent_total"), 0.0);
+    EXPECT_GT(grew("smoke_frames_encoded_total"), 0.0);
+    EXPECT_GT(grew("smoke_frames_sent_total"), 1.5 * grew("smoke_frames_encoded_total"));
+    EXPECT_GT(value_in(text, "smoke_bytes_sent_total"), 0.0);
   }
   EXPECT_THAT(HttpGet(server.server().metrics_port(), "/other"), HasSubstr("404"));
 }
