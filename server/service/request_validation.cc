@@ -83,6 +83,23 @@ absl::StatusOr<smoke::v1::Scenario> ScenarioFromRequest(
     default:
       return Invalid("source", "set scenario or room");
   }
+  // The cell limit first: it is cheap, and the full validation of a room far over it (solids,
+  // openings and fires placed on its grid) is the expensive part of a request to refuse. Only a
+  // room whose size and cell size are finite and positive has a cell count; the validation
+  // below gives the precise error for the others.
+  const smoke::v1::Room& room = scenario.room();
+  const bool sized = room.cell_size_m() > 0.0 && std::isfinite(room.cell_size_m()) &&
+                     room.size_m().x() > 0.0 && std::isfinite(room.size_m().x()) &&
+                     room.size_m().y() > 0.0 && std::isfinite(room.size_m().y()) &&
+                     room.size_m().z() > 0.0 && std::isfinite(room.size_m().z());
+  if (sized) {
+    const double cells = static_cast<double>(RoomSimulation::CellsOf(room));
+    if (cells > static_cast<double>(limits.max_cells_per_room)) {
+      return absl::ResourceExhaustedError(absl::StrCat(
+          prefix, "room: ", cells, " grid cells is over this server's per-room limit of ",
+          limits.max_cells_per_room, " (--max_cells_per_room)"));
+    }
+  }
   if (absl::Status s = scenario::ValidateScenario(scenario); !s.ok()) {
     return absl::InvalidArgumentError(absl::StrCat(prefix, s.message()));
   }
@@ -91,12 +108,6 @@ absl::StatusOr<smoke::v1::Scenario> ScenarioFromRequest(
         !s.ok()) {
       return s;
     }
-  }
-  const int64_t cells = RoomSimulation::CellsOf(scenario.room());
-  if (cells > limits.max_cells_per_room) {
-    return absl::ResourceExhaustedError(
-        absl::StrCat(prefix, "room: ", cells, " grid cells is over this server's per-room limit of ",
-                     limits.max_cells_per_room, " (--max_cells_per_room)"));
   }
   smoke::v1::SimSettings* settings = scenario.mutable_settings();
   if (!settings->has_particle_budget()) {

@@ -103,9 +103,12 @@ absl::StatusOr<std::unique_ptr<RoomSimulation>> RoomSimulation::Create(
 
 int64_t RoomSimulation::CellsOf(const smoke::v1::Room& room) {
   const double h = room.cell_size_m();
-  return static_cast<int64_t>(sim::CellMap::CellsAlong(room.size_m().x(), h) *
-                              sim::CellMap::CellsAlong(room.size_m().y(), h) *
-                              sim::CellMap::CellsAlong(room.size_m().z(), h));
+  const double cells = sim::CellMap::CellsAlong(room.size_m().x(), h) *
+                       sim::CellMap::CellsAlong(room.size_m().y(), h) *
+                       sim::CellMap::CellsAlong(room.size_m().z(), h);
+  // Saturates (a finite room with a tiny cell can count past int64) rather than overflow.
+  constexpr double kMost = 9.0e18;
+  return !(cells < kMost) ? static_cast<int64_t>(kMost) : static_cast<int64_t>(cells);
 }
 
 absl::StatusOr<std::unique_ptr<RoomSimulation>> RoomSimulation::Restore(

@@ -62,7 +62,8 @@ class RoomSimulation {
   // particles back (errors: the solver's).
   absl::Status SaveState(smoke::v1::SavedSimulation* out) const;
   ~RoomSimulation();
-  // Interior cells of a validated room's grid (before anything is allocated).
+  // Interior cells of a room's grid (before anything is allocated); meaningful for a finite,
+  // positive size and cell size, saturating at 9e18 cells.
   static int64_t CellsOf(const smoke::v1::Room& room);
 
   // Advances one dt. Errors: the solver's (Unavailable for a lost GPU).

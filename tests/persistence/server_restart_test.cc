@@ -227,6 +227,7 @@ TEST(PersistenceServerRestartTest, RoomSurvivesSigkillAndPlaybackGoesOn) {
   double last_seen_s = 0.0;
   for (const auto& s : subscriber.seen()) last_seen_s = std::max(last_seen_s, s.time_s);
 
+  const absl::Time restart = absl::Now();
   ServerProcess second(absl::StrCat("127.0.0.1:", first->port()), state_dir, log);
   ASSERT_EQ(second.address(), address) << ReadLog(log);
   ASSERT_TRUE(subscriber.WaitFor(
@@ -244,7 +245,11 @@ TEST(PersistenceServerRestartTest, RoomSurvivesSigkillAndPlaybackGoesOn) {
   std::fprintf(stderr, "last frame before SIGKILL at %.2f s, first after the restart at %.2f s\n",
                last_seen_s, resumed_s);
   EXPECT_GE(resumed_s, last_seen_s - 1.0) << "more than 1 s of simulated time lost";
-  EXPECT_LT(resumed_s, last_seen_s + 2.0) << "the room jumped ahead";
+  // At time scale 1 the restored room steps at most as long as the restart took before the
+  // first frame reached the subscriber (a sanitized build starts the process more slowly).
+  const double restart_wall_s = absl::ToDoubleSeconds(absl::Now() - restart);
+  EXPECT_LT(resumed_s, last_seen_s + 1.0 + restart_wall_s)
+      << "the room jumped ahead (restart took " << restart_wall_s << " s)";
   // The events due after the kill still happen.
   ASSERT_TRUE(subscriber.WaitFor(
       [](const auto& seen) { return !seen.empty() && seen.back().time_s >= 6.0; },

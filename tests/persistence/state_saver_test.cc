@@ -5,12 +5,14 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <memory>
 #include <string>
 
 #include "absl/time/clock.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "server/service/room.h"
 #include "server/service/smoke_server.h"
 #include "server/service/state_store.h"
 #include "tests/server/test_server.h"
@@ -94,16 +96,25 @@ TEST(PersistenceServerTest, RoomComesBackAfterAGracefulShutdown) {
   ASSERT_THAT(saved.status(), IsOk());
   const uint64_t saved_step = saved->simulation().step();
   EXPECT_GE(saved_step, before.tick());
+  const absl::Time restart = absl::Now();
   TestServer again(Options(dir.path()));
   auto stub = again.Stub();
   smoke::v1::ListRoomsResponse list;
   ASSERT_TRUE(stub->ListRooms(Context().get(), smoke::v1::ListRoomsRequest(), &list).ok());
   ASSERT_EQ(list.rooms_size(), 2);
   const smoke::v1::RoomStatus after = Status(*stub, "kept");
-  // From the instant of the final save on (it ran after the last step); at 4x, the 0.5 s
-  // the test may take to get here are 2 simulated seconds (40 steps).
+  // From the instant of the final save on (it ran after the last step), and no further than
+  // the restored room can have stepped since the restart began: time scale x wall time / dt,
+  // plus one tick's catch-up. The bound follows the wall clock, so a slow (sanitized) build
+  // that takes longer to get here still checks that the room resumed from the saved step.
+  const double wall_s = absl::ToDoubleSeconds(absl::Now() - restart);
+  const double step_s = SmallScenario().settings().dt_s();
+  ASSERT_GT(step_s, 0.0);
+  const uint64_t steps_since_restart =
+      static_cast<uint64_t>(std::ceil(after.time_scale() * wall_s / step_s)) +
+      Room::kMaxStepsPerTick;
   EXPECT_GE(after.tick(), saved_step);
-  EXPECT_LE(after.tick(), saved_step + 40);
+  EXPECT_LE(after.tick(), saved_step + steps_since_restart) << "wall " << wall_s << " s";
   EXPECT_EQ(after.time_scale(), 4.0);
   EXPECT_FALSE(after.paused());
   EXPECT_GE(after.particles().emitted(), before.particles().emitted());

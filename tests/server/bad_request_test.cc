@@ -160,6 +160,15 @@ std::vector<BadRequest> Table() {
          });
        },
        grpc::StatusCode::RESOURCE_EXHAUSTED, "--max_cells_per_room"},
+      {"CreateCellsPastInt64",  // counted without overflow, refused before any validation
+       [](Stub& s) {
+         return Create(s, [](CR* r) {
+           smoke::v1::Room* room = r->mutable_scenario()->mutable_room();
+           room->mutable_size_m()->set_x(1e300);
+           room->set_cell_size_m(1e-300);
+         });
+       },
+       grpc::StatusCode::RESOURCE_EXHAUSTED, "9e+18 grid cells"},
       {"CreateExistingRoom", [](Stub& s) { return Create(s, [](CR* r) { r->set_room_id("r"); }); },
        grpc::StatusCode::ALREADY_EXISTS, "room_id: room \"r\" already exists"},
       {"GetUnknownRoom",
