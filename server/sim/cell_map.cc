@@ -105,9 +105,13 @@ absl::StatusOr<CellMap> CellMap::Build(const smoke::v1::Room& room) {
     cells_of.normal_axis = normal_axis;
     cells_of.outward = outward;
     if (v_axis == 1) {
-      // The interior cells in front of the opening, kOutflowDepthM deep (at least one row).
+      // The interior cells in front of the opening, kOutflowDepthOfWidth of its width deep (at
+      // least one row).
+      const double width_m = std::clamp(op.u_max_m() - op.u_min_m(), 0.0,
+                                        n[u_axis] * static_cast<double>(map.cell_size_m_));
       const int depth = std::max(
-          1, static_cast<int>(std::lround(kOutflowDepthM / static_cast<double>(map.cell_size_m_))));
+          1, static_cast<int>(std::lround(kOutflowDepthOfWidth * width_m /
+                                          static_cast<double>(map.cell_size_m_))));
       for (size_t w = 0; w < cells_of.wall_cells.size(); ++w) {
         CellCoord wc = map.CoordOf(cells_of.wall_cells[w]);
         int c[3] = {wc.i, wc.j, wc.k};

@@ -110,10 +110,12 @@ class CellMap {
   // Above the plane the hot layer is pushed out by its buoyancy, faster than the model's own
   // spreading would carry it: the orifice velocity of a vent flow (Emmons, SFPE Handbook),
   //   v(y) = Cd sqrt(2 g (y - N) (1 - Ta / Tu)),  Cd = kDischargeCoefficient,
-  // with `upper_over_ambient` = Tu / Ta (> 1; 1 or less: no push). The free cells within
-  // kOutflowDepthM in front of the open part carry v as an outward velocity, which every solver
-  // adds to the moves of the particles there (OutflowVelocity). Bumps version() when a cell
-  // changes type or a velocity changes.
+  // with `upper_over_ambient` = Tu / Ta (> 1; 1 or less: no push). The free cells in front of the
+  // open part, as deep as kOutflowDepthOfWidth times the opening's width (at least one row),
+  // carry v as an outward velocity, which every solver adds to the moves of the particles there
+  // (OutflowVelocity): the flow into an opening converges over a distance of the order of its
+  // half-width, so the layer is drawn out of that region, not only from the row at the wall.
+  // Bumps version() when a cell changes type or a velocity changes.
   struct OpeningGeometry {
     std::string name;
     bool side_wall = false;  // in a wall whose v axis is the height
@@ -124,7 +126,7 @@ class CellMap {
   const std::vector<OpeningGeometry>& openings() const { return geometry_; }
   void SetNeutralPlane(size_t index, double neutral_plane_m, double upper_over_ambient = 1.0);
   static constexpr double kDischargeCoefficient = 0.7;
-  static constexpr double kOutflowDepthM = 0.25;
+  static constexpr double kOutflowDepthOfWidth = 0.5;
   // Whether any cell can carry an outflow velocity (the room has a side-wall opening).
   bool has_outflow() const { return !outflow_.empty(); }
   // The outflow velocity of a padded cell, m/s per axis (x, y, z); all 0 away from openings.
@@ -146,7 +148,7 @@ class CellMap {
     double upper_over_ambient = 1.0;  // Tu / Ta of the outflow
     int normal_axis = 0;              // the wall's normal axis and outward sign
     int outward = 0;
-    std::vector<int64_t> front_cells;  // interior cells within kOutflowDepthM of the opening
+    std::vector<int64_t> front_cells;  // interior cells in front of the opening (see above)
     std::vector<int> front_cell_y;     // each one's y index
   };
 

@@ -125,11 +125,11 @@ TEST(CellMapTest, HotSmokeFlowsOutAboveTheNeutralPlaneAtTheOrificeVelocity) {
   const uint64_t version = map.version();
   map.SetNeutralPlane(0, 1.0, 1.2);  // Tu = 1.2 Ta
   EXPECT_GT(map.version(), version);
-  // Row 12 (centre 1.5625 m) in front of the door, two rows (0.25 m) deep: +x, outward.
+  // Row 12 (centre 1.5625 m) in front of the door, half its width deep (0.4375 m: four rows of
+  // 0.125 m, rounded): +x, outward.
   const double expected = 0.7 * std::sqrt(2.0 * 9.81 * 0.5625 * (1.0 - 1.0 / 1.2));
-  EXPECT_NEAR(vx(31, 12, 16), expected, 1e-6);
-  EXPECT_NEAR(vx(30, 12, 16), expected, 1e-6);
-  EXPECT_EQ(vx(29, 12, 16), 0.0f) << "beyond the outflow depth";
+  for (int i = 28; i <= 31; ++i) EXPECT_NEAR(vx(i, 12, 16), expected, 1e-6) << "i " << i;
+  EXPECT_EQ(vx(27, 12, 16), 0.0f) << "beyond the outflow depth";
   EXPECT_EQ(map.OutflowVelocity(map.Index(31, 12, 16))[1], 0.0f);
   EXPECT_EQ(map.OutflowVelocity(map.Index(31, 12, 16))[2], 0.0f);
   EXPECT_EQ(vx(31, 6, 16), 0.0f) << "below the plane: inflow, no push";
@@ -147,6 +147,18 @@ TEST(CellMapTest, HotSmokeFlowsOutAboveTheNeutralPlaneAtTheOrificeVelocity) {
   EXPECT_EQ(map.OutflowVelocity(map.Index(12, 12, 0))[2], 0.0f);
   ASSERT_THAT(map.SetOpening("window", true), IsOk());
   EXPECT_LT(map.OutflowVelocity(map.Index(12, 12, 0))[2], 0.0f);
+  // The 1 m window draws from 0.5 m deep (four rows), the depth following its own width.
+  EXPECT_LT(map.OutflowVelocity(map.Index(12, 12, 3))[2], 0.0f);
+  EXPECT_EQ(map.OutflowVelocity(map.Index(12, 12, 4))[2], 0.0f);
+}
+
+TEST(CellMapTest, ANarrowOpeningDrawsFromOneRowAtLeast) {
+  smoke::v1::Room room = MakeRoom(2.0, 2.0, 2.0, 0.25);
+  AddOpening(&room, "slot", smoke::v1::WALL_X_MIN, 0.75, 1.0, 1.0, 2.0, true);  // one cell wide
+  SMOKE_ASSERT_OK_AND_ASSIGN(CellMap map, CellMap::Build(room));
+  map.SetNeutralPlane(0, 1.0, 1.2);
+  EXPECT_LT(map.OutflowVelocity(map.Index(0, 6, 3))[0], 0.0f) << "the row at the wall";
+  EXPECT_EQ(map.OutflowVelocity(map.Index(1, 6, 3))[0], 0.0f) << "0.125 m rounds to that row";
 }
 
 TEST(CellMapTest, CeilingVentUsesXAndZ) {
