@@ -16,4 +16,4 @@ target_include_directories(smoke_codec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_compile_features(smoke_codec PUBLIC cxx_std_20)
 target_link_libraries(smoke_codec
   PUBLIC smoke_proto absl::status absl::statusor absl::strings absl::span
-  PRIVATE smoke_warnings PkgConfig::ZSTD)
+  PRIVATE smoke_rng smoke_warnings PkgConfig::ZSTD)

@@ -10,6 +10,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "codec/byte_io.h"
+#include "rng/turbulent_kick.h"
 
 namespace smoke::codec {
 namespace {
@@ -87,6 +88,54 @@ uint8_t UnZigZagByte(uint8_t code) {
 
 double StepOf(const AxisBox& b, size_t axis, uint32_t qmax) {
   return (b.max_m[axis] - b.min_m[axis]) / static_cast<double>(qmax);
+}
+
+// Whether a delta against a keyframe of `key_count` particles may use the kick from keyframe
+// moves `from` to `to`: a positive amplitude, and at most kMaxKickDraws draws to sum them all.
+bool KickUsable(double amplitude_m, uint64_t from, uint64_t to, size_t key_count) {
+  return amplitude_m > 0.0 && to >= from &&
+         (key_count == 0 || (to - from) <= kMaxKickDraws / key_count);
+}
+
+// The lattice offsets the turbulent kick predicts for the kept keyframe particles: for each
+// kept[i], on axis a, the sum of its kicks over moves [keyframe's moves, to) in lattice steps,
+// rounded, into (*out)[3 i + a]. Encoder and decoder compute it alike (integer sums, then one
+// double product per value), so they agree on every machine. The sums are kept per keyframe
+// particle between calls (`sums`, up to move sums->moves), so a stream adds one move's draws
+// per frame, not every move since the keyframe; the caller checked KickUsable.
+void KickOffsets(uint64_t seed, double amplitude_m, uint64_t keyframe_moves, uint64_t to,
+                 const std::vector<uint32_t>& key_id, const std::vector<uint32_t>& kept,
+                 const AxisBox& bounds, const Steps& steps, KickSums* sums,
+                 std::vector<int64_t>* out) {
+  const size_t key_count = key_id.size();
+  if (!sums->valid || sums->seed != seed || sums->moves > to || sums->moves < keyframe_moves ||
+      sums->units.size() != 3 * key_count) {
+    sums->units.assign(3 * key_count, 0);
+    sums->moves = keyframe_moves;
+    sums->seed = seed;
+    sums->valid = true;
+  }
+  int64_t* units = sums->units.data();
+  for (; sums->moves < to; ++sums->moves) {
+    const uint32_t prefix = rng::KickPrefix(seed, sums->moves);
+    for (size_t k = 0; k < key_count; ++k) {
+      for (uint32_t a = 0; a < 3; ++a) units[3 * k + a] += rng::KickUnits(prefix, key_id[k], a);
+    }
+  }
+  std::array<double, 3> units_to_steps{};
+  for (size_t a = 0; a < 3; ++a) {
+    units_to_steps[a] = amplitude_m / rng::kKickUnitsPerAmplitude * static_cast<double>(steps[a]) /
+                        (bounds.max_m[a] - bounds.min_m[a]);
+  }
+  out->resize(3 * kept.size());
+  for (size_t i = 0; i < kept.size(); ++i) {
+    for (size_t a = 0; a < 3; ++a) {
+      // Bounded (and 0 where a degenerate box makes it infinite) so that adding it to a lattice
+      // position cannot overflow; such offsets only arise from hostile bytes.
+      const double v = static_cast<double>(units[3 * size_t{kept[i]} + a]) * units_to_steps[a];
+      (*out)[3 * i + a] = std::isfinite(v) ? std::llround(std::clamp(v, -1e12, 1e12)) : 0;
+    }
+  }
 }
 
 double MaxErrorOf(const AxisBox& b, const Steps& steps) {
@@ -295,8 +344,14 @@ absl::Status ParticleEncoder::Encode(const ParticleInput& input, uint64_t tick, 
   if (!BoxValid(input.bounds)) {
     return absl::InvalidArgumentError("particles.bounds: not min < max within +-1e6 m on every axis");
   }
+  if (!(input.kick.amplitude_m >= 0.0 && input.kick.amplitude_m <= kMaxKickAmplitudeM)) {
+    return absl::InvalidArgumentError(absl::StrCat("particles.kick.amplitude_m: ",
+                                                   input.kick.amplitude_m, " is not in [0, ",
+                                                   kMaxKickAmplitudeM, "]"));
+  }
   const bool has_soot = !input.soot_kg.empty();
   keyframe = keyframe || NeedsKeyframe(input);
+  bool kick_used = false;  // the delta's residuals are against the kick's prediction
 
   subset_.Select(input.id, options_.budget, &selected_);
   const size_t m = selected_.size();
@@ -369,14 +424,35 @@ absl::Status ParticleEncoder::Encode(const ParticleInput& input, uint64_t tick, 
       if (!kept) items_.push_back({Morton(qx_[j], qy_[j], qz_[j]), id_[j], static_cast<uint32_t>(j)});
     }
     uint8_t* mask = w.Extend((key_count + 7) / 8);
-    size_t kept = 0;
+    kept_.clear();
     for (size_t k = 0; k < key_count; ++k) {
       if (slot_[k] >= 0) {
         mask[k / 8] = static_cast<uint8_t>(mask[k / 8] | 1u << (k % 8));
-        ++kept;
+        kept_.push_back(static_cast<uint32_t>(k));
       }
     }
+    const size_t kept = kept_.size();
     ends_.push_back(w.size());
+    kick_used = options_.include_ids &&
+                KickUsable(input.kick.amplitude_m, keyframe_moves_, input.kick.moves, key_count);
+    if (kick_used) {
+      KickOffsets(input.kick.seed, input.kick.amplitude_m, keyframe_moves_, input.kick.moves,
+                  key_id_, kept_, input.bounds, steps, &kick_sums_, &kick_);
+      // The residuals (and their neighbour differences) must fit the residual planes; a
+      // prediction that far off (none seen) is dropped for this delta.
+      const std::array<const std::vector<uint32_t>*, 3> now = {&qx_, &qy_, &qz_};
+      const std::array<const std::vector<uint32_t>*, 3> then = {&key_qx_, &key_qy_, &key_qz_};
+      constexpr int64_t kMaxPredictedResidual = int64_t{1} << 21;
+      for (size_t i = 0; i < kept && kick_used; ++i) {
+        const size_t k = kept_[i];
+        for (size_t a = 0; a < 3; ++a) {
+          const int64_t r = int64_t{(*now[a])[static_cast<size_t>(slot_[k])]} -
+                            int64_t{(*then[a])[k]} - kick_[3 * i + a];
+          if (r < -kMaxPredictedResidual || r > kMaxPredictedResidual) kick_used = false;
+        }
+      }
+    }
+    if (!kick_used) kick_.assign(3 * kept, 0);
     // Residuals per axis: each either as is, or as the difference from the previous kept
     // particle's (its neighbour along the curve; smoke moves coherently), whichever looks
     // cheaper. Then one joint byte per particle for the three zigzag codes when each is below
@@ -393,9 +469,10 @@ absl::Status ParticleEncoder::Encode(const ParticleInput& input, uint64_t tick, 
       uint64_t diff_bits = 0;
       int64_t prev = 0;
       size_t at = 0;
-      for (size_t k = 0; k < key_count; ++k) {
-        if (slot_[k] < 0) continue;
-        const int64_t r = int64_t{(*cur[a])[static_cast<size_t>(slot_[k])]} - int64_t{(*key[a])[k]};
+      for (size_t i = 0; i < kept; ++i) {
+        const size_t k = kept_[i];
+        const int64_t r = int64_t{(*cur[a])[static_cast<size_t>(slot_[k])]} - int64_t{(*key[a])[k]} -
+                          kick_[3 * i + a];
         plain_bits += static_cast<uint64_t>(std::bit_width(ZigZagEncode(r)));
         diff_bits += static_cast<uint64_t>(std::bit_width(ZigZagEncode(r - prev)));
         prev = r;
@@ -482,6 +559,10 @@ absl::Status ParticleEncoder::Encode(const ParticleInput& input, uint64_t tick, 
   out->set_has_soot(has_soot);
   out->set_alive(n);
   out->set_weight(m > 0 ? static_cast<double>(n) / static_cast<double>(m) : 1.0);
+  out->set_moves(input.kick.moves);
+  out->set_kick_seed(input.kick.seed);
+  // A keyframe states the kick for the deltas to come; a delta only when it used it.
+  if (keyframe || kick_used) out->set_kick_amplitude_m(input.kick.amplitude_m);
   absl::Status s = compressor_.Compress(raw_, out->mutable_payload(), ends_);
   if (!s.ok()) return s;
 
@@ -491,6 +572,8 @@ absl::Status ParticleEncoder::Encode(const ParticleInput& input, uint64_t tick, 
     keyframe_tick_ = tick;
     keyframe_bounds_ = input.bounds;
     keyframe_soot_ = has_soot;
+    keyframe_moves_ = input.kick.moves;
+    kick_sums_.valid = false;
     key_qx_.resize(m);
     key_qy_.resize(m);
     key_qz_.resize(m);
@@ -568,6 +651,13 @@ absl::Status ParticleDecoder::Decode(const smoke::v1::EncodedParticles& msg, Dec
   const bool has_ids = msg.has_ids();
   const bool has_soot = msg.has_soot();
   const size_t key_count = key_qx_.size();
+  const bool v3 = msg.format_version() >= 3;
+  const double kick_amplitude_m = v3 ? msg.kick_amplitude_m() : 0.0;
+  if (!(kick_amplitude_m >= 0.0 && kick_amplitude_m <= kMaxKickAmplitudeM)) {
+    return absl::DataLossError(absl::StrCat("particles.kick_amplitude_m: ", kick_amplitude_m,
+                                            " is not in [0, ", kMaxKickAmplitudeM, "]"));
+  }
+  const uint64_t moves = v3 ? msg.moves() : 0;
   if (!msg.keyframe()) {
     if (!has_keyframe_ || keyframe_tick_ != msg.keyframe_tick()) {
       return absl::FailedPreconditionError(absl::StrCat(
@@ -660,6 +750,23 @@ absl::Status ParticleDecoder::Decode(const smoke::v1::EncodedParticles& msg, Dec
       return PayloadLoss("truncated in the heat changes");
     }
     if (has_soot && !r.ReadSpan(kept * 4, &soot)) return PayloadLoss("truncated in the soot changes");
+    // The kick's prediction, when the delta used it (it needs the ids to draw each kick).
+    kept_.clear();
+    for (size_t k = 0; k < key_count; ++k) {
+      if (mask[k / 8] >> (k % 8) & 1) kept_.push_back(static_cast<uint32_t>(k));
+    }
+    if (kick_amplitude_m > 0.0 && has_ids) {
+      if (!KickUsable(kick_amplitude_m, keyframe_moves_, moves, key_count)) {
+        return absl::DataLossError(absl::StrCat(
+            "particles.moves: ", moves, " from the keyframe's ", keyframe_moves_, " for ",
+            key_count, " particles is not a kick this decoder draws (before the keyframe, or "
+            "over ", kMaxKickDraws, " draws)"));
+      }
+      KickOffsets(msg.kick_seed(), kick_amplitude_m, keyframe_moves_, moves, key_id_, kept_,
+                  bounds, steps, &kick_sums_, &kick_);
+    } else {
+      kick_.assign(3 * kept, 0);
+    }
     const std::array<uint32_t*, 3> q = {qx_.data(), qy_.data(), qz_.data()};
     const std::array<const uint32_t*, 3> kq = {key_qx_.data(), key_qy_.data(), key_qz_.data()};
     const uint8_t* joint_data = joint_bytes.data();
@@ -682,7 +789,7 @@ absl::Status ParticleDecoder::Decode(const smoke::v1::EncodedParticles& msg, Dec
         int64_t res = ZigZagDecode(code[a]);
         if (mode[a] == kResidualNeighbour) res += prev[a];
         prev[a] = res;
-        const int64_t v = int64_t{kq[a][k]} + res;
+        const int64_t v = int64_t{kq[a][k]} + kick_[3 * at + a] + res;
         if (v < 0 || v > int64_t{steps[a]}) {
           return PayloadLoss(absl::StrCat("keyframe particle ", k, ": position outside ", bits, " bits"));
         }
@@ -733,10 +840,13 @@ absl::Status ParticleDecoder::Decode(const smoke::v1::EncodedParticles& msg, Dec
   out->weight = msg.weight();
   out->has_ids = has_ids;
   out->has_soot = has_soot;
+  out->moves = moves;
 
   if (msg.keyframe()) {
     has_keyframe_ = true;
     keyframe_tick_ = msg.keyframe_tick();
+    keyframe_moves_ = moves;
+    kick_sums_.valid = false;
     keyframe_bounds_ = bounds;
     keyframe_bits_ = bits;
     keyframe_steps_ = steps;

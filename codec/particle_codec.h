@@ -19,7 +19,10 @@
 // the gaps between successive curve positions; an in-between frame codes, for every keyframe
 // particle still sent, the change of its quantised position (one joint byte for the three axes
 // when all are small) and heat since the keyframe (exact integers, so nothing drifts), and the
-// particles new since the keyframe as a keyframe would. zstd on top of both.
+// particles new since the keyframe as a keyframe would. zstd on top of both. With ids and a
+// kick (ParticleInput::kick), a delta's position changes are less the kicks the particle took
+// since the keyframe, which any decoder reproduces from the seed and the move counters: what is
+// left is the particle's drift, a few lattice steps where the kick alone was ~3 cm a move.
 //
 // Budget. With a budget, a stable subset is sent (particle_subset.h) and every sent particle
 // stands for `weight` = alive / sent particles.
@@ -31,7 +34,7 @@
 // client match particles between a keyframe and its deltas.
 //
 // Errors (decoder): problems with the bytes are DataLoss naming the field or payload part; a
-// format_version other than 1 or 2 is Unimplemented; more particles than the decoder's limit is
+// format_version other than 1 to 3 is Unimplemented; more particles than the decoder's limit is
 // ResourceExhausted; a delta whose keyframe the decoder does not hold is FailedPrecondition
 // naming the keyframe tick it needs. Decode never reads out of bounds and allocates only within
 // its limits, whatever the input.
@@ -62,13 +65,18 @@ namespace smoke::codec {
 class ByteWriter;
 
 // Format 1: 2^position_bits - 1 steps per axis, 8-bit heat, one byte plane set per axis for the
-// residuals of a delta. Format 2 adds per-axis steps, heat_bits and joint residual bytes; the
-// encoder writes 2, the decoder reads both.
-inline constexpr int kParticleFormatVersion = 2;
+// residuals of a delta. Format 2 adds per-axis steps, heat_bits and joint residual bytes. Format
+// 3 adds the kick prediction (moves, kick_seed, kick_amplitude_m). The encoder writes 3, the
+// decoder reads all three.
+inline constexpr int kParticleFormatVersion = 3;
 inline constexpr int kMinPositionBits = 4;
 inline constexpr int kMaxPositionBits = 20;
 inline constexpr int64_t kMaxParticles = int64_t{1} << 24;  // per batch
 inline constexpr double kMaxBoundsM = 1e6;  // |coordinate| of the bounds
+inline constexpr double kMaxKickAmplitudeM = 1.0;
+// The most kick draws (kept particles x moves since the keyframe) a delta may ask a decoder for;
+// an encoder over it codes that delta without the prediction.
+inline constexpr uint64_t kMaxKickDraws = uint64_t{1} << 24;
 
 // Particles as the simulation reads them back (Solver::ReadParticles), borrowed for the call.
 struct ParticleInput {
@@ -79,6 +87,23 @@ struct ParticleInput {
   absl::Span<const float> heat;  // [0, 1]; clamped
   absl::Span<const uint32_t> id;  // stable, unique within the room
   absl::Span<const float> soot_kg;  // soot mass per particle; empty: not sent
+  // The turbulent kick the particles take each move (rng/turbulent_kick.h) and the move counter
+  // when they were read: with ids, deltas code each particle's move less its kicks since the
+  // keyframe. amplitude_m 0: no kick (deltas code the whole move).
+  struct Kick {
+    uint64_t seed = 0;
+    double amplitude_m = 0.0;  // [0, kMaxKickAmplitudeM]
+    uint64_t moves = 0;
+  } kick;
+};
+
+// The kicks summed so far per keyframe particle and axis (in rng::KickUnits), up to move
+// `moves`: encoder and decoder state, so that each frame adds only its own moves' draws.
+struct KickSums {
+  bool valid = false;
+  uint64_t seed = 0;
+  uint64_t moves = 0;
+  std::vector<int64_t> units;
 };
 
 struct ParticleEncoderOptions {
@@ -107,6 +132,7 @@ struct DecodedParticles {
   double weight = 1.0;  // particles each decoded one stands for
   bool has_ids = false;
   bool has_soot = false;
+  uint64_t moves = 0;  // the simulation's move counter at the batch (format 3; else 0)
   std::vector<float> x;  // metres
   std::vector<float> y;
   std::vector<float> z;
@@ -127,8 +153,9 @@ class ParticleEncoder {
   // Encodes `input` taken at `tick` into `*out` (overwritten): a keyframe when `keyframe` is
   // true or NeedsKeyframe(input), otherwise a delta against the last keyframe. InvalidArgument
   // ("particles.<field>: ...") when the arrays differ in length (soot_kg may be empty), hold
-  // more than 2^32 - 1 particles, or the bounds are not min < max within +-kMaxBoundsM or need
-  // more than kMaxPositionBits for max_position_error_m; more than
+  // more than 2^32 - 1 particles, the bounds are not min < max within +-kMaxBoundsM or need
+  // more than kMaxPositionBits for max_position_error_m, or the kick's amplitude is not in
+  // [0, kMaxKickAmplitudeM]; more than
   // kMaxParticles particles to send (no budget) is ResourceExhausted. On error the encoder's
   // keyframe is unchanged.
   absl::Status Encode(const ParticleInput& input, uint64_t tick, bool keyframe,
@@ -167,7 +194,11 @@ class ParticleEncoder {
   std::vector<uint32_t> qx_, qy_, qz_, soot_, id_;
   std::vector<uint8_t> heat_;
   std::vector<SortItem> items_;
+  uint64_t keyframe_moves_ = 0;
   std::vector<int64_t> slot_;  // per keyframe particle: index of the current particle, or -1
+  std::vector<uint32_t> kept_;  // keyframe indices of the kept particles, in order
+  std::vector<int64_t> kick_;  // per kept particle and axis: predicted lattice offset
+  KickSums kick_sums_;
   std::vector<uint32_t> planes_;
   std::vector<uint8_t> joint_;
   std::vector<uint8_t> heat_codes_;
@@ -203,8 +234,12 @@ class ParticleDecoder {
   uint32_t keyframe_heat_max_ = 0;
   bool keyframe_ids_ = false;
   bool keyframe_soot_ = false;
+  uint64_t keyframe_moves_ = 0;
   std::vector<uint32_t> key_qx_, key_qy_, key_qz_, key_soot_, key_id_;
   std::vector<uint8_t> key_heat_;
+  std::vector<uint32_t> kept_;  // a delta's kept keyframe indices
+  std::vector<int64_t> kick_;  // their predicted lattice offsets, 3 per particle
+  KickSums kick_sums_;
   // The batch being decoded, quantised (becomes the keyframe when it is one).
   std::vector<uint32_t> qx_, qy_, qz_, soot_, id_;
   std::vector<uint8_t> heat_;

@@ -80,6 +80,7 @@ struct RecordedFrame {
   double time_s = 0.0;
   std::vector<uint32_t> counts;
   smoke::sim::ParticleSet particles;
+  smoke::codec::ParticleInput::Kick kick;  // as the server sends it (frame_hub.cc)
 };
 
 struct Recording {
@@ -119,6 +120,9 @@ absl::StatusOr<Recording> Record(const std::string& name, const Flags& flags) {
     frame.time_s = sim.time_s();
     s = sim.solver().ReadDensity(&frame.counts);
     if (s.ok()) s = sim.solver().ReadParticles(&frame.particles);
+    frame.kick.seed = sim.params().seed;
+    frame.kick.amplitude_m = static_cast<double>(static_cast<float>(sim.params().TurbulentKickM()));
+    frame.kick.moves = sim.solver().counters().moves;
     if (!s.ok()) return s;
     rec.frames.push_back(std::move(frame));
   }
@@ -131,12 +135,13 @@ struct Setting {
   std::string name;
   Family family;
   FrameEncoderOptions options;
+  bool kick = true;  // pass the kick, so deltas code each move less it
 };
 
 std::vector<Setting> Settings(const Recording& rec) {
   std::vector<Setting> out;
   auto grid = [&](const std::string& name, int k, double fraction, int lod, bool roi) {
-    Setting s{name, Family::kGrid, {}};
+    Setting s{name, Family::kGrid, {}, true};
     s.options.keyframe_interval = k;
     s.options.grid.max_error_fraction = fraction;
     s.options.grid.lod = lod;
@@ -152,7 +157,7 @@ std::vector<Setting> Settings(const Recording& rec) {
   // float rounding of decoded positions inside the 1 cm target); heat with `heat_bits`.
   auto particles = [&](const std::string& name, Family family, int k, int bits, int heat_bits,
                        size_t budget, bool ids) {
-    Setting s{name, family, {}};
+    Setting s{name, family, {}, true};
     s.options.keyframe_interval = k;
     if (bits > 0) {
       s.options.particles.position_bits = bits;
@@ -183,6 +188,8 @@ std::vector<Setting> Settings(const Recording& rec) {
   particles("10k 1cm h5 K5", Family::kParticles, 5, 0, 5, 10000, true);
   particles("10k 1cm h5 K20", Family::kParticles, 20, 0, 5, 10000, true);
   particles("10k 1cm h5 noid K10", Family::kParticles, 10, 0, 5, 10000, false);
+  particles("10k 1cm h5 nokick K10", Family::kParticles, 10, 0, 5, 10000, true);
+  out.back().kick = false;
   particles("all 1cm h5 K10", Family::kParticles, 10, 0, 5, 0, true);
   auto frame = [&](const std::string& name, int k, int lod, int bits, int heat_bits,
                    size_t budget, bool ids) {
@@ -190,6 +197,8 @@ std::vector<Setting> Settings(const Recording& rec) {
     out.back().options.grid.lod = lod;
   };
   frame("target: grid+10k 1cm h5 K10", 10, 0, 0, 5, 10000, true);
+  frame("grid+10k 1cm h5 nokick K10", 10, 0, 0, 5, 10000, true);
+  out.back().kick = false;
   frame("grid+10k p8 h8 K10", 10, 0, 8, 8, 10000, true);
   frame("grid+10k 1cm h5 K5", 5, 0, 0, 5, 10000, true);
   frame("grid+10k 1cm h5 K20", 20, 0, 0, 5, 10000, true);
@@ -310,6 +319,7 @@ absl::Status EncodeAll(const Recording& rec, const Setting& setting, std::vector
     particles.z = in.particles.z;
     particles.heat = in.particles.heat;
     particles.id = in.particles.id;
+    if (setting.kick) particles.kick = in.kick;
     smoke::codec::FrameInput input;
     input.room_id = rec.scenario;
     input.tick = in.tick;

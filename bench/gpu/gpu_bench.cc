@@ -29,7 +29,7 @@
 #include "server/gpu/gpu_solver.h"
 #include "server/report/csv_writer.h"
 #include "server/sim/cell_map.h"
-#include "server/sim/counter_rng.h"
+#include "rng/counter_rng.h"
 #include "server/sim/model_params.h"
 #include "server/sim/solver.h"
 #include "smoke/v1/scenario.pb.h"
@@ -93,7 +93,7 @@ ParticleSet Fill(int64_t n, int side) {
   for (int64_t i = 0; i < n; ++i) {
     const auto id = static_cast<uint32_t>(i);
     auto u = [&](uint32_t draw) {
-      return 0.001f + 0.998f * smoke::sim::UnitFloat(smoke::sim::CounterHash(11, id, 0, draw));
+      return 0.001f + 0.998f * smoke::rng::UnitFloat(smoke::rng::CounterHash(11, id, 0, draw));
     };
     p.push_back(u(0) * width, y0 + u(1) * height, u(2) * width, u(3), id);
   }

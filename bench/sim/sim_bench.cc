@@ -40,7 +40,7 @@
 #include "benchmark/benchmark.h"
 #include "server/report/csv_writer.h"
 #include "server/sim/cell_map.h"
-#include "server/sim/counter_rng.h"
+#include "rng/counter_rng.h"
 #include "server/sim/model_params.h"
 #include "server/sim/particle_set.h"
 #include "server/sim/solver.h"
@@ -102,7 +102,7 @@ ParticleSet FillParticles(const CellMap& cells, const Grid& g, int64_t n) {
   for (int64_t p = 0; p < n; ++p) {
     const auto id = static_cast<uint32_t>(p);
     const auto draw = [&](uint32_t d) {
-      return smoke::sim::UnitFloat(smoke::sim::CounterHash(/*seed=*/7, 0, id, d));
+      return smoke::rng::UnitFloat(smoke::rng::CounterHash(/*seed=*/7, 0, id, d));
     };
     float x = (static_cast<float>(box.i0) + draw(0) * static_cast<float>(box.sx)) * h;
     float y = (static_cast<float>(box.j0) + draw(1) * static_cast<float>(box.sy)) * h;

@@ -77,7 +77,7 @@ absl::Status FrameHub::Publish(RoomSimulation& sim, int64_t tick_time_unix_us) {
     if (absl::Status st = sim.ReadDensity(&counts_); !st.ok()) return st;
   }
   if (want_particles) {
-    if (absl::Status st = sim.ReadParticles(&particles_); !st.ok()) return st;
+    if (absl::Status st = sim.ReadParticles(&particles_, &kick_); !st.ok()) return st;
   }
   if (want_metrics) {
     if (absl::Status st = sim.FillMetrics(&frame_metrics_); !st.ok()) return st;
@@ -96,6 +96,7 @@ absl::Status FrameHub::Publish(RoomSimulation& sim, int64_t tick_time_unix_us) {
   particles.z = particles_.z;
   particles.heat = particles_.heat;
   particles.id = particles_.id;
+  particles.kick = kick_;
 
   for (auto& [key, stream] : streams_) {
     const FrameSetting& s = stream->setting_;

@@ -103,6 +103,7 @@ class FrameHub {
   // Read-back buffers, reused.
   std::vector<uint32_t> counts_;
   sim::ParticleSet particles_;
+  codec::ParticleInput::Kick kick_;  // with particles_: the kick and move counter at the read
   smoke::v1::Frame frame_;
   smoke::v1::FrameMetrics frame_metrics_;
 };

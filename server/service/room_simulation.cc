@@ -227,6 +227,17 @@ absl::Status RoomSimulation::ReadParticles(sim::ParticleSet* out) const {
   return OnSolverThread([&] { return sim_->solver().ReadParticles(out); });
 }
 
+absl::Status RoomSimulation::ReadParticles(sim::ParticleSet* out,
+                                           codec::ParticleInput::Kick* kick) const {
+  return OnSolverThread([&] {
+    kick->seed = sim_->params().seed;
+    // As the solvers apply it: the float amplitude (particle_motion.h).
+    kick->amplitude_m = static_cast<double>(static_cast<float>(sim_->params().TurbulentKickM()));
+    kick->moves = sim_->solver().counters().moves;
+    return sim_->solver().ReadParticles(out);
+  });
+}
+
 void RoomSimulation::FillCounts(smoke::v1::ParticleCounts* out) const {
   sim::SimCounters counters;
   (void)OnSolverThread([&] {

@@ -29,6 +29,7 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "codec/axis_box.h"
+#include "codec/particle_codec.h"
 #include "server/sim/particle_set.h"
 #include "smoke/v1/frame.pb.h"
 #include "smoke/v1/scenario.pb.h"
@@ -97,6 +98,9 @@ class RoomSimulation {
   // Solver read-back (the only access to particles): counts as Solver::ReadDensity.
   absl::Status ReadDensity(std::vector<uint32_t>* counts) const;
   absl::Status ReadParticles(sim::ParticleSet* out) const;
+  // The same, with the turbulent kick the particles take (seed, per-axis amplitude as the
+  // solvers apply it) and the solver's move counter at the read, for the particle codec.
+  absl::Status ReadParticles(sim::ParticleSet* out, codec::ParticleInput::Kick* kick) const;
 
   // Layer height, probe and fire readings and particle counts at the current instant (reads the
   // solver back through sim::RoomObserver). Overwrites `*out`; `sent` stays 0. The layer height

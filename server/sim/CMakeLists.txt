@@ -19,6 +19,6 @@ add_library(smoke_sim STATIC
 )
 target_include_directories(smoke_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(smoke_sim
-  PUBLIC smoke_proto smoke_physics absl::status absl::statusor absl::strings absl::synchronization
+  PUBLIC smoke_proto smoke_physics smoke_rng absl::status absl::statusor absl::strings absl::synchronization
          Threads::Threads
   PRIVATE smoke_warnings)

@@ -1,6 +1,6 @@
 #include "server/sim/emission_plan.h"
 
-#include "server/sim/counter_rng.h"
+#include "rng/counter_rng.h"
 
 namespace smoke::sim {
 
@@ -11,11 +11,11 @@ BirthPosition PlaceBirth(const EmissionPlan::Burst& burst, uint64_t seed, uint64
   const auto stream = static_cast<uint32_t>(step);
   const uint32_t b = burst.stream;
   float x = burst.x_m +
-            burst.half_side_m * (2.0f * UnitFloat(CounterHash(seed, stream, b, draw)) - 1.0f);
+            burst.half_side_m * (2.0f * rng::UnitFloat(rng::CounterHash(seed, stream, b, draw)) - 1.0f);
   const float rise = 0.5f * h + burst.column_m;
-  float y = burst.base_y_m + rise * UnitFloat(CounterHash(seed, stream, b, draw + 1));
+  float y = burst.base_y_m + rise * rng::UnitFloat(rng::CounterHash(seed, stream, b, draw + 1));
   float z = burst.z_m + burst.half_side_m *
-                            (2.0f * UnitFloat(CounterHash(seed, stream, b, draw + 2)) - 1.0f);
+                            (2.0f * rng::UnitFloat(rng::CounterHash(seed, stream, b, draw + 2)) - 1.0f);
   if (cells.TypeAt(x, y, z) != CellType::kFree) {
     x = burst.x_m;
     y = burst.base_y_m + 0.25f * h;

@@ -12,8 +12,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "rng/counter_rng.h"
+#include "rng/turbulent_kick.h"
 #include "server/sim/cell_map.h"
-#include "server/sim/counter_rng.h"
 #include "server/sim/model_params.h"
 
 namespace smoke::sim {
@@ -30,15 +31,13 @@ inline float HeatDecay(float dt_over_tau, float thin_factor, float count, float 
 
 // Turbulent mixing: the random part of a particle's displacement in step `step`, added to d.
 // Per axis uniform in [-amplitude, amplitude] (amplitude = sqrt(3) sigma for a diffusivity D:
-// sigma = sqrt(2 D dt)), drawn from the counter hash of (seed, step, id), so every backend and
-// every thread order draws the same kick. Stream b = kKickStream keeps it apart from the
-// emitter's draws (whose b is a fire index).
-inline constexpr uint32_t kKickStream = 0xFFFFFFFFu;
+// sigma = sqrt(2 D dt)), drawn from the counter hash of (seed, step, id) (rng/turbulent_kick.h),
+// so every backend and every thread order draws the same kick, and the codec can predict it.
 inline void AddTurbulentKick(uint64_t seed, uint64_t step, uint32_t id, float amplitude_m,
                              float d[3]) {
   const auto s = static_cast<uint32_t>(step);
   for (uint32_t axis = 0; axis < 3; ++axis) {
-    const float u = UnitFloat(CounterHash(seed, s, kKickStream, 3u * id + axis));
+    const float u = rng::UnitFloat(rng::CounterHash(seed, s, rng::kKickStream, 3u * id + axis));
     d[axis] += amplitude_m * (2.0f * u - 1.0f);
   }
 }

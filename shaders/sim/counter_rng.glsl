@@ -1,4 +1,4 @@
-// server/sim/counter_rng.h in GLSL, bit for bit: a pure function of (seed, stream, counter) in
+// rng/counter_rng.h in GLSL, bit for bit: a pure function of (seed, stream, counter) in
 // 32-bit integer operations only. The 64-bit seed arrives as its low and high words.
 
 uint Mix32(uint x) {

@@ -1,6 +1,6 @@
 #version 310 es
 // CounterHash(seed, a, b, draw) for draw in [0, particle_count): checks the GLSL port of
-// server/sim/counter_rng.h against the C++ one, bit for bit.
+// rng/counter_rng.h against the C++ one, bit for bit.
 #include "sim_bindings.h"
 #include "sim_common.glsl"
 #include "counter_rng.glsl"

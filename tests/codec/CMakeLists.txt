@@ -4,6 +4,7 @@ smoke_add_test(codec_test
     frame_codec_test.cc
     grid_codec_test.cc
     particle_codec_test.cc
+    particle_kick_test.cc
     particle_subset_test.cc
     zstd_block_test.cc
-  LIBS smoke_codec PkgConfig::ZSTD)
+  LIBS smoke_codec smoke_rng PkgConfig::ZSTD)

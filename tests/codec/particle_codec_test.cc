@@ -126,7 +126,7 @@ TEST(ParticleCodecTest, ErrorBoundLatticeAndHeatBitsHoldAlongADeltaChain) {
     const double heat_bound = 1.0 / (2.0 * ((1 << heat_bits) - 1)) + 1e-6;
     for (int t = 0; t < 6; ++t) {
       ASSERT_THAT(encoder.Encode(p.input(true), static_cast<uint64_t>(t), t % 3 == 0, &msg), IsOk());
-      EXPECT_EQ(msg.format_version(), 2u);
+      EXPECT_EQ(msg.format_version(), 3u);
       EXPECT_EQ(msg.steps_x(), steps_xz);
       EXPECT_EQ(msg.steps_z(), steps_xz);
       EXPECT_LE(msg.max_position_error_m(), max_error_m);
@@ -176,7 +176,7 @@ TEST(ParticleCodecTest, RejectsBadFormatTwoFields) {
     const char* message;
   };
   const std::vector<Case> cases = {
-      {[](auto* m) { m->set_format_version(3); }, absl::StatusCode::kUnimplemented, "format_version: 3"},
+      {[](auto* m) { m->set_format_version(4); }, absl::StatusCode::kUnimplemented, "format_version: 4"},
       {[](auto* m) { m->set_format_version(1); }, absl::StatusCode::kDataLoss, "set in a format 1 batch"},
       {[](auto* m) { m->set_steps_y(0); }, absl::StatusCode::kDataLoss, "steps: axis 1: 0"},
       {[](auto* m) { m->set_steps_x(256); }, absl::StatusCode::kDataLoss, "steps: axis 0: 256"},

@@ -50,6 +50,7 @@ add_compile_options(-fsanitize=fuzzer-no-link,${SMOKE_SANITIZE} -fno-sanitize-re
 add_link_options(-fsanitize=${SMOKE_SANITIZE})
 
 add_subdirectory(${SMOKE_ROOT}/proto proto)
+add_subdirectory(${SMOKE_ROOT}/rng rng)
 add_subdirectory(${SMOKE_ROOT}/codec codec)
 
 # The scenario and request fuzzers reach the loader, the validator, the simulation and the

@@ -129,7 +129,8 @@ inline std::vector<std::string> FrameStream() {
   for (int t = 0; t < 4; ++t) {
     const testing::SyntheticGrid g = testing::MakeGrid(12, 9, 10, t, 2);
     const GridInput gi = g.input();
-    const ParticleInput pi = p.input();
+    ParticleInput pi = p.input();
+    pi.kick = {7, 0.05, 40 + static_cast<uint64_t>(t)};  // deltas carry the kick's prediction
     FrameInput in;
     in.room_id = "fuzz";
     in.tick = 100 + 2 * static_cast<uint64_t>(t);

@@ -13,7 +13,7 @@
 #include "server/gpu/compute_program.h"
 #include "server/gpu/gl_buffer.h"
 #include "server/gpu/gpu_solver.h"
-#include "server/sim/counter_rng.h"
+#include "rng/counter_rng.h"
 #include "shaders/embedded_shaders.h"
 #include "shaders/sim/sim_bindings.h"
 #include "tests/gpu/gpu_test_env.h"
@@ -157,7 +157,7 @@ TEST_F(ShaderTest, GlslCounterHashIsBitIdenticalToTheCpuOne) {
     std::vector<uint32_t> got(kDraws);
     ASSERT_TRUE(out.Read(0, got.size() * sizeof(uint32_t), got.data()).ok());
     for (uint32_t draw = 0; draw < kDraws; ++draw) {
-      ASSERT_EQ(got[draw], sim::CounterHash(seed, 3, 123'456, draw)) << "seed " << seed << " draw " << draw;
+      ASSERT_EQ(got[draw], rng::CounterHash(seed, 3, 123'456, draw)) << "seed " << seed << " draw " << draw;
     }
   }
 }

@@ -12,7 +12,7 @@
 #include <memory>
 
 #include "gtest/gtest.h"
-#include "server/sim/counter_rng.h"
+#include "rng/counter_rng.h"
 #include "server/sim/simulation.h"
 #include "server/sim/vertical_profile.h"
 #include "tests/sim/sim_test_util.h"

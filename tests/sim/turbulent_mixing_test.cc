@@ -6,9 +6,11 @@
 #include <vector>
 
 #include "gtest/gtest.h"
+#include "rng/counter_rng.h"
+#include "rng/turbulent_kick.h"
 #include "server/sim/cell_map.h"
-#include "server/sim/counter_rng.h"
 #include "server/sim/model_params.h"
+#include "server/sim/particle_motion.h"
 #include "server/sim/solver.h"
 #include "server/sim/vertical_profile.h"
 #include "tests/sim/sim_test_util.h"
@@ -31,15 +33,35 @@ std::vector<double> ProfileAfterMixing(double diffusivity_m2_per_s, float heat) 
   const int n = 16 * 16 * 16 * 16;
   for (int i = 0; i < n; ++i) {
     const auto id = static_cast<uint32_t>(i);
-    p.push_back(2.0f * UnitFloat(CounterHash(7, 0, 0, 3 * id)),
-                2.0f * UnitFloat(CounterHash(7, 0, 0, 3 * id + 1)),
-                2.0f * UnitFloat(CounterHash(7, 0, 0, 3 * id + 2)), heat, id);
+    p.push_back(2.0f * rng::UnitFloat(rng::CounterHash(7, 0, 0, 3 * id)),
+                2.0f * rng::UnitFloat(rng::CounterHash(7, 0, 0, 3 * id + 1)),
+                2.0f * rng::UnitFloat(rng::CounterHash(7, 0, 0, 3 * id + 2)), heat, id);
   }
   EXPECT_TRUE(solver->SetParticles(p).ok());
   for (int step = 0; step < 400; ++step) EXPECT_TRUE(solver->Step({}).ok());
   std::vector<uint32_t> counts;
   EXPECT_TRUE(solver->ReadDensity(&counts).ok());
   return VerticalProfile(cells, counts);
+}
+
+// The codec predicts the kick from its integer form (rng/turbulent_kick.h); it must be the very
+// float the solvers add.
+TEST(TurbulentMixingTest, TheKicksIntegerFormIsTheSolversKickExactly) {
+  const float amplitude = static_cast<float>(ModelParams{}.TurbulentKickM());
+  for (uint64_t seed : {uint64_t{1}, uint64_t{0xdeadbeefcafe}}) {
+    for (uint64_t step = 0; step < 40; step += 3) {
+      for (uint32_t id = 0; id < 2000; id += 7) {
+        float d[3] = {0.0f, 0.0f, 0.0f};
+        AddTurbulentKick(seed, step, id, amplitude, d);
+        const uint32_t prefix = rng::KickPrefix(seed, step);
+        for (uint32_t a = 0; a < 3; ++a) {
+          const float units = static_cast<float>(rng::KickUnits(prefix, id, a));
+          ASSERT_EQ(d[a], amplitude * (units / static_cast<float>(rng::kKickUnitsPerAmplitude)))
+              << "seed " << seed << " step " << step << " id " << id << " axis " << a;
+        }
+      }
+    }
+  }
 }
 
 TEST(TurbulentMixingTest, UniformOverDenseSmokeStaysUniformWithTheDefaultKick) {

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "gtest/gtest.h"
-#include "server/sim/counter_rng.h"
+#include "rng/counter_rng.h"
 #include "server/sim/emission_plan.h"
 #include "server/sim/emitter.h"
 #include "tests/sim/sim_test_util.h"
@@ -36,9 +36,9 @@ void Fill(const CellMap& cells, int i0, int i1, int j0, int j1, int k0, int k1, 
         for (int n = 0; n < per_cell; ++n) {
           const auto id = static_cast<uint32_t>(out->size());
           out->push_back(
-              (static_cast<float>(i) + 0.05f + 0.9f * UnitFloat(CounterHash(1, id, 0, 0))) * h,
-              (static_cast<float>(j) + 0.05f + 0.9f * UnitFloat(CounterHash(1, id, 0, 1))) * h,
-              (static_cast<float>(k) + 0.05f + 0.9f * UnitFloat(CounterHash(1, id, 0, 2))) * h,
+              (static_cast<float>(i) + 0.05f + 0.9f * rng::UnitFloat(rng::CounterHash(1, id, 0, 0))) * h,
+              (static_cast<float>(j) + 0.05f + 0.9f * rng::UnitFloat(rng::CounterHash(1, id, 0, 1))) * h,
+              (static_cast<float>(k) + 0.05f + 0.9f * rng::UnitFloat(rng::CounterHash(1, id, 0, 2))) * h,
               heat, id);
         }
       }
