@@ -17,19 +17,19 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "tests/codec/codec_test_data.h"
+#include "tests/codec/particle_matches.h"
 #include "tests/support/status_matchers.h"
 
 namespace smoke::codec {
 namespace {
 
 using ::smoke::codec::testing::Advance;
+using ::smoke::codec::testing::ExpectMatches;
+using ::smoke::codec::testing::kFloatSlackM;
 using ::smoke::codec::testing::MakeParticles;
 using ::smoke::codec::testing::SyntheticParticles;
 using ::smoke::testing::IsOk;
 using ::smoke::testing::StatusIs;
-
-// float rounding of a dequantised position in a 4 m room
-constexpr double kFloatSlackM = 1e-6;
 
 // (GCC 12 warns about designated initializers that leave members out, so options are built here.)
 ParticleEncoderOptions Options(int bits, size_t budget = 0, bool ids = true) {
@@ -44,31 +44,6 @@ ParticleEncoder MakeEncoder(const ParticleEncoderOptions& options) {
   absl::StatusOr<ParticleEncoder> e = ParticleEncoder::Create(options);
   EXPECT_THAT(e, IsOk());
   return std::move(*e);
-}
-
-// Checks every decoded particle against its source (found by id) within the stated bounds, and
-// that the batch holds exactly the particles `expected_ids` (all of `src` when empty).
-void ExpectMatches(const DecodedParticles& d, const SyntheticParticles& src, bool with_soot,
-                   std::set<uint32_t> expected_ids = {}) {
-  std::unordered_map<uint32_t, size_t> index;
-  for (size_t i = 0; i < src.size(); ++i) index[src.id[i]] = i;
-  if (expected_ids.empty()) expected_ids.insert(src.id.begin(), src.id.end());
-  ASSERT_EQ(d.size(), expected_ids.size());
-  std::set<uint32_t> got;
-  const double bound = d.max_position_error_m + kFloatSlackM;
-  for (size_t i = 0; i < d.size(); ++i) {
-    ASSERT_TRUE(index.count(d.id[i])) << d.id[i];
-    got.insert(d.id[i]);
-    const size_t s = index[d.id[i]];
-    ASSERT_LE(std::abs(d.x[i] - src.x[s]), bound) << "id " << d.id[i];
-    ASSERT_LE(std::abs(d.y[i] - src.y[s]), bound) << "id " << d.id[i];
-    ASSERT_LE(std::abs(d.z[i] - src.z[s]), bound) << "id " << d.id[i];
-    ASSERT_LE(std::abs(d.heat[i] - src.heat[s]), 1.0 / 510.0 + 1e-6) << "id " << d.id[i];
-    if (with_soot) {
-      ASSERT_EQ(d.soot_kg[i], src.soot_kg[s]);
-    }
-  }
-  EXPECT_EQ(got, expected_ids);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -13,11 +13,13 @@
 #include "rng/counter_rng.h"
 #include "rng/turbulent_kick.h"
 #include "tests/codec/codec_test_data.h"
+#include "tests/codec/particle_matches.h"
 #include "tests/support/status_matchers.h"
 
 namespace smoke::codec {
 namespace {
 
+using ::smoke::codec::testing::ExpectMatches;
 using ::smoke::codec::testing::MakeParticles;
 using ::smoke::codec::testing::SyntheticParticles;
 using ::smoke::testing::IsOk;
@@ -61,20 +63,6 @@ ParticleInput WithKick(const SyntheticParticles& p, uint64_t moves, bool kick = 
   return in;
 }
 
-// Checks every decoded particle against its source by id, within the stated bound.
-void ExpectWithinBound(const DecodedParticles& d, const SyntheticParticles& src) {
-  ASSERT_EQ(d.size(), src.size());
-  std::vector<size_t> at(src.size());
-  for (size_t i = 0; i < src.size(); ++i) at[src.id[i]] = i;  // ids are 0..n-1 here
-  const double bound = d.max_position_error_m + 1e-6;
-  for (size_t i = 0; i < d.size(); ++i) {
-    const size_t j = at[d.id[i]];
-    ASSERT_NEAR(d.x[i], src.x[j], bound) << "id " << d.id[i];
-    ASSERT_NEAR(d.y[i], src.y[j], bound) << "id " << d.id[i];
-    ASSERT_NEAR(d.z[i], src.z[j], bound) << "id " << d.id[i];
-  }
-}
-
 TEST(ParticleKickTest, DeltasCodeWhatTheKickLeavesWithinTheBound) {
   absl::StatusOr<ParticleEncoder> with = ParticleEncoder::Create(LatticeOptions());
   absl::StatusOr<ParticleEncoder> without = ParticleEncoder::Create(LatticeOptions());
@@ -96,7 +84,7 @@ TEST(ParticleKickTest, DeltasCodeWhatTheKickLeavesWithinTheBound) {
     EXPECT_EQ(b.kick_amplitude_m(), 0.0);
     ASSERT_THAT(decoder.Decode(a, &d), IsOk()) << "move " << move;
     EXPECT_EQ(d.moves, move);
-    ExpectWithinBound(d, p);
+    ExpectMatches(d, p, /*with_soot=*/false);
     if (!key) {
       with_bytes += a.payload().size();
       without_bytes += b.payload().size();
@@ -189,7 +177,7 @@ TEST(ParticleKickTest, DecoderRefusesBadKickFieldsAndKeepsItsKeyframe) {
     bad.set_moves(c.moves);
     EXPECT_THAT(decoder.Decode(bad, &d), StatusIs(absl::StatusCode::kDataLoss, c.message));
     ASSERT_THAT(decoder.Decode(delta, &d), IsOk()) << c.message;
-    ExpectWithinBound(d, p);
+    ExpectMatches(d, p, /*with_soot=*/false);
   }
   // A keyframe with a bad amplitude is refused too, and a format 2 batch's kick fields are not
   // read at all.
