@@ -5,10 +5,18 @@
 // it writes <png_dir>/<case>-layer.png, -visibility.png and -temperature.png (our curves over
 // FDS's) and, with --csv, one row per score.
 //
+// Each case runs with --seeds seeds (the scenario's seed and the next ones): the turbulent kick
+// and the births are drawn from the seed, and a single run's visibility time moves by +-1.5 s
+// (+-13 %) from seed to seed, as much as the 15 % target. A score is the median over the seeds
+// and passes when the median meets the target; the range is printed beside it. The table every
+// 15 s and the plots are the first seed's run.
+//
 //   build/bench/fidelity/bench_fidelity                    # both cases, 180 s, cpu backend
 //   build/bench/fidelity/bench_fidelity --cases door --csv out/fidelity.csv
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -36,6 +44,8 @@ ABSL_FLAG(std::string, scenario_dir, SMOKE_SCENARIO_DIR,
 ABSL_FLAG(double, duration_s, 180.0, "Simulated seconds per case (FDS ran 180 s).");
 ABSL_FLAG(std::string, backend, "cpu", "reference, cpu, gpu or auto.");
 ABSL_FLAG(int32_t, threads, 0, "Worker threads for the cpu backend; 0 = all cores.");
+ABSL_FLAG(int32_t, seeds, 3,
+          "Runs per case, with the scenario's seed and the next ones; scores are medians.");
 ABSL_FLAG(std::string, csv, "", "Also write the scores to this CSV file.");
 ABSL_FLAG(std::string, png_dir, "out/fidelity", "Folder for the PNG plots.");
 
@@ -52,7 +62,29 @@ struct Score {
   double error;  // what the target bounds
   std::string target;
   bool pass;
+  double ours_min = 0.0;  // over the seeds (NaN: never, in a time)
+  double ours_max = 0.0;
 };
+
+// "Never" (NaN) sorts after every time, so a median of times stays a time when most runs cross.
+double Key(double v) { return std::isnan(v) ? std::numeric_limits<double>::infinity() : v; }
+
+// The score whose `ours` is the median over the seeds' runs (the lower middle one for an even
+// count), with the range of `ours` beside it. `runs` holds each seed's scores, in the same order.
+std::vector<Score> MedianScores(const std::vector<std::vector<Score>>& runs) {
+  std::vector<Score> out;
+  for (size_t m = 0; m < runs.front().size(); ++m) {
+    std::vector<const Score*> column;
+    for (const std::vector<Score>& run : runs) column.push_back(&run[m]);
+    std::sort(column.begin(), column.end(),
+              [](const Score* a, const Score* b) { return Key(a->ours) < Key(b->ours); });
+    Score median = *column[(column.size() - 1) / 2];
+    median.ours_min = column.front()->ours;
+    median.ours_max = column.back()->ours;
+    out.push_back(median);
+  }
+  return out;
+}
 
 std::string Fmt(double v, const char* fmt = "%.2f") {
   return std::isnan(v) ? std::string("never") : absl::StrFormat(fmt, v);
@@ -67,7 +99,7 @@ std::vector<Score> Scores(const FidelityResult& r) {
     const double ours = r.ours_vis10_s[i];
     const double fds = r.fds_vis10_s[i];
     const double err = std::abs(ours - fds) / fds;
-    scores.push_back({absl::StrCat("time visibility at 1.8 m < 10 m, loc", i + 1, " (s)"), ours,
+    scores.push_back({absl::StrCat("time visibility at 1.8 m < 10 m at loc", i + 1, " (s)"), ours,
                       fds, err, "within 15 %", !std::isnan(ours) && err <= 0.15});
   }
   const double soot_err =
@@ -148,8 +180,13 @@ int main(int argc, char** argv) {
   absl::SetProgramUsageMessage(
       "Runs the FDS reference cases with our model and scores them against FDS.\n"
       "  bench_fidelity [--cases closed-room,door] [--duration_s 180] [--backend cpu]\n"
-      "                 [--csv FILE] [--png_dir out/fidelity]");
+      "                 [--seeds 3] [--csv FILE] [--png_dir out/fidelity]");
   absl::ParseCommandLine(argc, argv);
+  const int seeds = absl::GetFlag(FLAGS_seeds);
+  if (seeds < 1 || seeds > 100) {
+    std::cerr << "bench_fidelity: --seeds " << seeds << " is not in [1, 100]\n";
+    return 2;
+  }
   absl::StatusOr<smoke::v1::Backend> backend =
       smoke::tools::ParseBackend(absl::GetFlag(FLAGS_backend));
   if (!backend.ok()) {
@@ -178,15 +215,27 @@ int main(int argc, char** argv) {
     smoke::bench::FidelityOptions options;
     options.duration_s = absl::GetFlag(FLAGS_duration_s);
     options.threads = absl::GetFlag(FLAGS_threads);
-    std::cerr << "bench_fidelity: running " << scenario_path << " for " << options.duration_s
-              << " s...\n";
-    absl::StatusOr<FidelityResult> r = smoke::bench::RunFidelityCase(*scenario, *fds, options);
-    if (!r.ok()) {
-      std::cerr << "bench_fidelity: " << scenario_path << ": " << r.status().message() << "\n";
-      return 1;
+    const uint64_t first_seed =
+        scenario->settings().has_seed() ? scenario->settings().seed() : uint64_t{1};
+    std::vector<std::vector<Score>> runs;
+    absl::StatusOr<FidelityResult> first;
+    for (int k = 0; k < seeds; ++k) {
+      const uint64_t seed = first_seed + static_cast<uint64_t>(k);
+      scenario->mutable_settings()->set_seed(seed);
+      std::cerr << "bench_fidelity: running " << scenario_path << " for " << options.duration_s
+                << " s, seed " << seed << " (" << k + 1 << " of " << seeds << ")...\n";
+      absl::StatusOr<FidelityResult> r = smoke::bench::RunFidelityCase(*scenario, *fds, options);
+      if (!r.ok()) {
+        std::cerr << "bench_fidelity: " << scenario_path << ": " << r.status().message() << "\n";
+        return 1;
+      }
+      runs.push_back(Scores(*r));
+      if (k == 0) first = std::move(r);
     }
-    std::cout << absl::StreamFormat("\n== %s (backend %s, %.0f s simulated in %.2f s wall)\n",
-                                    name, r->backend, r->samples.back().t_s, r->wall_s);
+    const FidelityResult* r = &*first;
+    std::cout << absl::StreamFormat(
+        "\n== %s (backend %s, %.0f s simulated in %.2f s wall; seed %d of %d seeds)\n", name,
+        r->backend, r->samples.back().t_s, r->wall_s, first_seed, seeds);
     std::cout << absl::StreamFormat("%6s %9s %9s %9s %9s %8s %8s %8s %8s %9s\n", "t_s",
                                     "layer_m", "fds_m", "thermal_m", "fds_zint", "upper_c",
                                     "fds_c", "vis1_m", "fds_vis1", "particles");
@@ -198,15 +247,22 @@ int main(int argc, char** argv) {
                                       fds->zint_locmean_m.At(t), s.upper_c, fds->upper_c.At(t),
                                       s.visibility_m[0], fds->visibility_m[0].At(t), s.particles);
     }
-    for (const Score& score : Scores(*r)) {
-      std::cout << absl::StreamFormat("  %-46s ours %10s  fds %10s  %-13s %s\n", score.metric,
-                                      Fmt(score.ours, "%.4g"),
+    std::cout << absl::StreamFormat("  %-46s %-15s %-23s  %-14s %-13s\n", "score",
+                                    seeds > 1 ? "ours (median)" : "ours", "range over seeds",
+                                    "fds", "target");
+    for (const Score& score : MedianScores(runs)) {
+      const std::string range =
+          seeds > 1 ? absl::StrCat(Fmt(score.ours_min, "%.4g"), " .. ", Fmt(score.ours_max, "%.4g"))
+                    : std::string("-");
+      std::cout << absl::StreamFormat("  %-46s %-15s %-23s  %-14s %-13s %s\n", score.metric,
+                                      Fmt(score.ours, "%.4g"), range,
                                       score.fds == 0.0 ? std::string("-") : Fmt(score.fds, "%.4g"),
                                       score.target, score.pass ? "PASS" : "FAIL");
       all_pass = all_pass && score.pass;
-      csv_rows.push_back(absl::StrFormat("%s,%s,%.6g,%.6g,%.6g,%s,%d", name, score.metric,
-                                         score.ours, score.fds, score.error, score.target,
-                                         score.pass ? 1 : 0));
+      csv_rows.push_back(absl::StrFormat("%s,%s,%.6g,%.6g,%.6g,%s,%d,%.6g,%.6g,%d", name,
+                                         score.metric, score.ours, score.fds, score.error,
+                                         score.target, score.pass ? 1 : 0, score.ours_min,
+                                         score.ours_max, seeds));
     }
     if (absl::Status s = WritePlots(name, *r, *fds, absl::GetFlag(FLAGS_png_dir)); !s.ok()) {
       std::cerr << "bench_fidelity: " << s.message() << "\n";
@@ -215,7 +271,7 @@ int main(int argc, char** argv) {
   }
   if (const std::string path = absl::GetFlag(FLAGS_csv); !path.empty()) {
     std::ofstream out(path);
-    out << "case,metric,ours,fds,error,target,pass\n";
+    out << "case,metric,ours,fds,error,target,pass,ours_min,ours_max,seeds\n";
     for (const std::string& row : csv_rows) out << row << "\n";
     if (!out) {
       std::cerr << "bench_fidelity: cannot write " << path << "\n";
