@@ -121,7 +121,7 @@ absl::StatusOr<Recording> Record(const std::string& name, const Flags& flags) {
     s = sim.solver().ReadDensity(&frame.counts);
     if (s.ok()) s = sim.solver().ReadParticles(&frame.particles);
     frame.kick.seed = sim.params().seed;
-    frame.kick.amplitude_m = static_cast<double>(static_cast<float>(sim.params().TurbulentKickM()));
+    frame.kick.amplitude_m = static_cast<double>(sim.params().TurbulentKickFloatM());
     frame.kick.moves = sim.solver().counters().moves;
     if (!s.ok()) return s;
     rec.frames.push_back(std::move(frame));

@@ -3,7 +3,8 @@
 //   1. one room, N subscribers at R Hz: frames delivered per second, tick-to-client latency
 //      (server tick time to client receive, same machine clock) p50 / p99, frames dropped;
 //   2. M rooms of P particles each stepping at real time: how far each room keeps up;
-// with the server's CPU (user + system, cores) and resident memory over each run.
+// with the server's CPU (user + system, cores) and resident memory over each run. --csv FILE
+// writes the same figures as rows (run,metric,value).
 //
 //   bench_serve --subscribers 200 --rate_hz 10 --rooms 32 --particles 10000 --duration_s 10
 #include <fcntl.h>
@@ -22,6 +23,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "absl/flags/flag.h"
@@ -49,6 +51,7 @@ ABSL_FLAG(int, rooms, 32, "Rooms on the many-rooms run (0: skip it)");
 ABSL_FLAG(int, particles, 10000, "Particles per room (its budget; the fire fills it first)");
 ABSL_FLAG(double, duration_s, 10.0, "Measured seconds per run (after warm-up)");
 ABSL_FLAG(double, warmup_s, 3.0, "Seconds before measuring");
+ABSL_FLAG(std::string, csv, "", "Also write the figures as CSV (run,metric,value) to this file");
 
 namespace {
 
@@ -204,12 +207,20 @@ double Percentile(std::vector<int64_t>* v, double p) {
   return static_cast<double>((*v)[k]) / 1000.0;
 }
 
+// The figures of both runs, for --csv: (run, metric, value).
+struct CsvRow {
+  std::string run;
+  std::string metric;
+  double value;
+};
+using CsvRows = std::vector<CsvRow>;
+
 bool Ok(const grpc::Status& s, const char* what) {
   if (!s.ok()) std::cerr << "bench_serve: " << what << ": " << s.error_message() << "\n";
   return s.ok();
 }
 
-void OneRoom(const std::string& address, pid_t pid) {
+void OneRoom(const std::string& address, pid_t pid, CsvRows* rows) {
   const int n = absl::GetFlag(FLAGS_subscribers);
   auto control = SmokeService::NewStub(grpc::CreateChannel(address, grpc::InsecureChannelCredentials()));
   smoke::v1::CreateRoomRequest create;
@@ -267,10 +278,25 @@ void OneRoom(const std::string& address, pid_t pid) {
               absl::GetFlag(FLAGS_lod), absl::GetFlag(FLAGS_particles), wall_s);
   std::printf("%14s %12s %10s %10s %10s %10s %10s %10s\n", "frames/s", "expected/s", "p50 ms",
               "p99 ms", "dropped", "MB/s", "srv cores", "srv RSS MB");
+  const double p50 = Percentile(&all, 0.5);
+  const double p99 = Percentile(&all, 0.99);
+  const double expected = n * absl::GetFlag(FLAGS_rate_hz);
+  const double mb_s = static_cast<double>(bytes) / wall_s / 1e6;
+  const double cores = (p1.cpu_s - p0.cpu_s) / wall_s;
   std::printf("%14.0f %12.0f %10.2f %10.2f %10llu %10.2f %10.2f %10.1f\n", frames / wall_s,
-              n * absl::GetFlag(FLAGS_rate_hz), Percentile(&all, 0.5), Percentile(&all, 0.99),
-              static_cast<unsigned long long>(dropped), static_cast<double>(bytes) / wall_s / 1e6,
-              (p1.cpu_s - p0.cpu_s) / wall_s, p1.rss_mb);
+              expected, p50, p99, static_cast<unsigned long long>(dropped), mb_s, cores, p1.rss_mb);
+  for (const auto& [metric, value] : std::vector<std::pair<const char*, double>>{
+           {"subscribers", n},
+           {"frames_per_s", frames / wall_s},
+           {"expected_per_s", expected},
+           {"latency_p50_ms", p50},
+           {"latency_p99_ms", p99},
+           {"dropped", static_cast<double>(dropped)},
+           {"mb_per_s", mb_s},
+           {"server_cores", cores},
+           {"server_rss_mb", p1.rss_mb}}) {
+    rows->push_back({"one_room", metric, value});
+  }
   smoke::v1::DeleteRoomRequest del;
   del.set_room_id("one");
   smoke::v1::DeleteRoomResponse deleted;
@@ -278,7 +304,7 @@ void OneRoom(const std::string& address, pid_t pid) {
   control->DeleteRoom(&dc, del, &deleted);
 }
 
-void ManyRooms(const std::string& address, pid_t pid) {
+void ManyRooms(const std::string& address, pid_t pid, CsvRows* rows) {
   const int m = absl::GetFlag(FLAGS_rooms);
   auto stub = SmokeService::NewStub(grpc::CreateChannel(address, grpc::InsecureChannelCredentials()));
   for (int i = 0; i < m; ++i) {
@@ -342,10 +368,24 @@ void ManyRooms(const std::string& address, pid_t pid) {
               "each, %.1f s measured\n", m, absl::GetFlag(FLAGS_particles), wall_s);
   std::printf("%12s %16s %16s %12s %10s %10s %10s %10s\n", "particles", "mean sim s/s",
               "slowest sim s/s", "max lag s", "p50 ms", "p99 ms", "srv cores", "srv RSS MB");
+  const double p50 = Percentile(&all, 0.5);
+  const double p99 = Percentile(&all, 0.99);
+  const double cores = (p1.cpu_s - p0.cpu_s) / wall_s;
   std::printf("%12lld %16.3f %16.3f %12.3f %10.2f %10.2f %10.2f %10.1f\n",
-              static_cast<long long>(particles1), sum_speed / m, min_speed, lag1,
-              Percentile(&all, 0.5), Percentile(&all, 0.99), (p1.cpu_s - p0.cpu_s) / wall_s,
+              static_cast<long long>(particles1), sum_speed / m, min_speed, lag1, p50, p99, cores,
               p1.rss_mb);
+  for (const auto& [metric, value] : std::vector<std::pair<const char*, double>>{
+           {"rooms", m},
+           {"particles", static_cast<double>(particles1)},
+           {"mean_sim_s_per_s", sum_speed / m},
+           {"slowest_sim_s_per_s", min_speed},
+           {"max_lag_s", lag1},
+           {"latency_p50_ms", p50},
+           {"latency_p99_ms", p99},
+           {"server_cores", cores},
+           {"server_rss_mb", p1.rss_mb}}) {
+    rows->push_back({"many_rooms", metric, value});
+  }
 }
 
 }  // namespace
@@ -372,7 +412,17 @@ int main(int argc, char** argv) {
     address = process.address;
   }
   std::printf("bench_serve against %s (server pid %d)\n", address.c_str(), process.pid);
-  if (absl::GetFlag(FLAGS_subscribers) > 0) OneRoom(address, process.pid);
-  if (absl::GetFlag(FLAGS_rooms) > 0) ManyRooms(address, process.pid);
+  CsvRows rows;
+  if (absl::GetFlag(FLAGS_subscribers) > 0) OneRoom(address, process.pid, &rows);
+  if (absl::GetFlag(FLAGS_rooms) > 0) ManyRooms(address, process.pid, &rows);
+  if (const std::string path = absl::GetFlag(FLAGS_csv); !path.empty()) {
+    std::ofstream out(path);
+    out << "run,metric,value\n";
+    for (const CsvRow& row : rows) out << row.run << "," << row.metric << "," << row.value << "\n";
+    if (!out) {
+      std::cerr << "bench_serve: cannot write " << path << "\n";
+      return 1;
+    }
+  }
   return 0;
 }

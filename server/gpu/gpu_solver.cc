@@ -103,7 +103,7 @@ class GlesSolver final : public GpuSolver {
     params_block_.cell_size_m = cells_.cell_size_m();
     params_block_.u_dt_m = static_cast<float>(params_.speed_scale_m_per_s * params_.dt_s);
     params_block_.dt_over_tau = static_cast<float>(params_.dt_s / params_.heat_decay_s);
-    params_block_.kick_m = static_cast<float>(params_.TurbulentKickM());
+    params_block_.kick_m = params_.TurbulentKickFloatM();
     params_block_.thin_factor = static_cast<float>(params_.thin_cooling_factor);
     params_block_.inv_rho0 = 1.0f / tables_.target_density;
     params_block_.padded_cells = static_cast<int>(cells_.padded_cells());

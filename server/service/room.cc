@@ -40,15 +40,20 @@ absl::StatusOr<std::shared_ptr<Room>> Room::Restore(const smoke::v1::RoomStateFi
 absl::Status Room::Snapshot(smoke::v1::RoomStateFile* out, absl::Duration* locked_for) const {
   out->Clear();
   out->set_room_id(id_);
-  absl::MutexLock lock(&mu_);
-  const absl::Time locked = absl::Now();
-  *out->mutable_scenario() = sim_->scenario();
-  out->set_paused(paused_);
-  out->set_time_scale(time_scale_);
-  out->set_saved_unix_us(absl::ToUnixMicros(locked));
-  absl::Status status = sim_->SaveState(out->mutable_simulation());
-  if (locked_for != nullptr) *locked_for = absl::Now() - locked;
-  return status;
+  absl::StatusOr<RoomSimulation::SavedCapture> capture;
+  {
+    absl::MutexLock lock(&mu_);
+    const absl::Time locked = absl::Now();
+    *out->mutable_scenario() = sim_->scenario();
+    out->set_paused(paused_);
+    out->set_time_scale(time_scale_);
+    out->set_saved_unix_us(absl::ToUnixMicros(locked));
+    capture = sim_->CaptureState();
+    if (locked_for != nullptr) *locked_for = absl::Now() - locked;
+  }
+  if (!capture.ok()) return capture.status();
+  RoomSimulation::WriteSavedState(*capture, out->mutable_simulation());
+  return absl::OkStatus();
 }
 
 Room::Room(std::string id, std::unique_ptr<RoomSimulation> sim, const RoomClockOptions& clock,

@@ -69,9 +69,10 @@ class Room : public std::enable_shared_from_this<Room> {
 
   const std::string& id() const { return id_; }
 
-  // Everything needed to bring the room back (Restore), copied under the room's lock between
-  // steps; serialising and writing it is the caller's, outside the lock. `*locked_for` (when
-  // given) gets how long the lock was held. Errors: the solver's read-back.
+  // Everything needed to bring the room back (Restore): the state is copied under the room's
+  // lock between steps, then converted to the proto outside it (the room steps on meanwhile);
+  // serialising and writing the file is the caller's. `*locked_for` (when given) gets how long
+  // the lock was held. Errors: the solver's read-back.
   absl::Status Snapshot(smoke::v1::RoomStateFile* out, absl::Duration* locked_for = nullptr) const
       ABSL_LOCKS_EXCLUDED(mu_);
 

@@ -119,7 +119,8 @@ absl::StatusOr<std::unique_ptr<RoomSimulation>> RoomSimulation::Restore(
   return room;
 }
 
-absl::Status RoomSimulation::SaveState(smoke::v1::SavedSimulation* out) const {
+absl::StatusOr<RoomSimulation::SavedCapture> RoomSimulation::CaptureState() const {
+  SavedCapture capture;
   absl::StatusOr<sim::SimulationState> state = absl::UnknownError("not saved");
   if (absl::Status s = OnSolverThread([&] {
         state = sim_->SaveState();
@@ -128,13 +129,19 @@ absl::Status RoomSimulation::SaveState(smoke::v1::SavedSimulation* out) const {
       !s.ok()) {
     return s;
   }
-  sim::StateToProto(*state, out);
-  for (const std::optional<double>& activated : observer_->detector_activations()) {
+  capture.state = *std::move(state);
+  capture.detectors = observer_->detector_activations();
+  return capture;
+}
+
+void RoomSimulation::WriteSavedState(const SavedCapture& capture,
+                                     smoke::v1::SavedSimulation* out) {
+  sim::StateToProto(capture.state, out);
+  for (const std::optional<double>& activated : capture.detectors) {
     smoke::v1::SavedDetector* detector = out->add_detectors();
     detector->set_activated(activated.has_value());
     detector->set_activated_s(activated.value_or(0.0));
   }
-  return absl::OkStatus();
 }
 
 absl::Status RoomSimulation::Build(const smoke::v1::SavedSimulation* saved) {
@@ -232,7 +239,7 @@ absl::Status RoomSimulation::ReadParticles(sim::ParticleSet* out,
   return OnSolverThread([&] {
     kick->seed = sim_->params().seed;
     // As the solvers apply it: the float amplitude (particle_motion.h).
-    kick->amplitude_m = static_cast<double>(static_cast<float>(sim_->params().TurbulentKickM()));
+    kick->amplitude_m = static_cast<double>(sim_->params().TurbulentKickFloatM());
     kick->moves = sim_->solver().counters().moves;
     return sim_->solver().ReadParticles(out);
   });

@@ -22,6 +22,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,7 @@
 #include "codec/axis_box.h"
 #include "codec/particle_codec.h"
 #include "server/sim/particle_set.h"
+#include "server/sim/simulation_state.h"
 #include "smoke/v1/frame.pb.h"
 #include "smoke/v1/scenario.pb.h"
 #include "smoke/v1/state.pb.h"
@@ -59,9 +61,17 @@ class RoomSimulation {
   static absl::StatusOr<std::unique_ptr<RoomSimulation>> Restore(
       const smoke::v1::Scenario& scenario, const smoke::v1::SavedSimulation& saved,
       const RoomSimulationOptions& options);
-  // The whole simulation state into `*out` (replaced), detector latches included. Reads the
-  // particles back (errors: the solver's).
-  absl::Status SaveState(smoke::v1::SavedSimulation* out) const;
+  // Saving, in two halves so that the owning Room holds its lock only for the first.
+  // CaptureState copies the whole simulation state, detector latches included: the particles
+  // are read back on the solver thread and copied, the rest is small (errors: the solver's).
+  // WriteSavedState converts a capture into `*out` (replaced), the slower half: a proto field
+  // per particle array, about 50 times the copy at 200k particles.
+  struct SavedCapture {
+    sim::SimulationState state;
+    std::vector<std::optional<double>> detectors;  // each probe detector's activation time
+  };
+  absl::StatusOr<SavedCapture> CaptureState() const;
+  static void WriteSavedState(const SavedCapture& capture, smoke::v1::SavedSimulation* out);
   ~RoomSimulation();
   // Interior cells of a room's grid (before anything is allocated); meaningful for a finite,
   // positive size and cell size, saturating at 9e18 cells.

@@ -75,7 +75,7 @@ class CpuSolver final : public Solver {
         pool_(threads),
         u_dt_(static_cast<float>(params.speed_scale_m_per_s * params.dt_s)),
         dt_(static_cast<float>(params.dt_s)),
-        kick_m_(static_cast<float>(params.TurbulentKickM())),
+        kick_m_(params.TurbulentKickFloatM()),
         params_seed_(params.seed),
         dt_over_tau_(static_cast<float>(params.dt_s / params.heat_decay_s)),
         thin_(static_cast<float>(params.thin_cooling_factor)),

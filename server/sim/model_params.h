@@ -35,6 +35,9 @@ struct ModelParams {
   double turbulent_diffusivity_m2_per_s = kDefaultTurbulentDiffusivityM2PerS;
   // The per-axis amplitude of the turbulent kick, sqrt(3) sqrt(2 D dt) (particle_motion.h).
   double TurbulentKickM() const;
+  // The same amplitude as the float every solver adds to its moves, and which the codec's
+  // decoder redraws the kick with: one rounding, in one place.
+  float TurbulentKickFloatM() const { return static_cast<float>(TurbulentKickM()); }
 
   static constexpr int64_t kMaxParticleBudget = 100'000'000;
   static constexpr double kMaxTargetParticlesPerCell = 1000.0;

@@ -39,7 +39,7 @@ class ReferenceSolver final : public Solver {
     const float u_dt = static_cast<float>(params_.speed_scale_m_per_s * params_.dt_s);
     const float dt_over_tau = static_cast<float>(params_.dt_s / params_.heat_decay_s);
     const float thin = static_cast<float>(params_.thin_cooling_factor);
-    const auto kick_m = static_cast<float>(params_.TurbulentKickM());
+    const auto kick_m = params_.TurbulentKickFloatM();
     const float inv_rho0 = 1.0f / tables_.target_density;
     const auto dt = static_cast<float>(params_.dt_s);
     std::vector<Particle> kept;

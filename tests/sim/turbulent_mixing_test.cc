@@ -47,7 +47,7 @@ std::vector<double> ProfileAfterMixing(double diffusivity_m2_per_s, float heat) 
 // The codec predicts the kick from its integer form (rng/turbulent_kick.h); it must be the very
 // float the solvers add.
 TEST(TurbulentMixingTest, TheKicksIntegerFormIsTheSolversKickExactly) {
-  const float amplitude = static_cast<float>(ModelParams{}.TurbulentKickM());
+  const float amplitude = ModelParams{}.TurbulentKickFloatM();
   for (uint64_t seed : {uint64_t{1}, uint64_t{0xdeadbeefcafe}}) {
     for (uint64_t step = 0; step < 40; step += 3) {
       for (uint32_t id = 0; id < 2000; id += 7) {
