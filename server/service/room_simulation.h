@@ -64,8 +64,8 @@ class RoomSimulation {
   // Saving, in two halves so that the owning Room holds its lock only for the first.
   // CaptureState copies the whole simulation state, detector latches included: the particles
   // are read back on the solver thread and copied, the rest is small (errors: the solver's).
-  // WriteSavedState converts a capture into `*out` (replaced), the slower half: a proto field
-  // per particle array, about 50 times the copy at 200k particles.
+  // WriteSavedState converts a capture into `*out` (replaced): a proto field per particle
+  // array, about a third of the whole save at 200k particles (bench_soak --main_particles).
   struct SavedCapture {
     sim::SimulationState state;
     std::vector<std::optional<double>> detectors;  // each probe detector's activation time
