@@ -133,10 +133,10 @@ class GlesSolver final : public GpuSolver {
         &attraction_));
     SMOKE_GL_RETURN_IF_ERROR(Assign(GlBuffer::Create(padded * sizeof(uint32_t)), &grid_));
     // The cell types, then (rooms with side-wall openings) each cell's outflow move per step
-    // along x and along z as float bits (CellMap::OutflowVelocity times dt).
-    const size_t type_words = cells_.has_outflow() ? 3 * padded : padded;
+    // along x and along z as float bits (CellMap::OutflowVelocity times dt), then (rooms with a
+    // physical fire) its ceiling-jet move the same way (CellMap::CeilingJetVelocity times dt).
     SMOKE_GL_RETURN_IF_ERROR(
-        Assign(GlBuffer::Create(type_words * sizeof(uint32_t)), &cell_types_));
+        Assign(GlBuffer::Create(TypeWords() * padded * sizeof(uint32_t)), &cell_types_));
     SMOKE_GL_RETURN_IF_ERROR(Assign(GlBuffer::Create(sizeof(StepParams)), &uniforms_));
     const Counters zero{};
     SMOKE_GL_RETURN_IF_ERROR(Assign(GlBuffer::Create(sizeof(Counters), &zero), &counters_));
@@ -381,10 +381,15 @@ class GlesSolver final : public GpuSolver {
     return Run(splat_, 0, count_, count_);
   }
 
+  // Words per padded cell of the cell-types buffer: the type, the outflow's two moves, the
+  // ceiling jet's two.
+  size_t TypeWords() const { return JetWord() + (cells_.has_ceiling_jet() ? 2 : 0); }
+  size_t JetWord() const { return cells_.has_outflow() ? 3 : 1; }
+
   // Uploads the cell types and picks the update variant for them.
   absl::Status UploadCellTypes() {
     const size_t padded = cells_.types().size();
-    std::vector<uint32_t> types(cells_.has_outflow() ? 3 * padded : padded);
+    std::vector<uint32_t> types(TypeWords() * padded);
     bool open = false;
     for (size_t i = 0; i < padded; ++i) {
       types[i] = static_cast<uint32_t>(cells_.types()[i]);
@@ -397,6 +402,15 @@ class GlesSolver final : public GpuSolver {
         const float* v = cells_.OutflowVelocity(static_cast<int64_t>(i));
         types[padded + i] = std::bit_cast<uint32_t>(v[0] * dt);
         types[2 * padded + i] = std::bit_cast<uint32_t>(v[2] * dt);
+      }
+    }
+    if (cells_.has_ceiling_jet()) {
+      const auto dt = static_cast<float>(params_.dt_s);
+      const size_t word = JetWord();
+      for (size_t i = 0; i < padded; ++i) {
+        const float* v = cells_.CeilingJetVelocity(static_cast<int64_t>(i));
+        types[word * padded + i] = std::bit_cast<uint32_t>(v[0] * dt);
+        types[(word + 1) * padded + i] = std::bit_cast<uint32_t>(v[1] * dt);
       }
     }
     bool obstacles = false;  // a solid cell in the interior (the halo is all solid or open)
@@ -418,6 +432,8 @@ class GlesSolver final : public GpuSolver {
           {"SMOKE_MIRROR_WALLS", tables_.mirror_walls ? "1" : "0"},
           {"SMOKE_HAS_OPENINGS", open ? "1" : "0"},
           {"SMOKE_HAS_OUTFLOW", cells_.has_outflow() ? "1" : "0"},
+          {"SMOKE_HAS_CEILING_JET", cells_.has_ceiling_jet() ? "1" : "0"},
+          {"SMOKE_JET_WORD", absl::StrCat(JetWord())},
           {"SMOKE_HAS_OBSTACLES", obstacles ? "1" : "0"}};
       SMOKE_GL_RETURN_IF_ERROR(Load("sim/particle_update.comp", defines, &variant));
     }

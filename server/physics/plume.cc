@@ -30,6 +30,13 @@ double PlumeCentrelineVelocityMPerS(double qc_kw, double z_m) {
   return 3.4 * std::cbrt(kGravityMPerS2 / rho_cp_t) * std::cbrt(qc_kw) / std::cbrt(z_m);
 }
 
+double CeilingJetVelocityMPerS(double q_kw, double ceiling_height_m, double r_m) {
+  if (!(q_kw > 0.0) || !(ceiling_height_m > 0.0) || !(r_m >= 0.0)) return 0.0;
+  const double turning_m = 0.15 * ceiling_height_m;
+  if (r_m <= turning_m) return 0.96 * std::cbrt(q_kw / ceiling_height_m) * r_m / turning_m;
+  return 0.195 * std::cbrt(q_kw) * std::sqrt(ceiling_height_m) / std::pow(r_m, 5.0 / 6.0);
+}
+
 double SmokeVolumeFlowM3PerS(double mass_flow_kg_per_s, double temperature_k,
                              double pressure_pa) {
   return mass_flow_kg_per_s / AirDensityKgPerM3(temperature_k, pressure_pa);

@@ -53,6 +53,19 @@ double PlumeMassFlowKgPerS(double qc_kw, double z_m);
 // z^(-1/3); 3.7 m/s at 1.5 m for Qc = 70 kW). z from the fuel surface.
 double PlumeCentrelineVelocityMPerS(double qc_kw, double z_m);
 
+// Maximum velocity (m/s) of the ceiling jet a plume spreads as under an unconfined ceiling
+// (Alpert, SFPE Handbook ch. 14), at radius r from the plume's axis under a ceiling H above the
+// fuel, for a fire of total heat release rate Q (kW):
+//   r > 0.15 H:  U = 0.195 Q^(1/3) H^(1/2) / r^(5/6)
+//   r <= 0.15 H: the turning region, where the published U = 0.96 (Q / H)^(1/3) is the speed at
+//                its edge; the radial component grows from 0 on the axis, so this returns that
+//                speed times r / (0.15 H).
+// 1.6 m/s at r = 1 m for 100 kW under 3 m. Zero for Q or H not > 0 or r < 0.
+double CeilingJetVelocityMPerS(double q_kw, double ceiling_height_m, double r_m);
+// The jet's thickness, to where its velocity has fallen off (about 0.1 H; Alpert, Motevalli and
+// Marks), as a fraction of H.
+inline constexpr double kCeilingJetThicknessOfHeight = 0.1;
+
 // Volume flow V = m / rho(T) (m^3/s) of a smoke mass flow at `temperature_k` (ideal gas,
 // molar mass of air, `pressure_pa`).
 double SmokeVolumeFlowM3PerS(double mass_flow_kg_per_s, double temperature_k,

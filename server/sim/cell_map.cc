@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
+#include "server/physics/plume.h"
 
 namespace smoke::sim {
 namespace {
@@ -185,6 +186,45 @@ void CellMap::SetNeutralPlane(size_t index, double neutral_plane_m, double upper
     ApplyOpening(opening);
     ++version_;
   }
+}
+
+void CellMap::EnableCeilingJets() {
+  if (jet_.empty()) jet_.assign(2 * static_cast<size_t>(padded_cells()), 0.0f);
+}
+
+void CellMap::SetCeilingJets(const std::vector<CeilingJetSource>& sources,
+                             double max_speed_m_per_s) {
+  if (jet_.empty()) return;
+  if (sources == jet_sources_ && max_speed_m_per_s == jet_max_speed_m_per_s_) return;
+  jet_sources_ = sources;
+  jet_max_speed_m_per_s_ = max_speed_m_per_s;
+  std::fill(jet_.begin(), jet_.end(), 0.0f);
+  const double h = cell_size_m_;
+  const double cap = std::max(0.0, max_speed_m_per_s);
+  for (const CeilingJetSource& source : sources) {
+    const double thickness_m = physics::kCeilingJetThicknessOfHeight * source.height_m;
+    for (int j = ny_ - 1; j >= 0; --j) {
+      const double depth_m = (ny_ - j - 0.5) * h;  // of the cell centre below the ceiling
+      const double profile = 1.0 - depth_m / thickness_m;
+      if (!(profile > 0.0)) break;
+      for (int k = 0; k < nz_; ++k) {
+        for (int i = 0; i < nx_; ++i) {
+          const int64_t index = Index(i, j, k);
+          if (types_[static_cast<size_t>(index)] != CellType::kFree) continue;
+          const double dx = (i + 0.5) * h - source.x_m;
+          const double dz = (k + 0.5) * h - source.z_m;
+          const double r = std::hypot(dx, dz);
+          if (!(r > 0.0)) continue;
+          const double u =
+              profile * physics::CeilingJetVelocityMPerS(source.hrr_kw, source.height_m, r) / r;
+          float* v = jet_.data() + 2 * static_cast<size_t>(index);
+          v[0] = static_cast<float>(std::clamp(static_cast<double>(v[0]) + u * dx, -cap, cap));
+          v[1] = static_cast<float>(std::clamp(static_cast<double>(v[1]) + u * dz, -cap, cap));
+        }
+      }
+    }
+  }
+  ++version_;
 }
 
 CellCoord CellMap::CoordOf(int64_t index) const {

@@ -134,6 +134,38 @@ class CellMap {
   const float* OutflowVelocity(int64_t index) const {
     return outflow_.data() + 3 * static_cast<size_t>(index);
   }
+
+  // The ceiling jet: a plume that reaches the ceiling turns there into a radial jet that runs at
+  // 1-3 m/s (physics::CeilingJetVelocityMPerS), far faster than the model's own spreading, so
+  // smoke would otherwise pile up under the impingement point and spread down round the plume.
+  // A source is a burning fire whose plume reaches the ceiling: its axis (x, z), its heat release
+  // rate and the ceiling's height above the fuel. The free cells whose centre lies within the
+  // jet's thickness d = physics::kCeilingJetThicknessOfHeight x H below the ceiling carry the
+  // velocity U(r) (1 - depth / d) radially outward from each source's axis (a linear profile
+  // across the jet; summed over the sources), capped at `max_speed_m_per_s` per axis. Every
+  // solver adds (v dt) / max(1, count / rho0) x heat to the moves of the particles there: the jet
+  // carries a volume flux (the particles of a packed cell each move less) of fresh plume gas (a
+  // particle that has cooled no longer belongs to it).
+  struct CeilingJetSource {
+    double x_m = 0.0;
+    double z_m = 0.0;
+    double hrr_kw = 0.0;
+    double height_m = 0.0;  // ceiling above the fuel
+    friend bool operator==(const CeilingJetSource&, const CeilingJetSource&) = default;
+  };
+  // Makes room for the field (all zero). Call before a solver is built, so that it can lay out
+  // its buffers for it; a map without it ignores SetCeilingJets.
+  void EnableCeilingJets();
+  bool has_ceiling_jet() const { return !jet_.empty(); }
+  // Sets the field from `sources`. Bumps version() when it changes (the same sources again
+  // change nothing).
+  void SetCeilingJets(const std::vector<CeilingJetSource>& sources, double max_speed_m_per_s);
+  // The jet velocity of a padded cell, m/s along x and z (two floats); 0 outside the jet. Only
+  // when has_ceiling_jet().
+  const float* CeilingJetVelocity(int64_t index) const {
+    return jet_.data() + 2 * static_cast<size_t>(index);
+  }
+
   // Incremented whenever a cell changes type, so that solvers can refresh derived data.
   uint64_t version() const { return version_; }
 
@@ -162,6 +194,9 @@ class CellMap {
   float inv_cell_size_ = 0.0f;
   std::vector<CellType> types_;
   std::vector<float> outflow_;  // 3 per padded cell when has_outflow()
+  std::vector<float> jet_;      // 2 per padded cell when has_ceiling_jet()
+  std::vector<CeilingJetSource> jet_sources_;
+  double jet_max_speed_m_per_s_ = 0.0;
   std::vector<OpeningCells> openings_;
   std::vector<OpeningGeometry> geometry_;  // parallel to openings_
   uint64_t version_ = 0;

@@ -55,6 +55,7 @@ struct CellField {
   float a1[3];
   float decay;
   bool clear;
+  float jet[2];  // the ceiling jet's move along x and z per unit heat (particle_motion.h)
 };
 
 // A small direct-mapped cache of cell fields, one per worker chunk: particles are only roughly
@@ -195,10 +196,18 @@ class CpuSolver final : public Solver {
       den += std::fabs(f[j]);
     }
     const float scale = den > 0.0f ? u_dt_ / den : 0.0f;
-    return {{a0[0] * scale, a0[1] * scale, a0[2] * scale},
-            {a1[0] * scale, a1[1] * scale, a1[2] * scale},
-            HeatDecay(dt_over_tau_, thin_, static_cast<float>(grid[0]), inv_rho0_),
-            (flags_[cell] & kNeighboursFree) != 0};
+    CellField field{{a0[0] * scale, a0[1] * scale, a0[2] * scale},
+                    {a1[0] * scale, a1[1] * scale, a1[2] * scale},
+                    HeatDecay(dt_over_tau_, thin_, static_cast<float>(grid[0]), inv_rho0_),
+                    (flags_[cell] & kNeighboursFree) != 0,
+                    {0.0f, 0.0f}};
+    if (cells_.has_ceiling_jet()) {
+      const float* v = cells_.CeilingJetVelocity(cell);
+      const float flux = CeilingJetFlux(static_cast<float>(grid[0]), inv_rho0_);
+      field.jet[0] = v[0] * dt_ * flux;
+      field.jet[1] = v[1] * dt_ * flux;
+    }
+    return field;
   }
 
   // Moves every particle and records its new cell (kExited once it left) and the box of them.
@@ -231,6 +240,10 @@ class CpuSolver final : public Solver {
           const float* v = cells_.OutflowVelocity(cell_[i]);
           d[0] += v[0] * dt_;  // side walls only: no vertical component
           d[2] += v[2] * dt_;
+        }
+        if (cells_.has_ceiling_jet()) {
+          d[0] += field.jet[0] * h;
+          d[2] += field.jet[1] * h;
         }
         if (kick_m_ > 0.0f) AddTurbulentKick(params_seed_, moves_, p_.id[i], kick_m_, d);
         const float dx = d[0], dy = d[1], dz = d[2];

@@ -29,6 +29,14 @@ inline float HeatDecay(float dt_over_tau, float thin_factor, float count, float 
   return std::exp(-dt_over_tau * (1.0f + thin_factor * thin));
 }
 
+// The ceiling jet's share for the particles of a cell holding `count` (CellMap::SetCeilingJets):
+// the jet carries a volume flux, so in a cell packed beyond rho0 each particle moves less. A
+// particle then moves by ((v dt) * flux) * heat along x and z, in that order of products on
+// every backend.
+inline float CeilingJetFlux(float count, float inv_rho0) {
+  return 1.0f / std::max(1.0f, count * inv_rho0);
+}
+
 // Turbulent mixing: the random part of a particle's displacement in step `step`, added to d.
 // Per axis uniform in [-amplitude, amplitude] (amplitude = sqrt(3) sigma for a diffusivity D:
 // sigma = sqrt(2 D dt)), drawn from the counter hash of (seed, step, id) (rng/turbulent_kick.h),

@@ -64,12 +64,19 @@ class ReferenceSolver final : public Solver {
         den += std::fabs(f);
       }
       const float inv_den = den > 0.0f ? 1.0f / den : 0.0f;
+      const float heat = p.heat;  // the bias and the jet use the heat before this step's decay
       p.heat *= HeatDecay(dt_over_tau, thin, static_cast<float>(own), inv_rho0);
       float d[3] = {num[0] * inv_den * u_dt, num[1] * inv_den * u_dt, num[2] * inv_den * u_dt};
       if (cells_.has_outflow()) {
         const float* v = cells_.OutflowVelocity(cells_.Index(c));
         d[0] += v[0] * dt;  // side walls only: no vertical component
         d[2] += v[2] * dt;
+      }
+      if (cells_.has_ceiling_jet()) {
+        const float* v = cells_.CeilingJetVelocity(cells_.Index(c));
+        const float flux = CeilingJetFlux(static_cast<float>(own), inv_rho0);
+        d[0] += v[0] * dt * flux * heat;
+        d[2] += v[1] * dt * flux * heat;
       }
       if (kick_m > 0.0f) AddTurbulentKick(params_.seed, steps_, p.id, kick_m, d);
       if (MoveParticle(cells_, p.x, p.y, p.z, d[0], d[1], d[2]) == MoveResult::kExited) {

@@ -45,6 +45,11 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(
   }
   sim->params_ = *params;
   sim->cells_ = std::make_unique<CellMap>(*std::move(cells));
+  // A physical fire's plume spreads under the ceiling as a jet (SetCeilingJets); the field is
+  // laid out before the solver, which sizes its buffers for it.
+  for (const FireState& fire : sim->fires_) {
+    if (fire.spec.has_value()) sim->cells_->EnableCeilingJets();
+  }
   sim->emitter_ = std::make_unique<Emitter>(*sim->cells_, sim->params_.seed, scenario.fires());
   const SolverFactory& factory = options.factory ? options.factory : SolverFactory(CreateSolver);
   absl::StatusOr<std::unique_ptr<Solver>> solver =
@@ -190,7 +195,40 @@ double Simulation::DriveFires() {
     emitter_->SetSource(f, fire.rate_per_s, fire.hrr_kw > 0.0, PlumeBirths(fire, layer_bottom_m));
     soot_kg += fire.production.soot_kg_per_s * params_.dt_s;
   }
+  SetCeilingJets();
   return soot_kg;
+}
+
+void Simulation::SetCeilingJets() {
+  if (!cells_->has_ceiling_jet()) return;
+  const double h = cells_->cell_size_m();
+  jet_sources_.clear();
+  for (const FireState& fire : fires_) {
+    if (!fire.spec.has_value() || !(fire.hrr_kw > 0.0) || !PlumeReachesCeiling(fire)) continue;
+    // The field follows the HRR in steps of 1/16 octave (4.4 %; the jet's speed, which goes as
+    // Q^(1/3), in steps of 1.5 %), so that a growing fire rebuilds it every few percent rather
+    // than every step; a function of the HRR alone, so that a restored room sets the same field.
+    const double q_kw = std::exp2(std::round(std::log2(fire.hrr_kw) * 16.0) / 16.0);
+    jet_sources_.push_back({fire.x_m, fire.z_m, q_kw, h * cells_->ny() - fire.base_y_m});
+  }
+  // At most a cell per step (the model cannot carry smoke further in one step), and no more
+  // than the step length validation leaves (ModelParams::CheckStepLength: sub-steps are capped
+  // at kMaxStepCells, so a longer move could cross a one-cell wall).
+  const double spare_cells =
+      std::clamp(ModelParams::kMaxStepCells - params_.MaxStepCells(h), 0.0, 1.0);
+  cells_->SetCeilingJets(jet_sources_, spare_cells * h / params_.dt_s);
+}
+
+bool Simulation::PlumeReachesCeiling(const FireState& fire) const {
+  const double h = cells_->cell_size_m();
+  const double ceiling_m = h * cells_->ny();
+  for (double y = std::floor(fire.base_y_m / h) * h + 0.5 * h; y < ceiling_m; y += h) {
+    if (cells_->TypeAt(static_cast<float>(fire.x_m), static_cast<float>(y),
+                       static_cast<float>(fire.z_m)) != CellType::kFree) {
+      return false;
+    }
+  }
+  return true;
 }
 
 BirthSpread Simulation::PlumeBirths(const FireState& fire, double layer_bottom_m) const {
@@ -198,15 +236,9 @@ BirthSpread Simulation::PlumeBirths(const FireState& fire, double layer_bottom_m
   const double ceiling_m = h * cells_->ny();
   const double burner_cell_m = std::floor(fire.base_y_m / h) * h;
   const double bottom_m = std::max(burner_cell_m, layer_bottom_m);
-  // Every cell from the burner up to the ceiling above the burner's centre must be free for the
-  // plume to reach the ceiling there; under an obstacle (a table over a fire) the smoke is born
-  // on the burner and finds its own way round.
-  for (double y = burner_cell_m + 0.5 * h; y < ceiling_m; y += h) {
-    if (cells_->TypeAt(static_cast<float>(fire.x_m), static_cast<float>(y),
-                       static_cast<float>(fire.z_m)) != CellType::kFree) {
-      return {};
-    }
-  }
+  // Under an obstacle (a table over a fire) the smoke is born on the burner and finds its own
+  // way round.
+  if (!PlumeReachesCeiling(fire)) return {};
   BirthSpread spread;
   // Births over the layer: from the interface's cell layer to the lower half of the top one
   // (only the top layer before any layer has formed). Born below it, hot particles had to climb

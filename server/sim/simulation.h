@@ -174,6 +174,12 @@ class Simulation {
   // cell layer up to the ceiling, and the plume's share in the column below it; on the burner
   // when a solid cell stands over it.
   BirthSpread PlumeBirths(const FireState& fire, double layer_bottom_m) const;
+  // Whether every cell from the burner up to the ceiling above the burner's centre is free, so
+  // that the plume reaches the ceiling there.
+  bool PlumeReachesCeiling(const FireState& fire) const;
+  // The ceiling jets of the burning fires whose plume reaches the ceiling, from their HRR
+  // (CellMap::SetCeilingJets); after DriveFires and on restore.
+  void SetCeilingJets();
   absl::Status RefreshInterface();
   // Splits every open side-wall opening into outflow above its neutral plane and inflow below.
   void SetNeutralPlanes();
@@ -196,6 +202,7 @@ class Simulation {
   EmissionPlan births_;  // the step's plan, reused
   std::vector<uint32_t> counts_;  // RefreshInterface's scratch
   std::vector<double> neutral_planes_m_;  // per opening, as last set (saved with the state)
+  std::vector<CellMap::CeilingJetSource> jet_sources_;  // scratch for SetCeilingJets
   double vent_upper_over_ambient_ = 1.0;   // Tu / Ta the outflow was last set with (saved too)
   ParticleSet alive_;             // PruneBirths' scratch
 };

@@ -188,6 +188,9 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Restore(
     sim->cells_->SetNeutralPlane(o, snap.neutral_plane_m, state.vent_upper_over_ambient);
   }
 
+  // The ceiling jets from the fires' last HRR, as the saved room last set them.
+  sim->SetCeilingJets();
+
   // Particles and the solver's counters.
   if (static_cast<int64_t>(state.particles.size()) > sim->params_.particle_budget) {
     return absl::InvalidArgumentError(absl::StrCat("particles: ", state.particles.size(),

@@ -17,6 +17,8 @@
 //                         openings none are)
 //   SMOKE_HAS_OUTFLOW     1: the cell-types buffer carries each cell's outflow move along x and
 //                         z after the types (a room with a side-wall opening; gpu_solver.cc)
+//   SMOKE_HAS_CEILING_JET 1: it carries each cell's ceiling-jet move along x and z after those
+//                         (a room with a physical fire), from word SMOKE_JET_WORD x padded_cells
 #include "sim_bindings.h"
 #include "sim_common.glsl"
 #include "counter_rng.glsl"
@@ -38,6 +40,12 @@
 #endif
 #ifndef SMOKE_HAS_OUTFLOW
 #define SMOKE_HAS_OUTFLOW 0
+#endif
+#ifndef SMOKE_HAS_CEILING_JET
+#define SMOKE_HAS_CEILING_JET 0
+#endif
+#ifndef SMOKE_JET_WORD
+#define SMOKE_JET_WORD 1
 #endif
 // server/sim/particle_motion.h: kMaxSubSteps.
 #define SMOKE_MAX_SUB_STEPS 16
@@ -157,6 +165,13 @@ void main() {
   // step along x and z follow the cell types (gpu_solver.cc).
   d.x += uintBitsToFloat(cell_types[u.padded_cells + own]);
   d.z += uintBitsToFloat(cell_types[2 * u.padded_cells + own]);
+#endif
+#if SMOKE_HAS_CEILING_JET
+  // The ceiling jet (CellMap::SetCeilingJets): ((v dt) * flux) * heat, flux as
+  // particle_motion.h's CeilingJetFlux, with the heat before this step's decay.
+  float flux = 1.0 / max(1.0, own_count * u.inv_rho0);
+  d.x += uintBitsToFloat(cell_types[SMOKE_JET_WORD * u.padded_cells + own]) * flux * p.w;
+  d.z += uintBitsToFloat(cell_types[(SMOKE_JET_WORD + 1) * u.padded_cells + own]) * flux * p.w;
 #endif
   if (u.kick_m > 0.0) {
     // particle_motion.h: AddTurbulentKick (stream b = kKickStream).

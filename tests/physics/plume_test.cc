@@ -92,5 +92,31 @@ TEST(PlumeTest, HeskestadVirtualOrigin) {
   EXPECT_LT(HeskestadVirtualOriginM(100.0, 2.0), 0.0);
 }
 
+TEST(PlumeTest, CeilingJetFollowsAlpertAndTurnsFromZeroOnTheAxis) {
+  // 0.195 * 100^(1/3) * 3^(1/2) / 1^(5/6) = 1.568 m/s at 1 m under a 3 m ceiling.
+  EXPECT_NEAR(CeilingJetVelocityMPerS(100.0, 3.0, 1.0), 1.568, 1e-3);
+  // U ~ r^(-5/6) beyond the turning region.
+  EXPECT_NEAR(CeilingJetVelocityMPerS(100.0, 3.0, 2.0) / CeilingJetVelocityMPerS(100.0, 3.0, 1.0),
+              std::pow(0.5, 5.0 / 6.0), 1e-9);
+  // Q^(1/3): eight times the fire, twice the speed.
+  EXPECT_NEAR(CeilingJetVelocityMPerS(800.0, 3.0, 1.0), 2.0 * CeilingJetVelocityMPerS(100.0, 3.0, 1.0),
+              1e-9);
+  // At the edge of the turning region (r = 0.15 H) the two published branches meet within 2 %.
+  const double turning_m = 0.15 * 3.0;
+  const double edge = CeilingJetVelocityMPerS(100.0, 3.0, turning_m);
+  EXPECT_NEAR(edge, 0.96 * std::cbrt(100.0 / 3.0), 1e-9);
+  EXPECT_NEAR(CeilingJetVelocityMPerS(100.0, 3.0, 1.0001 * turning_m), edge, 0.02 * edge);
+  // Inside it the radial flow grows from nothing on the axis.
+  EXPECT_EQ(CeilingJetVelocityMPerS(100.0, 3.0, 0.0), 0.0);
+  EXPECT_NEAR(CeilingJetVelocityMPerS(100.0, 3.0, 0.5 * turning_m), 0.5 * edge, 1e-9);
+  // No fire, no ceiling, nonsense: no jet.
+  EXPECT_EQ(CeilingJetVelocityMPerS(0.0, 3.0, 1.0), 0.0);
+  EXPECT_EQ(CeilingJetVelocityMPerS(-5.0, 3.0, 1.0), 0.0);
+  EXPECT_EQ(CeilingJetVelocityMPerS(100.0, 0.0, 1.0), 0.0);
+  EXPECT_EQ(CeilingJetVelocityMPerS(100.0, 3.0, -1.0), 0.0);
+  EXPECT_EQ(CeilingJetVelocityMPerS(kNaN, 3.0, 1.0), 0.0);
+  EXPECT_EQ(CeilingJetVelocityMPerS(100.0, 3.0, kNaN), 0.0);
+}
+
 }  // namespace
 }  // namespace smoke::physics

@@ -5,6 +5,7 @@
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "server/physics/plume.h"
 #include "tests/sim/sim_test_util.h"
 #include "tests/support/status_matchers.h"
 
@@ -167,6 +168,49 @@ TEST(CellMapTest, CeilingVentUsesXAndZ) {
   SMOKE_ASSERT_OK_AND_ASSIGN(CellMap map, CellMap::Build(room));
   EXPECT_EQ(map.Type(map.Index(0, 4, 3)), CellType::kOpen);
   EXPECT_EQ(map.Type(map.Index(1, 4, 3)), CellType::kSolid);
+}
+
+TEST(CellMapTest, CeilingJetRunsRadiallyOutwardUnderTheCeilingOnly) {
+  SMOKE_ASSERT_OK_AND_ASSIGN(CellMap map, CellMap::Build(MakeRoom(4.0, 3.0, 4.0, 0.25)));
+  EXPECT_FALSE(map.has_ceiling_jet());
+  map.SetCeilingJets({{2.0, 2.0, 100.0, 3.0}}, 10.0);  // ignored: not enabled
+  EXPECT_FALSE(map.has_ceiling_jet());
+  map.EnableCeilingJets();
+  ASSERT_TRUE(map.has_ceiling_jet());
+  const uint64_t before = map.version();
+  map.SetCeilingJets({{2.0, 2.0, 100.0, 3.0}}, 10.0);
+  EXPECT_GT(map.version(), before);
+  // The top row (centre 0.125 m below the ceiling, inside the 0.3 m jet): 1 - 0.125 / 0.3 of
+  // Alpert's speed, pointing away from the axis. Cell (12, 11, 8): centre (3.125, 2.875, 2.125).
+  const float* v = map.CeilingJetVelocity(map.Index(12, 11, 8));
+  const double dx = 1.125, dz = 0.125, r = std::hypot(dx, dz);
+  const double u = (1.0 - 0.125 / 0.3) * physics::CeilingJetVelocityMPerS(100.0, 3.0, r);
+  EXPECT_NEAR(v[0], u * dx / r, 1e-5);
+  EXPECT_NEAR(v[1], u * dz / r, 1e-5);
+  // The mirror cell across the axis flows the other way.
+  const float* w = map.CeilingJetVelocity(map.Index(3, 11, 7));
+  EXPECT_NEAR(w[0], -v[0], 1e-5);
+  EXPECT_NEAR(w[1], -v[1], 1e-5);
+  // The second row's centre, 0.375 m down, lies below the jet.
+  const float* below = map.CeilingJetVelocity(map.Index(12, 10, 8));
+  EXPECT_EQ(below[0], 0.0f);
+  EXPECT_EQ(below[1], 0.0f);
+  // The same sources again change nothing; a capped field never exceeds its cap.
+  const uint64_t set = map.version();
+  map.SetCeilingJets({{2.0, 2.0, 100.0, 3.0}}, 10.0);
+  EXPECT_EQ(map.version(), set);
+  map.SetCeilingJets({{2.0, 2.0, 100.0, 3.0}}, 0.2);
+  EXPECT_GT(map.version(), set);
+  for (int k = 0; k < map.nz(); ++k) {
+    for (int i = 0; i < map.nx(); ++i) {
+      const float* c = map.CeilingJetVelocity(map.Index(i, 11, k));
+      EXPECT_LE(std::fabs(c[0]), 0.2f);
+      EXPECT_LE(std::fabs(c[1]), 0.2f);
+    }
+  }
+  // No source, no jet anywhere.
+  map.SetCeilingJets({}, 10.0);
+  EXPECT_EQ(map.CeilingJetVelocity(map.Index(12, 11, 8))[0], 0.0f);
 }
 
 TEST(CellMapTest, RejectsBadRoomsWithTheField) {

@@ -14,6 +14,7 @@
 #include "rng/counter_rng.h"
 #include "server/sim/emission_plan.h"
 #include "server/sim/emitter.h"
+#include "server/sim/particle_motion.h"
 #include "tests/sim/sim_test_util.h"
 #include "tests/support/status_matchers.h"
 
@@ -109,6 +110,47 @@ TEST_P(SolverSuite, HotParticleInUniformSmokeRisesAndColdOneSinks) {
   for (size_t i = 0; i < after.size(); ++i) y[after.id[i]] = after.y[i];
   EXPECT_GT(y.at(1'000'000), 1.05f + 0.01f);
   EXPECT_LT(y.at(1'000'001), 0.95f);
+}
+
+TEST_P(SolverSuite, CeilingJetCarriesHotSmokeOutwardAndLeavesColdSmoke) {
+  // The same particles stepped once with and once without a ceiling jet: the hot particle's
+  // move differs by exactly the jet's ((v dt) * flux) * heat, the cold one's not at all.
+  const smoke::v1::Room room = MakeRoom(4.0, 3.0, 4.0, 0.25);
+  const CellMap without = Build(room);
+  CellMap with = Build(room);
+  with.EnableCeilingJets();
+  with.SetCeilingJets({{2.0, 2.0, 100.0, 3.0}}, 2.5);
+  ModelParams params;
+  params.turbulent_diffusivity_m2_per_s = 0.0;  // no kick, so the two runs see the same moves
+  ParticleSet p;
+  Fill(without, 0, 16, 11, 12, 0, 16, 4, 0.5f, &p);  // the top row at rho0
+  const uint32_t hot = 1'000'000, cold = 1'000'001;
+  p.push_back(3.1f, 2.9f, 2.05f, 1.0f, hot);   // cell (12, 11, 8), 1.1 m from the axis
+  p.push_back(0.9f, 2.9f, 1.95f, 0.0f, cold);  // cell (3, 11, 7)
+  std::map<uint32_t, std::array<float, 3>> moved[2];
+  for (int run = 0; run < 2; ++run) {
+    std::unique_ptr<Solver> solver = Make(run == 0 ? without : with, params);
+    ASSERT_NE(solver, nullptr);
+    ASSERT_TRUE(solver->SetParticles(p).ok());
+    ASSERT_TRUE(solver->Step({}).ok());
+    ParticleSet after;
+    ASSERT_TRUE(solver->ReadParticles(&after).ok());
+    for (size_t i = 0; i < after.size(); ++i) {
+      if (after.id[i] == hot || after.id[i] == cold) {
+        moved[run][after.id[i]] = {after.x[i], after.y[i], after.z[i]};
+      }
+    }
+  }
+  ASSERT_EQ(moved[0].size(), 2u);
+  ASSERT_EQ(moved[1].size(), 2u);
+  const float* v = with.CeilingJetVelocity(with.Index(12, 11, 8));
+  const auto dt = static_cast<float>(params.dt_s);
+  const float flux = CeilingJetFlux(5.0f, 1.0f / 4.0f);  // rho0 = 4, and the hot particle makes 5
+  ASSERT_GT(v[0], 0.5f);  // outward, about 1 m/s
+  EXPECT_NEAR(moved[1][hot][0] - moved[0][hot][0], v[0] * dt * flux, 1e-5f);
+  EXPECT_NEAR(moved[1][hot][2] - moved[0][hot][2], v[1] * dt * flux, 1e-5f);
+  EXPECT_EQ(moved[1][hot][1], moved[0][hot][1]);
+  EXPECT_EQ(moved[1][cold], moved[0][cold]);
 }
 
 TEST_P(SolverSuite, TurbulentKicksHaveTheDiffusionVarianceAndNoDrift) {
