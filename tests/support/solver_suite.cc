@@ -7,6 +7,7 @@
 #include <cmath>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -75,12 +76,9 @@ TEST_P(SolverSuite, ParticleBetweenDenseAndEmptyMovesTowardTheEmptySide) {
   Fill(cells, 0, 10, 0, 20, 0, 20, 24, 0.0f, &p);
   const auto probe_id = static_cast<uint32_t>(p.size());
   p.push_back(1.05f, 1.05f, 1.05f, 0.0f, probe_id);
-  std::unique_ptr<Solver> solver = Make(cells, params);
-  ASSERT_NE(solver, nullptr);
-  ASSERT_TRUE(solver->SetParticles(p).ok());
-  ASSERT_TRUE(solver->Step({}).ok());
-  ParticleSet after;
-  ASSERT_TRUE(solver->ReadParticles(&after).ok());
+  const std::optional<ParticleSet> stepped = StepOnce(cells, params, p);
+  ASSERT_TRUE(stepped.has_value());
+  const ParticleSet& after = *stepped;
   for (size_t i = 0; i < after.size(); ++i) {
     if (after.id[i] != probe_id) continue;
     EXPECT_GT(after.x[i], 1.05f);
@@ -100,12 +98,9 @@ TEST_P(SolverSuite, HotParticleInUniformSmokeRisesAndColdOneSinks) {
   Fill(cells, 0, 20, 0, 20, 0, 20, 4, 0.0f, &p);
   p.push_back(1.05f, 1.05f, 1.05f, 1.0f, 1'000'000);
   p.push_back(0.95f, 0.95f, 0.95f, 0.0f, 1'000'001);
-  std::unique_ptr<Solver> solver = Make(cells, params);
-  ASSERT_NE(solver, nullptr);
-  ASSERT_TRUE(solver->SetParticles(p).ok());
-  ASSERT_TRUE(solver->Step({}).ok());
-  ParticleSet after;
-  ASSERT_TRUE(solver->ReadParticles(&after).ok());
+  const std::optional<ParticleSet> stepped = StepOnce(cells, params, p);
+  ASSERT_TRUE(stepped.has_value());
+  const ParticleSet& after = *stepped;
   std::map<uint32_t, float> y;
   for (size_t i = 0; i < after.size(); ++i) y[after.id[i]] = after.y[i];
   EXPECT_GT(y.at(1'000'000), 1.05f + 0.01f);
@@ -129,12 +124,9 @@ TEST_P(SolverSuite, CeilingJetCarriesHotSmokeOutwardAndLeavesColdSmoke) {
   p.push_back(0.9f, 2.9f, 1.95f, 0.0f, cold);  // cell (3, 11, 7)
   std::map<uint32_t, std::array<float, 3>> moved[2];
   for (int run = 0; run < 2; ++run) {
-    std::unique_ptr<Solver> solver = Make(run == 0 ? without : with, params);
-    ASSERT_NE(solver, nullptr);
-    ASSERT_TRUE(solver->SetParticles(p).ok());
-    ASSERT_TRUE(solver->Step({}).ok());
-    ParticleSet after;
-    ASSERT_TRUE(solver->ReadParticles(&after).ok());
+    const std::optional<ParticleSet> stepped = StepOnce(run == 0 ? without : with, params, p);
+    ASSERT_TRUE(stepped.has_value());
+    const ParticleSet& after = *stepped;
     for (size_t i = 0; i < after.size(); ++i) {
       if (after.id[i] == hot || after.id[i] == cold) {
         moved[run][after.id[i]] = {after.x[i], after.y[i], after.z[i]};
@@ -164,12 +156,9 @@ TEST_P(SolverSuite, TurbulentKicksHaveTheDiffusionVarianceAndNoDrift) {
   Fill(cells, 0, 20, 0, 20, 0, 20, 8, 0.5f, &p);
   std::map<uint32_t, std::array<float, 3>> before;
   for (size_t i = 0; i < p.size(); ++i) before[p.id[i]] = {p.x[i], p.y[i], p.z[i]};
-  std::unique_ptr<Solver> solver = Make(cells, params);
-  ASSERT_NE(solver, nullptr);
-  ASSERT_TRUE(solver->SetParticles(p).ok());
-  ASSERT_TRUE(solver->Step({}).ok());
-  ParticleSet after;
-  ASSERT_TRUE(solver->ReadParticles(&after).ok());
+  const std::optional<ParticleSet> stepped = StepOnce(cells, params, p);
+  ASSERT_TRUE(stepped.has_value());
+  const ParticleSet& after = *stepped;
   const double a = params.TurbulentKickM();
   double sum[3] = {0, 0, 0}, sq[3] = {0, 0, 0};
   int64_t n = 0;

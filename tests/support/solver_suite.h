@@ -13,6 +13,7 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "absl/status/statusor.h"
@@ -49,6 +50,21 @@ class SolverSuite : public ::testing::TestWithParam<SolverBackendCase> {
     EXPECT_TRUE(solver.ok()) << solver.status();
     if (!solver.ok()) return nullptr;
     return *std::move(solver);
+  }
+  // A fresh solver on `cells` given `particles`, stepped once with no births; the particles
+  // after the step, or nullopt (with the failure recorded) when any of it fails.
+  std::optional<sim::ParticleSet> StepOnce(const sim::CellMap& cells,
+                                           const sim::ModelParams& params,
+                                           const sim::ParticleSet& particles) {
+    std::unique_ptr<sim::Solver> solver = Make(cells, params);
+    if (solver == nullptr) return std::nullopt;
+    sim::ParticleSet after;
+    absl::Status status = solver->SetParticles(particles);
+    if (status.ok()) status = solver->Step({});
+    if (status.ok()) status = solver->ReadParticles(&after);
+    EXPECT_TRUE(status.ok()) << status;
+    if (!status.ok()) return std::nullopt;
+    return after;
   }
   static sim::CellMap Build(const smoke::v1::Room& room) {
     absl::StatusOr<sim::CellMap> map = sim::CellMap::Build(room);
