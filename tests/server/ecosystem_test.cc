@@ -102,7 +102,10 @@ TEST(EcosystemTest, ReflectionListsTheService) {
 TEST(EcosystemTest, PrometheusMetricsCountFrames) {
   TestServer server;
   auto stub = server.Stub();
-  CreateRoom(*stub, "r", SmallScenario(), 10.0);
+  // At real time: 20 frames/s per subscriber, which both writers keep up with even under TSan
+  // (at time scale 10, 200 frames/s, a writer that fell behind dropped frames, and sent fell
+  // below twice encoded: 45 sent for 48 encoded in one TSan run).
+  CreateRoom(*stub, "r", SmallScenario());
   {
     Subscriber a(*stub, SubscribeRequest("r", {smoke::v1::CHANNEL_GRID}, 20.0));
     Subscriber b(*stub, SubscribeRequest("r", {smoke::v1::CHANNEL_GRID}, 20.0));
