@@ -36,14 +36,15 @@ ModelTables ModelTables::Build(const ModelParams& params) {
   for (int j = 0; j < kSampleCount; ++j) {
     const double up = pattern[j].up;
     const double down = pattern[j].down;
-    // attract_j(h) = 1 + rise h up_j - hold h down_j + sink (1 - h) down_j
-    t.attract_base[j] = static_cast<float>(1.0 + sink * down);
-    t.attract_slope[j] = static_cast<float>(rise * up - hold * down - sink * down);
+    const double w = pattern[j].weight;
+    // attract_j(h) = w_j (1 + rise h up_j - hold h down_j + sink (1 - h) down_j)
+    t.attract_base[j] = static_cast<float>(w * (1.0 + sink * down));
+    t.attract_slope[j] = static_cast<float>(w * (rise * up - hold * down - sink * down));
     if (params.bias_mode == BiasMode::kMultiply) {
       t.repel_base[j] = t.attract_base[j];
       t.repel_slope[j] = t.attract_slope[j];
     } else {
-      t.repel_base[j] = 1.0f;
+      t.repel_base[j] = static_cast<float>(w);
       t.repel_slope[j] = 0.0f;
     }
   }

@@ -20,11 +20,13 @@
 //     one (w - 1). Also zero-gradient, and the rows next to a wall read their own density
 //     through it: with kNoFlux the second row from a ceiling never sees itself and packs.
 //
-// Bias, linear in heat h in [0, 1] for each sample j (up_j, down_j from SamplePattern):
-//   attract_j(h) = 1 + rise h up_j - rise/(1+rise) h down_j + sink (1 - h) down_j
+// Bias, linear in heat h in [0, 1] for each sample j (up_j, down_j and the level weight w_j
+// from SamplePattern):
+//   attract_j(h) = w_j (1 + rise h up_j - rise/(1+rise) h down_j + sink (1 - h) down_j)
 //   repel_j(h)   = attract_j(h)   (BiasMode::kMultiply: the paper, the bias scales f s whatever
 //                                  the sign of f)
-//                = 1              (BiasMode::kBuoyant: the bias shapes attraction only)
+//                = w_j            (BiasMode::kBuoyant: the bias shapes attraction only)
+// The weight scales the sample's term only; the normaliser sum_j |f_j| is the paper's.
 // Hot particles are drawn up and held back from spreading down, in the ratio 1 + rise either
 // way for vertical samples; cold ones (h -> 0) lean slightly down.
 // and the weight of sample j is f_j * (f_j >= 0 ? attract_j(h) : repel_j(h)). Both are stored

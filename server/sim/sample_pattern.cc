@@ -9,7 +9,8 @@ namespace {
 SampleVector Make(int dx, int dy, int dz, int level) {
   const float len = std::sqrt(static_cast<float>(dx * dx + dy * dy + dz * dz));
   const float ny = static_cast<float>(dy) / len;
-  return {dx, dy, dz, level, std::max(0.0f, ny), std::max(0.0f, -ny)};
+  const float weight = level == 2 ? kLevelTwoWeight : 1.0f;
+  return {dx, dy, dz, level, std::max(0.0f, ny), std::max(0.0f, -ny), weight};
 }
 
 std::array<SampleVector, kSampleCount> BuildPattern() {

@@ -71,8 +71,10 @@ TEST(ModelTablesTest, HotParticlesFavourUpwardSamplesAndColdOnesSinkSlightly) {
   const ModelTables t = ModelTables::Build(p);
   const auto& pattern = SamplePattern();
   for (int j = 0; j < kSampleCount; ++j) {
-    const float hot = t.attract_base[j] + 1.0f * t.attract_slope[j];
-    const float cold = t.attract_base[j];
+    // Relative to the sample's level weight, which scales its whole term.
+    const float w = pattern[j].weight;
+    const float hot = (t.attract_base[j] + 1.0f * t.attract_slope[j]) / w;
+    const float cold = t.attract_base[j] / w;
     if (pattern[j].dy > 0) {
       EXPECT_FLOAT_EQ(hot, 1.0f + 1.5f * pattern[j].up);
       EXPECT_FLOAT_EQ(cold, 1.0f);
@@ -83,6 +85,7 @@ TEST(ModelTablesTest, HotParticlesFavourUpwardSamplesAndColdOnesSinkSlightly) {
       EXPECT_FLOAT_EQ(hot, 1.0f);
       EXPECT_FLOAT_EQ(cold, 1.0f);
     }
+    EXPECT_FLOAT_EQ(t.repel_base[j], w);  // buoyant mode: repulsion carries the weight alone
   }
 }
 

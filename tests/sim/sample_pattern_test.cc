@@ -68,5 +68,37 @@ TEST(SamplePatternTest, UpAndDownWeightsFollowTheVerticalComponent) {
   }
 }
 
+// G(k) = sum_j w_j s_a sin(k s_a) over the first `count` samples, for a density ripple
+// cos(k x_a) along axis a: how far the sampled gradient pushes particles from its crests.
+double AxisResponse(int count, int axis, double k, bool weighted) {
+  double g = 0.0;
+  for (int j = 0; j < count; ++j) {
+    const SampleVector& s = SamplePattern()[j];
+    const int d = axis == 0 ? s.dx : (axis == 1 ? s.dy : s.dz);
+    g += (weighted ? static_cast<double>(s.weight) : 1.0) * d * std::sin(k * d);
+  }
+  return g;
+}
+
+TEST(SamplePatternTest, LevelWeightsKeepTheAxisResponseDiffusiveAtEveryWavelength) {
+  EXPECT_EQ(SamplePattern()[0].weight, 1.0f);
+  EXPECT_EQ(SamplePattern()[SampleCountForLevels(1)].weight, kLevelTwoWeight);
+  EXPECT_EQ(SamplePattern()[kSampleCount - 1].weight, 1.0f);
+  for (int levels = 1; levels <= kMaxSampleLevels; ++levels) {
+    const int count = SampleCountForLevels(levels);
+    for (int axis = 0; axis < 3; ++axis) {
+      for (int i = 1; i <= 200; ++i) {
+        const double k = M_PI * i / 200.0;
+        EXPECT_GE(AxisResponse(count, axis, k, true), -1e-5) << levels << " " << axis << " " << k;
+      }
+    }
+  }
+  // Level 2: G = 18 sin k (1 + cos k), exactly the smoothed level-1 response.
+  EXPECT_NEAR(AxisResponse(40, 1, 2.5, true), 18.0 * std::sin(2.5) * (1.0 + std::cos(2.5)), 1e-5);
+  // Unweighted, cell-scale ripples (wavelength 2.5 cells) would grow: the stripes.
+  EXPECT_LT(AxisResponse(40, 1, 2.5, false), -8.0);
+  EXPECT_LT(AxisResponse(46, 1, 2.5, false), -2.0);
+}
+
 }  // namespace
 }  // namespace smoke::sim
