@@ -158,7 +158,7 @@ void CellMap::ApplyOpening(const OpeningCells& opening) {
     double v = 0.0;
     if (opening.open && types_[at] == CellType::kFree && above > 0.0 && buoyancy > 0.0 &&
         opening.front_cell_y[c] >= opening.inflow_below_j) {
-      v = kDischargeCoefficient * std::sqrt(buoyancy * above);
+      v = std::min(kDischargeCoefficient * std::sqrt(buoyancy * above), outflow_cap_m_per_s_);
     }
     float* velocity = outflow_.data() + 3 * at;
     velocity[0] = velocity[1] = velocity[2] = 0.0f;

@@ -115,6 +115,8 @@ class CellMap {
   // carry v as an outward velocity, which every solver adds to the moves of the particles there
   // (OutflowVelocity): the flow into an opening converges over a distance of the order of its
   // half-width, so the layer is drawn out of that region, not only from the row at the wall.
+  // v is capped at SetOutflowSpeedCap's speed (none by default), so that a step's move stays
+  // within the sub-step budget the step-length validation allows.
   // Bumps version() when a cell changes type or a velocity changes.
   struct OpeningGeometry {
     std::string name;
@@ -125,6 +127,11 @@ class CellMap {
   };
   const std::vector<OpeningGeometry>& openings() const { return geometry_; }
   void SetNeutralPlane(size_t index, double neutral_plane_m, double upper_over_ambient = 1.0);
+  // Caps the outflow speed (m/s) of the velocities set from then on (SetNeutralPlane); set it
+  // before the first. NaN or negative: 0.
+  void SetOutflowSpeedCap(double max_speed_m_per_s) {
+    outflow_cap_m_per_s_ = max_speed_m_per_s > 0.0 ? max_speed_m_per_s : 0.0;
+  }
   static constexpr double kDischargeCoefficient = 0.7;
   static constexpr double kOutflowDepthOfWidth = 0.5;
   // Whether any cell can carry an outflow velocity (the room has a side-wall opening).
@@ -194,6 +201,7 @@ class CellMap {
   float inv_cell_size_ = 0.0f;
   std::vector<CellType> types_;
   std::vector<float> outflow_;  // 3 per padded cell when has_outflow()
+  double outflow_cap_m_per_s_ = std::numeric_limits<double>::infinity();
   std::vector<float> jet_;      // 2 per padded cell when has_ceiling_jet()
   std::vector<CeilingJetSource> jet_sources_;
   double jet_max_speed_m_per_s_ = 0.0;

@@ -45,6 +45,13 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(
   }
   sim->params_ = *params;
   sim->cells_ = std::make_unique<CellMap>(*std::move(cells));
+  for (FireState& fire : sim->fires_) fire.plume_reaches_ceiling = sim->PlumeReachesCeiling(fire);
+  // The step-length budget (ModelParams::CheckStepLength) left after the model's own moves: the
+  // ceiling jet takes up to a cell of it (SetCeilingJets), a door's outflow the rest.
+  const double h = sim->cells_->cell_size_m();
+  const double spare_cells =
+      std::max(0.0, ModelParams::kMaxStepCells - sim->params_.MaxStepCells(h));
+  sim->cells_->SetOutflowSpeedCap(std::max(0.0, spare_cells - 1.0) * h / sim->params_.dt_s);
   // A physical fire's plume spreads under the ceiling as a jet (SetCeilingJets); the field is
   // laid out before the solver, which sizes its buffers for it.
   for (const FireState& fire : sim->fires_) {
@@ -204,7 +211,7 @@ void Simulation::SetCeilingJets() {
   const double h = cells_->cell_size_m();
   jet_sources_.clear();
   for (const FireState& fire : fires_) {
-    if (!fire.spec.has_value() || !(fire.hrr_kw > 0.0) || !PlumeReachesCeiling(fire)) continue;
+    if (!fire.spec.has_value() || !(fire.hrr_kw > 0.0) || !fire.plume_reaches_ceiling) continue;
     // The field follows the HRR in steps of 1/16 octave (4.4 %; the jet's speed, which goes as
     // Q^(1/3), in steps of 1.5 %), so that a growing fire rebuilds it every few percent rather
     // than every step; a function of the HRR alone, so that a restored room sets the same field.
@@ -238,7 +245,7 @@ BirthSpread Simulation::PlumeBirths(const FireState& fire, double layer_bottom_m
   const double bottom_m = std::max(burner_cell_m, layer_bottom_m);
   // Under an obstacle (a table over a fire) the smoke is born on the burner and finds its own
   // way round.
-  if (!PlumeReachesCeiling(fire)) return {};
+  if (!fire.plume_reaches_ceiling) return {};
   BirthSpread spread;
   // Births over the layer: from the interface's cell layer to the lower half of the top one
   // (only the top layer before any layer has formed). Born below it, hot particles had to climb

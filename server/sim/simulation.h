@@ -159,6 +159,9 @@ class Simulation {
     double origin_s = 0.0;
     double hrr_kw = 0.0;  // at the middle of the last step
     double rate_per_s = 0.0;
+    // Whether its plume reaches the ceiling (PlumeReachesCeiling): the room's interior cells
+    // never change type, so this is set once, at creation.
+    bool plume_reaches_ceiling = false;
     physics::SmokeProduction production;
     // How spec->curve and curve were built, so that a save can build them again.
     CurveRecipe spec_recipe;
@@ -175,7 +178,7 @@ class Simulation {
   // when a solid cell stands over it.
   BirthSpread PlumeBirths(const FireState& fire, double layer_bottom_m) const;
   // Whether every cell from the burner up to the ceiling above the burner's centre is free, so
-  // that the plume reaches the ceiling there.
+  // that the plume reaches the ceiling there (FireState::plume_reaches_ceiling caches it).
   bool PlumeReachesCeiling(const FireState& fire) const;
   // The ceiling jets of the burning fires whose plume reaches the ceiling, from their HRR
   // (CellMap::SetCeilingJets); after DriveFires and on restore.

@@ -153,6 +153,21 @@ TEST(CellMapTest, HotSmokeFlowsOutAboveTheNeutralPlaneAtTheOrificeVelocity) {
   EXPECT_EQ(map.OutflowVelocity(map.Index(12, 12, 4))[2], 0.0f);
 }
 
+TEST(CellMapTest, OutflowSpeedStaysWithinItsCap) {
+  smoke::v1::Room room = MakeRoom(4.0, 3.0, 4.0, 0.125);
+  AddOpening(&room, "door", smoke::v1::WALL_X_MAX, 1.5625, 2.4375, 0.0, 2.0, true);
+  SMOKE_ASSERT_OK_AND_ASSIGN(CellMap map, CellMap::Build(room));
+  map.SetOutflowSpeedCap(1.0);
+  map.SetNeutralPlane(0, 0.5, 2.0);  // Tu = 2 Ta: up to 0.7 sqrt(2 g 1.44 / 2) = 2.6 m/s
+  const auto vx = [&](int j) { return map.OutflowVelocity(map.Index(31, j, 16))[0]; };
+  const double slow = 0.7 * std::sqrt(2.0 * 9.81 * (0.5625 - 0.5) * 0.5);  // row 4: 0.55 m/s
+  EXPECT_NEAR(vx(4), slow, 1e-6) << "under the cap";
+  EXPECT_FLOAT_EQ(vx(15), 1.0f) << "capped";
+  map.SetOutflowSpeedCap(std::nan(""));
+  map.SetNeutralPlane(0, 0.6, 2.0);
+  EXPECT_EQ(vx(15), 0.0f) << "a NaN cap stops the push rather than lifting the cap";
+}
+
 TEST(CellMapTest, ANarrowOpeningDrawsFromOneRowAtLeast) {
   smoke::v1::Room room = MakeRoom(2.0, 2.0, 2.0, 0.25);
   AddOpening(&room, "slot", smoke::v1::WALL_X_MIN, 0.75, 1.0, 1.0, 2.0, true);  // one cell wide

@@ -207,6 +207,38 @@ INSTANTIATE_TEST_SUITE_P(AllBackends, SimulationFireTest,
                                                                                    : "cpu";
                          });
 
+TEST(SimulationFirePhysicsTest, DoorOutflowStaysWithinTheStepLengthBudget) {
+  // A fast model (4.8 m/s per unit of sample length) leaves about two cells of the 16-cell step
+  // budget; a 500 kW fire's door flow (over 2 m/s at the head) would take more.
+  smoke::v1::Scenario s = SmallPhysicalFireScenario(smoke::v1::BACKEND_CPU, 500.0);
+  AddOpening(s.mutable_room(), "door", smoke::v1::WALL_X_MAX, 0.5, 1.0, 0.0, 1.5, true);
+  s.mutable_settings()->set_speed_scale_m_per_s(4.8);
+  SMOKE_ASSERT_OK_AND_ASSIGN(const ModelParams params, ModelParams::FromSettings(s.settings()));
+  const double h = 0.125;
+  const double model_cells = params.MaxStepCells(h);
+  ASSERT_GT(model_cells, 13.0);
+  ASSERT_LT(model_cells, 15.0);
+  SMOKE_ASSERT_OK_AND_ASSIGN(std::unique_ptr<Simulation> sim, Simulation::Create(s));
+  ASSERT_THAT(sim->RunUntil(1.0), IsOk());  // the neutral plane is set at the 0.5 s re-read
+  const CellMap& cells = sim->cells();
+  ASSERT_TRUE(cells.has_outflow());
+  ASSERT_TRUE(cells.has_ceiling_jet());
+  double outflow = 0.0;
+  double jet = 0.0;
+  for (int64_t index = 0; index < cells.padded_cells(); ++index) {
+    for (int a = 0; a < 3; ++a) {
+      outflow = std::max(outflow, static_cast<double>(std::fabs(cells.OutflowVelocity(index)[a])));
+    }
+    for (int a = 0; a < 2; ++a) {
+      jet = std::max(jet, static_cast<double>(std::fabs(cells.CeilingJetVelocity(index)[a])));
+    }
+  }
+  const double dt = params.dt_s;
+  const double cap = (ModelParams::kMaxStepCells - model_cells - 1.0) * h / dt;
+  EXPECT_NEAR(outflow, cap, 1e-5) << "the orifice velocity is over the cap at the door's head";
+  EXPECT_LE(model_cells + (outflow + jet) * dt / h, ModelParams::kMaxStepCells + 1e-6);
+}
+
 TEST(SimulationFirePhysicsTest, EmissionFollowsThePlume) {
   SMOKE_ASSERT_OK_AND_ASSIGN(
       std::unique_ptr<Simulation> sim,
