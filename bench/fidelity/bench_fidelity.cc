@@ -29,6 +29,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
+#include "google/protobuf/text_format.h"
 #include "bench/fidelity/fds_reference.h"
 #include "bench/fidelity/fidelity_case.h"
 #include "server/report/line_chart.h"
@@ -48,6 +49,10 @@ ABSL_FLAG(int32_t, seeds, 3,
           "Runs per case, with the scenario's seed and the next ones; scores are medians.");
 ABSL_FLAG(std::string, csv, "", "Also write the scores to this CSV file.");
 ABSL_FLAG(std::string, png_dir, "out/fidelity", "Folder for the PNG plots.");
+ABSL_FLAG(std::string, settings, "",
+          "SimSettings fields in protobuf text format, merged over every case's settings, e.g. "
+          "\"bias_mode: BIAS_MODE_RELATIVE heat_decay_s: 400\" (a model variant scored with the "
+          "same cases; empty: the scenarios as they are).");
 
 namespace {
 
@@ -193,6 +198,12 @@ int main(int argc, char** argv) {
     std::cerr << "bench_fidelity: " << backend.status().message() << "\n";
     return 2;
   }
+  smoke::v1::SimSettings overrides;
+  if (!google::protobuf::TextFormat::ParseFromString(absl::GetFlag(FLAGS_settings), &overrides)) {
+    std::cerr << "bench_fidelity: --settings: not SimSettings in text format (the parser's message "
+                 "is above)\n";
+    return 2;
+  }
   std::vector<std::string> csv_rows;
   bool all_pass = true;
   const std::vector<std::string> cases = absl::StrSplit(absl::GetFlag(FLAGS_cases), ',');
@@ -211,6 +222,7 @@ int main(int argc, char** argv) {
       std::cerr << "bench_fidelity: " << scenario.status().message() << "\n";
       return 2;
     }
+    scenario->mutable_settings()->MergeFrom(overrides);
     scenario->mutable_settings()->set_backend(*backend);
     smoke::bench::FidelityOptions options;
     options.duration_s = absl::GetFlag(FLAGS_duration_s);

@@ -83,8 +83,10 @@ class GlesSolver final : public GpuSolver {
   absl::Status Init(int64_t initial_capacity) {
     SMOKE_GL_RETURN_IF_ERROR(context_->MakeCurrent());
     const ShaderDefines none;
-    SMOKE_GL_RETURN_IF_ERROR(Load("sim/grid_clear.comp", none, &clear_));
-    SMOKE_GL_RETURN_IF_ERROR(Load("sim/grid_splat.comp", none, &splat_));
+    // The grid programs sum the cells' heat as well with relative buoyancy (ModelTables).
+    const ShaderDefines grid_defines = {{"SMOKE_RELATIVE_HEAT", tables_.relative_heat ? "1" : "0"}};
+    SMOKE_GL_RETURN_IF_ERROR(Load("sim/grid_clear.comp", grid_defines, &clear_));
+    SMOKE_GL_RETURN_IF_ERROR(Load("sim/grid_splat.comp", grid_defines, &splat_));
     SMOKE_GL_RETURN_IF_ERROR(Load("sim/compact_scan.comp", none, &scan_));
     SMOKE_GL_RETURN_IF_ERROR(Load("sim/compact_block_sums.comp", none, &block_sums_program_));
     SMOKE_GL_RETURN_IF_ERROR(Load("sim/compact_scatter.comp", none, &scatter_));
@@ -106,6 +108,7 @@ class GlesSolver final : public GpuSolver {
     params_block_.kick_m = params_.TurbulentKickFloatM();
     params_block_.thin_factor = static_cast<float>(params_.thin_cooling_factor);
     params_block_.inv_rho0 = 1.0f / tables_.target_density;
+    params_block_.rho0 = tables_.target_density;
     params_block_.padded_cells = static_cast<int>(cells_.padded_cells());
 
     SampleTable table{};
@@ -131,7 +134,8 @@ class GlesSolver final : public GpuSolver {
     SMOKE_GL_RETURN_IF_ERROR(Assign(
         GlBuffer::Create(tables_.attraction.size() * sizeof(float), tables_.attraction.data()),
         &attraction_));
-    SMOKE_GL_RETURN_IF_ERROR(Assign(GlBuffer::Create(padded * sizeof(uint32_t)), &grid_));
+    const size_t grid_words = (tables_.relative_heat ? 2 : 1) * padded;  // counts, heat units
+    SMOKE_GL_RETURN_IF_ERROR(Assign(GlBuffer::Create(grid_words * sizeof(uint32_t)), &grid_));
     // The cell types, then (rooms with side-wall openings) each cell's outflow move per step
     // along x and along z as float bits (CellMap::OutflowVelocity times dt), then (rooms with a
     // physical fire) its ceiling-jet move the same way (CellMap::CeilingJetVelocity times dt).
@@ -434,6 +438,7 @@ class GlesSolver final : public GpuSolver {
           {"SMOKE_HAS_OUTFLOW", cells_.has_outflow() ? "1" : "0"},
           {"SMOKE_HAS_CEILING_JET", cells_.has_ceiling_jet() ? "1" : "0"},
           {"SMOKE_JET_WORD", absl::StrCat(JetWord())},
+          {"SMOKE_RELATIVE_HEAT", tables_.relative_heat ? "1" : "0"},
           {"SMOKE_HAS_OBSTACLES", obstacles ? "1" : "0"}};
       SMOKE_GL_RETURN_IF_ERROR(Load("sim/particle_update.comp", defines, &variant));
     }

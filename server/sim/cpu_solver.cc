@@ -108,6 +108,7 @@ class CpuSolver final : public Solver {
         const auto index = static_cast<uint32_t>(cells_.Index(c));
         cell_.push_back(index);
         ++grid_[index];
+        if (tables_.relative_heat) heat_units_[index] += ModelTables::HeatUnits(1.0f);
         dirty_.Add(c);
       }
     }
@@ -189,8 +190,13 @@ class CpuSolver final : public Solver {
       // parts is exactly zero.
       const float pos = std::max(f[j], 0.0f);
       const float neg = std::min(f[j], 0.0f);
-      const float fb = pos * tables_.attract_base[j] + neg * tables_.repel_base[j];
+      float fb = pos * tables_.attract_base[j] + neg * tables_.repel_base[j];
       const float fs = pos * tables_.attract_slope[j] + neg * tables_.repel_slope[j];
+      if (tables_.relative_heat) {
+        // (h - W_j) slope_j: the sample cell's warmth comes off the heat-free part.
+        const int64_t at = cell + offsets_[static_cast<size_t>(j)];
+        fb -= tables_.Warmth(heat_units_[static_cast<size_t>(at)], grid_[static_cast<size_t>(at)]) * fs;
+      }
       a0[0] += sx_[j] * fb, a0[1] += sy_[j] * fb, a0[2] += sz_[j] * fb;
       a1[0] += sx_[j] * fs, a1[1] += sy_[j] * fs, a1[2] += sz_[j] * fs;
       den += std::fabs(f[j]);
@@ -303,6 +309,7 @@ class CpuSolver final : public Solver {
         const int64_t row = cells_.Index(dirty_.lo[0], j, k);
         const int64_t len = dirty_.hi[0] - dirty_.lo[0] + 1;
         std::copy_n(base_.begin() + row, len, grid_.begin() + row);
+        if (tables_.relative_heat) std::fill_n(heat_units_.begin() + row, len, 0u);
       }
     }
     dirty_ = CellBox{};
@@ -312,6 +319,11 @@ class CpuSolver final : public Solver {
   void CountMoved() {
     ClearDirty();
     for (uint32_t index : cell_) ++grid_[index];
+    if (tables_.relative_heat) {
+      for (size_t i = 0; i < cell_.size(); ++i) {
+        heat_units_[cell_[i]] += ModelTables::HeatUnits(p_.heat[i]);
+      }
+    }
     dirty_ = moved_box_;
   }
 
@@ -323,6 +335,7 @@ class CpuSolver final : public Solver {
       const CellCoord c = cells_.CellOf(p_.x[i], p_.y[i], p_.z[i]);
       cell_[i] = static_cast<uint32_t>(cells_.Index(c));
       ++grid_[cell_[i]];
+      if (tables_.relative_heat) heat_units_[cell_[i]] += ModelTables::HeatUnits(p_.heat[i]);
       dirty_.Add(c);
     }
   }
@@ -394,6 +407,7 @@ class CpuSolver final : public Solver {
       if (cells_.Type(i) == CellType::kSolid) base_[static_cast<size_t>(i)] = ModelTables::kSolidCount;
     }
     grid_ = base_;
+    if (tables_.relative_heat) heat_units_.assign(base_.size(), 0u);
     dirty_ = CellBox{};
     // A cell is kNeighboursFree when no non-free cell lies within Chebyshev distance 1, and
     // kSamplesFree when no solid cell lies within distance 3 (the reach of the pattern; the
@@ -436,6 +450,7 @@ class CpuSolver final : public Solver {
   ParticleSet p_;
   std::vector<uint32_t> cell_;  // padded grid index of each particle (kExited once it left)
   std::vector<uint32_t> grid_;  // particle counts; base_ values outside dirty_
+  std::vector<uint32_t> heat_units_;  // each cell's heat (relative_heat only); 0 outside dirty_
   std::vector<uint32_t> base_;  // what each cell reads when it holds no particle
   std::vector<uint8_t> flags_;  // per cell: kNeighboursFree | kSamplesFree
   CellBox dirty_;               // the cells that may differ from base_

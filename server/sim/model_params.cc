@@ -91,6 +91,9 @@ absl::StatusOr<ModelParams> ModelParams::FromSettings(const smoke::v1::SimSettin
     case smoke::v1::BIAS_MODE_BUOYANT:
       p.bias_mode = BiasMode::kBuoyant;
       break;
+    case smoke::v1::BIAS_MODE_RELATIVE:
+      p.bias_mode = BiasMode::kRelative;
+      break;
     default:
       return Bad("bias_mode", "a known BiasMode", s.bias_mode());
   }

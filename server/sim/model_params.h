@@ -10,7 +10,7 @@
 
 namespace smoke::sim {
 
-enum class BiasMode { kMultiply, kBuoyant };
+enum class BiasMode { kMultiply, kBuoyant, kRelative };
 enum class WallMode { kSaturated, kNoFlux, kMirror };
 
 inline constexpr double kDefaultTurbulentDiffusivityM2PerS = 0.005;

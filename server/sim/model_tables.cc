@@ -29,6 +29,7 @@ ModelTables ModelTables::Build(const ModelParams& params) {
   t.mirror_walls = params.wall_mode == WallMode::kMirror;
 
   t.sample_count = SampleCountForLevels(params.sample_levels);
+  t.relative_heat = params.bias_mode == BiasMode::kRelative;
   const double rise = params.rise_bias;
   const double sink = params.sink_bias;
   const auto& pattern = SamplePattern();

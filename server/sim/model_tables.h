@@ -26,7 +26,14 @@
 //   repel_j(h)   = attract_j(h)   (BiasMode::kMultiply: the paper, the bias scales f s whatever
 //                                  the sign of f)
 //                = w_j            (BiasMode::kBuoyant: the bias shapes attraction only)
+//                = w_j            (BiasMode::kRelative, the same, with h replaced below)
 // The weight scales the sample's term only; the normaliser sum_j |f_j| is the paper's.
+// BiasMode::kRelative (relative_heat): sample j's bias takes h - W_j instead of h, where W_j is
+// the warmth of the cell the sample reads (c + s_j): Warmth(heat units, count) = the heat of
+// its particles over max(count, rho0), so a thin cell is partly clear, cold air, and a wall or
+// an opening (no particles) reads 0. The heat of a cell is summed in fixed point, HeatUnits
+// per particle (heat x 2^16, truncated: exact, and the same total in any order on every
+// backend).
 // Hot particles are drawn up and held back from spreading down, in the ratio 1 + rise either
 // way for vertical samples; cold ones (h -> 0) lean slightly down.
 // and the weight of sample j is f_j * (f_j >= 0 ? attract_j(h) : repel_j(h)). Both are stored
@@ -34,6 +41,7 @@
 #ifndef SMOKE_SERVER_SIM_MODEL_TABLES_H_
 #define SMOKE_SERVER_SIM_MODEL_TABLES_H_
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -55,9 +63,22 @@ struct ModelTables {
   std::array<float, kSampleCount> repel_base{};
   std::array<float, kSampleCount> repel_slope{};
   int sample_count = kSampleCount;  // samples in use (SampleCountForLevels)
+  bool relative_heat = false;        // BiasMode::kRelative
   float target_density = 8.0f;      // rho0
 
   static ModelTables Build(const ModelParams& params);
+
+  static constexpr float kHeatUnitsPerHeat = 65536.0f;
+  // A particle's heat in [0, 1] in the fixed-point units a cell's heat is summed in.
+  static uint32_t HeatUnits(float heat) {
+    return static_cast<uint32_t>(std::clamp(heat, 0.0f, 1.0f) * kHeatUnitsPerHeat);
+  }
+  // The warmth of a cell whose particles' heat sums to `heat_units` (any count, kSolidCount
+  // included: a wall holds no heat and reads 0).
+  float Warmth(uint32_t heat_units, uint32_t count) const {
+    return static_cast<float>(heat_units) * (1.0f / kHeatUnitsPerHeat) /
+           std::max(static_cast<float>(count), target_density);
+  }
 
   // f of a free cell holding `count` particles (any count but kSolidCount).
   float F(uint32_t count) const {

@@ -55,8 +55,14 @@ class ReferenceSolver final : public Solver {
           return grid_[cells_.Index(c.i + m * s.dx / s.level, c.j + m * s.dy / s.level,
                                     c.k + m * s.dz / s.level)];
         });
-        const float bias = f >= 0.0f ? tables_.attract_base[j] + p.heat * tables_.attract_slope[j]
-                                     : tables_.repel_base[j] + p.heat * tables_.repel_slope[j];
+        // The heat the bias sees: the particle's, or its excess over the sample cell's warmth.
+        float excess = p.heat;
+        if (tables_.relative_heat) {
+          const auto at = static_cast<size_t>(cells_.Index(c.i + s.dx, c.j + s.dy, c.k + s.dz));
+          excess -= tables_.Warmth(heat_units_[at], grid_[at]);
+        }
+        const float bias = f >= 0.0f ? tables_.attract_base[j] + excess * tables_.attract_slope[j]
+                                     : tables_.repel_base[j] + excess * tables_.repel_slope[j];
         const float w = f * bias;
         num[0] += static_cast<float>(s.dx) * w;
         num[1] += static_cast<float>(s.dy) * w;
@@ -142,6 +148,11 @@ class ReferenceSolver final : public Solver {
       if (cells_.Type(i) == CellType::kSolid) grid_[static_cast<size_t>(i)] = ModelTables::kSolidCount;
     }
     for (const Particle& p : particles_) ++grid_[cells_.IndexOf(p.x, p.y, p.z)];
+    if (!tables_.relative_heat) return;
+    heat_units_.assign(grid_.size(), 0);
+    for (const Particle& p : particles_) {
+      heat_units_[cells_.IndexOf(p.x, p.y, p.z)] += ModelTables::HeatUnits(p.heat);
+    }
   }
 
   const CellMap& cells_;
@@ -149,6 +160,7 @@ class ReferenceSolver final : public Solver {
   const ModelTables tables_;
   std::vector<Particle> particles_;
   std::vector<uint32_t> grid_;
+  std::vector<uint32_t> heat_units_;  // the heat of each cell's particles (relative_heat only)
   int64_t exited_ = 0;
   uint64_t steps_ = 0;  // Step calls so far: the turbulent kicks' counter
 };

@@ -1,8 +1,12 @@
 #version 310 es
 // Resets the density grid to what the cells read when empty: 0, or SMOKE_SOLID_COUNT in a solid
-// cell. One invocation per padded cell.
+// cell, and with SMOKE_RELATIVE_HEAT each cell's heat units to 0. One invocation per padded cell.
 #include "sim_bindings.h"
 #include "sim_common.glsl"
+
+#ifndef SMOKE_RELATIVE_HEAT
+#define SMOKE_RELATIVE_HEAT 0
+#endif
 
 layout(local_size_x = SMOKE_WORKGROUP_SIZE) in;
 layout(std430, binding = SMOKE_SSBO_GRID) writeonly buffer GridBlock { uint grid[]; };
@@ -12,4 +16,7 @@ void main() {
   uint i = GlobalIndex();
   if (i >= uint(u.padded_cells)) return;
   grid[i] = cell_types[i] == SMOKE_CELL_SOLID ? SMOKE_SOLID_COUNT : 0u;
+#if SMOKE_RELATIVE_HEAT
+  grid[uint(u.padded_cells) + i] = 0u;
+#endif
 }

@@ -1,8 +1,13 @@
 #version 310 es
 // Counts particles [first_particle, particle_count) into the density grid. Integer atomics, so
-// the totals are the same whatever order the invocations run in.
+// the totals are the same whatever order the invocations run in. With SMOKE_RELATIVE_HEAT the
+// grid's second half, from padded_cells on, sums each cell's heat in ModelTables::HeatUnits.
 #include "sim_bindings.h"
 #include "sim_common.glsl"
+
+#ifndef SMOKE_RELATIVE_HEAT
+#define SMOKE_RELATIVE_HEAT 0
+#endif
 
 layout(local_size_x = SMOKE_WORKGROUP_SIZE) in;
 layout(std430, binding = SMOKE_SSBO_PARTICLES) readonly buffer ParticlesBlock { vec4 particles[]; };
@@ -11,5 +16,9 @@ layout(std430, binding = SMOKE_SSBO_GRID) buffer GridBlock { uint grid[]; };
 void main() {
   uint i = GlobalIndex() + uint(u.first_particle);
   if (i >= uint(u.particle_count)) return;
-  atomicAdd(grid[CellIndex(CellOf(particles[i].xyz))], 1u);
+  int cell = CellIndex(CellOf(particles[i].xyz));
+  atomicAdd(grid[cell], 1u);
+#if SMOKE_RELATIVE_HEAT
+  atomicAdd(grid[u.padded_cells + cell], uint(clamp(particles[i].w, 0.0, 1.0) * 65536.0));
+#endif
 }

@@ -19,10 +19,16 @@
 //                         z after the types (a room with a side-wall opening; gpu_solver.cc)
 //   SMOKE_HAS_CEILING_JET 1: it carries each cell's ceiling-jet move along x and z after those
 //                         (a room with a physical fire), from word SMOKE_JET_WORD x padded_cells
+//   SMOKE_RELATIVE_HEAT   1: BiasMode::kRelative; the grid buffer holds each cell's heat units
+//                         after the counts (grid_splat.comp), and sample j's bias takes the heat
+//                         less the warmth of cell own + s_j (ModelTables::Warmth)
 #include "sim_bindings.h"
 #include "sim_common.glsl"
 #include "counter_rng.glsl"
 
+#ifndef SMOKE_RELATIVE_HEAT
+#define SMOKE_RELATIVE_HEAT 0
+#endif
 #ifndef SMOKE_SAMPLE_COUNT
 #define SMOKE_SAMPLE_COUNT 46
 #endif
@@ -146,8 +152,13 @@ void main() {
   float den = 0.0;
   for (int j = 0; j < SMOKE_SAMPLE_COUNT; ++j) {
     float f = SampleF(own, samples.level[j], samples.step_offset[j]);
-    float bias = f >= 0.0 ? samples.attract_base[j] + p.w * samples.attract_slope[j]
-                          : samples.repel_base[j] + p.w * samples.repel_slope[j];
+    float excess = p.w;
+#if SMOKE_RELATIVE_HEAT
+    int at = own + samples.level[j] * samples.step_offset[j];
+    excess -= float(grid[u.padded_cells + at]) * (1.0 / 65536.0) / max(float(grid[at]), u.rho0);
+#endif
+    float bias = f >= 0.0 ? samples.attract_base[j] + excess * samples.attract_slope[j]
+                          : samples.repel_base[j] + excess * samples.repel_slope[j];
     float w = f * bias;
     num_x += samples.dx[j] * w;
     num_y += samples.dy[j] * w;

@@ -28,7 +28,8 @@
 // Shader storage buffer bindings.
 #define SMOKE_SSBO_PARTICLES 0      // vec4 (x, y, z, heat) per particle, metres
 #define SMOKE_SSBO_IDS 1            // uint id per particle
-#define SMOKE_SSBO_GRID 2           // uint count per padded cell (SMOKE_SOLID_COUNT: solid)
+#define SMOKE_SSBO_GRID 2           // uint count per padded cell (SMOKE_SOLID_COUNT: solid),
+                                    // then (SMOKE_RELATIVE_HEAT) its heat units per padded cell
 #define SMOKE_SSBO_CELL_TYPES 3     // uint SMOKE_CELL_* per padded cell
 #define SMOKE_SSBO_ATTRACTION 4     // float f by particle count
 #define SMOKE_SSBO_SAMPLES 5        // SampleTable
@@ -90,7 +91,7 @@ struct StepParams {
   float kick_m;         // update: turbulent kick amplitude (particle_motion.h); rng_seed and
                         // rng_a (the step) name its stream
   float emit_column_m;  // emit: height of the birth column above the burner's half cell
-  float pad0;           // std140: the block is a whole number of vec4s
+  float rho0;           // target particles per cell (update: ModelTables::Warmth)
   float pad1;
   float pad2;
 };

@@ -142,7 +142,9 @@ INSTANTIATE_TEST_SUITE_P(
         ModelCase{"one_sample_level", 1, smoke::v1::WALL_MODE_NO_FLUX,
                   smoke::v1::BIAS_MODE_BUOYANT},
         ModelCase{"two_sample_levels", 2, smoke::v1::WALL_MODE_SATURATED,
-                  smoke::v1::BIAS_MODE_BUOYANT}),
+                  smoke::v1::BIAS_MODE_BUOYANT},
+        ModelCase{"relative_bias", 2, smoke::v1::WALL_MODE_MIRROR,
+                  smoke::v1::BIAS_MODE_RELATIVE}),
     [](const ::testing::TestParamInfo<ModelCase>& param_info) { return param_info.param.name; });
 
 // The update's variants by cell map: a room with no interior solid cell decides "solid" from

@@ -1,5 +1,7 @@
 #include "server/sim/model_params.h"
 
+#include "server/sim/model_tables.h"
+
 #include "gtest/gtest.h"
 #include "tests/support/status_matchers.h"
 
@@ -30,6 +32,11 @@ TEST(ModelParamsTest, SetFieldsAreTakenAsGiven) {
   EXPECT_EQ(p.sample_levels, 1);
   EXPECT_EQ(p.bias_mode, BiasMode::kMultiply);
   EXPECT_EQ(p.backend, smoke::v1::BACKEND_REFERENCE);
+  s.set_bias_mode(smoke::v1::BIAS_MODE_RELATIVE);
+  SMOKE_ASSERT_OK_AND_ASSIGN(ModelParams relative, ModelParams::FromSettings(s));
+  EXPECT_EQ(relative.bias_mode, BiasMode::kRelative);
+  EXPECT_TRUE(ModelTables::Build(relative).relative_heat);
+  EXPECT_FALSE(ModelTables::Build(p).relative_heat);
 }
 
 TEST(ModelParamsTest, RejectsOutOfRangeValuesNamingTheField) {

@@ -15,7 +15,9 @@
 #include "rng/counter_rng.h"
 #include "server/sim/emission_plan.h"
 #include "server/sim/emitter.h"
+#include "server/sim/model_tables.h"
 #include "server/sim/particle_motion.h"
+#include "server/sim/sample_pattern.h"
 #include "tests/sim/sim_test_util.h"
 #include "tests/support/status_matchers.h"
 
@@ -143,6 +145,50 @@ TEST_P(SolverSuite, CeilingJetCarriesHotSmokeOutwardAndLeavesColdSmoke) {
   EXPECT_NEAR(moved[1][hot][2] - moved[0][hot][2], v[1] * dt * flux, 1e-5f);
   EXPECT_EQ(moved[1][hot][1], moved[0][hot][1]);
   EXPECT_EQ(moved[1][cold], moved[0][cold]);
+}
+
+TEST_P(SolverSuite, RelativeBuoyancyWeighsTheHeatAgainstTheWarmthOfEachSampledCell) {
+  // A thin hot layer (2 particles per cell at heat 1, warmth 2 / rho0 = 0.5) over clear air, and
+  // one particle in its bottom row. Its samples upward read the layer, downward clear air, so
+  // with relative buoyancy only the upward ones change: their bias takes h - 0.5 instead of h.
+  // The two runs' vertical moves differ by exactly that, for a hot and for a cold particle.
+  const CellMap cells = Build(MakeRoom(2.0, 2.0, 2.0, 0.1));
+  ModelParams buoyant;
+  buoyant.turbulent_diffusivity_m2_per_s = 0.0;
+  ModelParams relative = buoyant;
+  relative.bias_mode = BiasMode::kRelative;
+  for (const float heat : {1.0f, 0.0f}) {
+    ParticleSet p;
+    Fill(cells, 0, 20, 10, 20, 0, 20, 2, 1.0f, &p);
+    const uint32_t probe = 1'000'000;
+    p.push_back(1.05f, 1.05f, 1.05f, heat, probe);  // cell (10, 10, 10), the layer's bottom row
+    float y[2] = {0.0f, 0.0f};
+    for (int run = 0; run < 2; ++run) {
+      const std::optional<ParticleSet> stepped = StepOnce(cells, run == 0 ? buoyant : relative, p);
+      ASSERT_TRUE(stepped.has_value());
+      for (size_t i = 0; i < stepped->size(); ++i) {
+        if (stepped->id[i] == probe) y[run] = stepped->y[i];
+      }
+    }
+    // What the formula gives: the samples' f (2 per cell at and above the probe's row, 0 below),
+    // the normaliser, and the upward samples' bias less 0.5 x slope.
+    const ModelTables tables = ModelTables::Build(relative);
+    const auto& pattern = SamplePattern();
+    const float warmth = tables.Warmth(2 * ModelTables::HeatUnits(1.0f), 2);
+    ASSERT_FLOAT_EQ(warmth, 0.5f);
+    double den = 0.0;
+    double change = 0.0;
+    for (int j = 0; j < tables.sample_count; ++j) {
+      const float f = tables.F(pattern[j].dy < 0 ? 0 : 2);
+      den += static_cast<double>(std::fabs(f));
+      if (pattern[j].dy > 0) {
+        change -= static_cast<double>(pattern[j].dy * f * warmth * tables.attract_slope[j]);
+      }
+    }
+    const double expected = change / den * buoyant.speed_scale_m_per_s * buoyant.dt_s;
+    EXPECT_LT(expected, -1e-3) << "the layer draws a particle up less when it is as warm as it";
+    EXPECT_NEAR(y[1] - y[0], expected, 1e-5) << "heat " << heat;
+  }
 }
 
 TEST_P(SolverSuite, TurbulentKicksHaveTheDiffusionVarianceAndNoDrift) {
