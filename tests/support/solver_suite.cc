@@ -154,6 +154,7 @@ TEST_P(SolverSuite, RelativeBuoyancyWeighsTheHeatAgainstTheWarmthOfEachSampledCe
   // The two runs' vertical moves differ by exactly that, for a hot and for a cold particle.
   const CellMap cells = Build(MakeRoom(2.0, 2.0, 2.0, 0.1));
   ModelParams buoyant;
+  buoyant.bias_mode = BiasMode::kBuoyant;
   buoyant.turbulent_diffusivity_m2_per_s = 0.0;
   ModelParams relative = buoyant;
   relative.bias_mode = BiasMode::kRelative;
