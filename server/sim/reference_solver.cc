@@ -147,11 +147,11 @@ class ReferenceSolver final : public Solver {
     for (int64_t i = 0; i < cells_.padded_cells(); ++i) {
       if (cells_.Type(i) == CellType::kSolid) grid_[static_cast<size_t>(i)] = ModelTables::kSolidCount;
     }
-    for (const Particle& p : particles_) ++grid_[cells_.IndexOf(p.x, p.y, p.z)];
-    if (!tables_.relative_heat) return;
-    heat_units_.assign(grid_.size(), 0);
+    if (tables_.relative_heat) heat_units_.assign(grid_.size(), 0);
     for (const Particle& p : particles_) {
-      heat_units_[cells_.IndexOf(p.x, p.y, p.z)] += ModelTables::HeatUnits(p.heat);
+      const auto index = static_cast<size_t>(cells_.IndexOf(p.x, p.y, p.z));
+      ++grid_[index];
+      if (tables_.relative_heat) heat_units_[index] += ModelTables::HeatUnits(p.heat);
     }
   }
 

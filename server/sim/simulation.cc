@@ -10,6 +10,17 @@
 #include "server/sim/vertical_profile.h"
 
 namespace smoke::sim {
+namespace {
+
+// The cells per step that the step-length budget (ModelParams::CheckStepLength: sub-steps are
+// capped at kMaxStepCells, so a longer move could cross a one-cell wall) leaves after the
+// model's own moves: the ceiling jet takes up to one of them (SetCeilingJets), a door's outflow
+// the rest (Create).
+double SpareStepCells(const ModelParams& params, double cell_size_m) {
+  return std::max(0.0, ModelParams::kMaxStepCells - params.MaxStepCells(cell_size_m));
+}
+
+}  // namespace
 
 absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(
     const smoke::v1::Scenario& scenario, const SolverOptions& options) {
@@ -46,12 +57,10 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(
   sim->params_ = *params;
   sim->cells_ = std::make_unique<CellMap>(*std::move(cells));
   for (FireState& fire : sim->fires_) fire.plume_reaches_ceiling = sim->PlumeReachesCeiling(fire);
-  // The step-length budget (ModelParams::CheckStepLength) left after the model's own moves: the
-  // ceiling jet takes up to a cell of it (SetCeilingJets), a door's outflow the rest.
+  // A door's outflow gets the step budget the model and the ceiling jet's cell leave.
   const double h = sim->cells_->cell_size_m();
-  const double spare_cells =
-      std::max(0.0, ModelParams::kMaxStepCells - sim->params_.MaxStepCells(h));
-  sim->cells_->SetOutflowSpeedCap(std::max(0.0, spare_cells - 1.0) * h / sim->params_.dt_s);
+  sim->cells_->SetOutflowSpeedCap(std::max(0.0, SpareStepCells(sim->params_, h) - 1.0) * h /
+                                  sim->params_.dt_s);
   // A physical fire's plume spreads under the ceiling as a jet (SetCeilingJets); the field is
   // laid out before the solver, which sizes its buffers for it.
   for (const FireState& fire : sim->fires_) {
@@ -219,11 +228,9 @@ void Simulation::SetCeilingJets() {
     jet_sources_.push_back({fire.x_m, fire.z_m, q_kw, h * cells_->ny() - fire.base_y_m});
   }
   // At most a cell per step (the model cannot carry smoke further in one step), and no more
-  // than the step length validation leaves (ModelParams::CheckStepLength: sub-steps are capped
-  // at kMaxStepCells, so a longer move could cross a one-cell wall).
-  const double spare_cells =
-      std::clamp(ModelParams::kMaxStepCells - params_.MaxStepCells(h), 0.0, 1.0);
-  cells_->SetCeilingJets(jet_sources_, spare_cells * h / params_.dt_s);
+  // than the step budget leaves.
+  const double jet_cells = std::min(SpareStepCells(params_, h), 1.0);
+  cells_->SetCeilingJets(jet_sources_, jet_cells * h / params_.dt_s);
 }
 
 bool Simulation::PlumeReachesCeiling(const FireState& fire) const {
