@@ -110,6 +110,7 @@ class GlesSolver final : public GpuSolver {
     params_block_.inv_rho0 = 1.0f / tables_.target_density;
     params_block_.rho0 = tables_.target_density;
     params_block_.padded_cells = static_cast<int>(cells_.padded_cells());
+    params_block_.padded_y = cells_.padded_y();
 
     SampleTable table{};
     const auto& pattern = sim::SamplePattern();
@@ -134,7 +135,10 @@ class GlesSolver final : public GpuSolver {
     SMOKE_GL_RETURN_IF_ERROR(Assign(
         GlBuffer::Create(tables_.attraction.size() * sizeof(float), tables_.attraction.data()),
         &attraction_));
-    const size_t grid_words = (tables_.relative_heat ? 2 : 1) * padded;  // counts, heat units
+    // Counts; with relative heat the cells' heat units, then the layers' heat, count and free
+    // cells (sim_bindings.h).
+    const size_t layers = static_cast<size_t>(cells_.padded_y());
+    const size_t grid_words = tables_.relative_heat ? 2 * padded + 3 * layers : padded;
     SMOKE_GL_RETURN_IF_ERROR(Assign(GlBuffer::Create(grid_words * sizeof(uint32_t)), &grid_));
     // The cell types, then (rooms with side-wall openings) each cell's outflow move per step
     // along x and along z as float bits (CellMap::OutflowVelocity times dt), then (rooms with a
@@ -426,6 +430,11 @@ class GlesSolver final : public GpuSolver {
       }
     }
     SMOKE_GL_RETURN_IF_ERROR(cell_types_.Write(0, types.data(), types.size() * sizeof(uint32_t)));
+    if (tables_.relative_heat) {
+      const std::vector<uint32_t> free = cells_.FreeCellsPerLayer();
+      const size_t offset = (2 * padded + 2 * free.size()) * sizeof(uint32_t);
+      SMOKE_GL_RETURN_IF_ERROR(grid_.Write(offset, free.data(), free.size() * sizeof(uint32_t)));
+    }
     has_openings_ = open;
     has_obstacles_ = obstacles;
     ComputeProgram& variant = update_programs_[open ? 1 : 0][obstacles ? 1 : 0];

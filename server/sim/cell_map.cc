@@ -235,6 +235,18 @@ CellCoord CellMap::CoordOf(int64_t index) const {
   return {static_cast<int>(i) - kHalo, static_cast<int>(j) - kHalo, static_cast<int>(k) - kHalo};
 }
 
+std::vector<uint32_t> CellMap::FreeCellsPerLayer() const {
+  std::vector<uint32_t> free(static_cast<size_t>(padded_y()), 0);
+  for (int k = 0; k < nz_; ++k) {
+    for (int j = 0; j < ny_; ++j) {
+      for (int i = 0; i < nx_; ++i) {
+        if (Type(Index(i, j, k)) == CellType::kFree) ++free[static_cast<size_t>(j + kHalo)];
+      }
+    }
+  }
+  return free;
+}
+
 absl::Status CellMap::SetOpening(absl::string_view name, bool open) {
   for (OpeningCells& opening : openings_) {
     if (opening.name != name) continue;

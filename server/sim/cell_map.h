@@ -94,6 +94,10 @@ class CellMap {
   CellType TypeAt(float x_m, float y_m, float z_m) const { return Type(Index(CellOf(x_m, y_m, z_m))); }
   // Per padded cell, in index order.
   const std::vector<CellType>& types() const { return types_; }
+  // The padded y (cell layer, 0 .. padded_y() - 1) of a padded cell index.
+  int LayerOf(int64_t index) const { return static_cast<int>((index / stride_y()) % padded_y()); }
+  // The free cells of each horizontal cell layer, by padded y (the halo's layers hold none).
+  std::vector<uint32_t> FreeCellsPerLayer() const;
 
   // Opens or closes the named opening. NotFound for an unknown name. Bumps version().
   absl::Status SetOpening(absl::string_view name, bool open);

@@ -90,6 +90,10 @@ class CpuSolver final : public Solver {
       sx_[j] = static_cast<float>(s.dx);
       sy_[j] = static_cast<float>(s.dy);
       sz_[j] = static_cast<float>(s.dz);
+      attract_base_[j] = tables_.attract_base[static_cast<size_t>(j)];
+      attract_slope_[j] = tables_.attract_slope[static_cast<size_t>(j)];
+      repel_base_[j] = tables_.repel_base[static_cast<size_t>(j)];
+      repel_slope_[j] = tables_.repel_slope[static_cast<size_t>(j)];
     }
     RebuildGrid();
   }
@@ -114,6 +118,7 @@ class CpuSolver final : public Solver {
     }
     if (p_.empty()) return absl::OkStatus();  // nothing to move, nothing to recount
 
+    if (tables_.relative_heat) UpdateWarmth();
     Update();
     ++moves_;
     Compact();
@@ -170,8 +175,9 @@ class CpuSolver final : public Solver {
     const uint32_t* grid = grid_.data() + cell;
     const int n = tables_.sample_count;
     // Gather f of every sample first: straight from the table where no sample can reach a
-    // solid cell (most of the room), through the wall rule near walls and obstacles.
-    float f[kSampleCount];
+    // solid cell (most of the room), through the wall rule near walls and obstacles. The slots
+    // past the samples in use stay 0 and add nothing below.
+    alignas(16) float f[kSlots] = {};
     if (flags_[cell] & kSamplesFree) {
       for (int j = 0; j < n; ++j) f[j] = tables_.F(grid[offsets_[static_cast<size_t>(j)]]);
     } else {
@@ -181,29 +187,44 @@ class CpuSolver final : public Solver {
         f[j] = tables_.SampleF(pattern[j].level, [&](int m) { return grid[m * step]; });
       }
     }
-    float a0[3] = {0.0f, 0.0f, 0.0f};
-    float a1[3] = {0.0f, 0.0f, 0.0f};
-    float den = 0.0f;
-    for (int j = 0; j < n; ++j) {
-      // f * (f >= 0 ? attract : repel), without a branch on the data (the sign of f changes
-      // from sample to sample, so a branch mispredicts about as often as not): one of the two
-      // parts is exactly zero.
-      const float pos = std::max(f[j], 0.0f);
-      const float neg = std::min(f[j], 0.0f);
-      float fb = pos * tables_.attract_base[j] + neg * tables_.repel_base[j];
-      const float fs = pos * tables_.attract_slope[j] + neg * tables_.repel_slope[j];
-      if (tables_.relative_heat) {
-        // (h - W_j) slope_j: the sample cell's warmth comes off the heat-free part.
-        const int64_t at = cell + offsets_[static_cast<size_t>(j)];
-        fb -= tables_.Warmth(heat_units_[static_cast<size_t>(at)], grid_[static_cast<size_t>(at)]) * fs;
-      }
-      a0[0] += sx_[j] * fb, a0[1] += sy_[j] * fb, a0[2] += sz_[j] * fb;
-      a1[0] += sx_[j] * fs, a1[1] += sy_[j] * fs, a1[2] += sz_[j] * fs;
-      den += std::fabs(f[j]);
+    // With relative heat, the warmth of the gas each sample reads (UpdateWarmth).
+    alignas(16) float w[kSlots] = {};
+    if (tables_.relative_heat) {
+      for (int j = 0; j < n; ++j) w[j] = warmth_[static_cast<size_t>(cell + offsets_[static_cast<size_t>(j)])];
     }
+    // The sums in kLanes interleaved lanes (sample j in lane j % kLanes), so that the compiler
+    // can keep each sum's lanes in one vector register; the lanes are added at the end.
+    float a0[3][kLanes] = {};
+    float a1[3][kLanes] = {};
+    float dens[kLanes] = {};
+    const int slots = (n + kLanes - 1) / kLanes * kLanes;
+    for (int q = 0; q < slots; q += kLanes) {
+      for (int l = 0; l < kLanes; ++l) {
+        const int j = q + l;
+        // f * (f >= 0 ? attract : repel), without a branch on the data (the sign of f changes
+        // from sample to sample, so a branch mispredicts about as often as not): one of the
+        // two parts is exactly zero. (h - E_j) slope_j: the warmth of the gas the sample reads
+        // comes off the heat-free part (0 without relative heat).
+        const float pos = std::max(f[j], 0.0f);
+        const float neg = std::min(f[j], 0.0f);
+        const float fs = pos * attract_slope_[j] + neg * repel_slope_[j];
+        const float fb = pos * attract_base_[j] + neg * repel_base_[j] - w[j] * fs;
+        a0[0][l] += sx_[j] * fb;
+        a0[1][l] += sy_[j] * fb;
+        a0[2][l] += sz_[j] * fb;
+        a1[0][l] += sx_[j] * fs;
+        a1[1][l] += sy_[j] * fs;
+        a1[2][l] += sz_[j] * fs;
+        dens[l] += std::fabs(f[j]);
+      }
+    }
+    auto total = [](const float (&lanes)[kLanes]) {
+      return (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
+    };
+    const float den = total(dens);
     const float scale = den > 0.0f ? u_dt_ / den : 0.0f;
-    CellField field{{a0[0] * scale, a0[1] * scale, a0[2] * scale},
-                    {a1[0] * scale, a1[1] * scale, a1[2] * scale},
+    CellField field{{total(a0[0]) * scale, total(a0[1]) * scale, total(a0[2]) * scale},
+                    {total(a1[0]) * scale, total(a1[1]) * scale, total(a1[2]) * scale},
                     HeatDecay(dt_over_tau_, thin_, static_cast<float>(grid[0]), inv_rho0_),
                     (flags_[cell] & kNeighboursFree) != 0,
                     {0.0f, 0.0f}};
@@ -214,6 +235,30 @@ class CpuSolver final : public Solver {
       field.jet[1] = v[1] * dt_ * flux;
     }
     return field;
+  }
+
+  // The warmth of the gas in every cell of the dirty box, the cooler of the cell's own and its
+  // layer's mean (ModelTables::Warmth, RowWarmth; 0 outside the box, where no particle is): what
+  // a sample that reads the cell subtracts from the particle's heat.
+  void UpdateWarmth() {
+    std::fill(layer_units_.begin(), layer_units_.end(), 0u);
+    std::fill(layer_count_.begin(), layer_count_.end(), 0u);
+    for (size_t i = 0; i < p_.size(); ++i) {
+      // The layer of the particle's cell (CellOf's y).
+      const auto layer = static_cast<size_t>(cells_.AxisCell(p_.y[i], cells_.ny()) + CellMap::kHalo);
+      layer_units_[layer] += ModelTables::RowHeatUnits(p_.heat[i]);
+      ++layer_count_[layer];
+    }
+    for (int k = dirty_.lo[2]; k <= dirty_.hi[2]; ++k) {
+      for (int j = dirty_.lo[1]; j <= dirty_.hi[1]; ++j) {
+        const auto y = static_cast<size_t>(j + CellMap::kHalo);
+        const float layer = tables_.RowWarmth(layer_units_[y], layer_count_[y], layer_free_[y]);
+        const auto row = static_cast<size_t>(cells_.Index(dirty_.lo[0], j, k));
+        for (size_t at = row; at <= row + static_cast<size_t>(dirty_.hi[0] - dirty_.lo[0]); ++at) {
+          warmth_[at] = std::min(tables_.Warmth(heat_units_[at], grid_[at]), layer);
+        }
+      }
+    }
   }
 
   // Moves every particle and records its new cell (kExited once it left) and the box of them.
@@ -309,7 +354,10 @@ class CpuSolver final : public Solver {
         const int64_t row = cells_.Index(dirty_.lo[0], j, k);
         const int64_t len = dirty_.hi[0] - dirty_.lo[0] + 1;
         std::copy_n(base_.begin() + row, len, grid_.begin() + row);
-        if (tables_.relative_heat) std::fill_n(heat_units_.begin() + row, len, 0u);
+        if (tables_.relative_heat) {
+          std::fill_n(heat_units_.begin() + row, len, 0u);
+          std::fill_n(warmth_.begin() + row, len, 0.0f);
+        }
       }
     }
     dirty_ = CellBox{};
@@ -407,7 +455,13 @@ class CpuSolver final : public Solver {
       if (cells_.Type(i) == CellType::kSolid) base_[static_cast<size_t>(i)] = ModelTables::kSolidCount;
     }
     grid_ = base_;
-    if (tables_.relative_heat) heat_units_.assign(base_.size(), 0u);
+    if (tables_.relative_heat) {
+      heat_units_.assign(base_.size(), 0u);
+      layer_free_ = cells_.FreeCellsPerLayer();
+      layer_units_.assign(layer_free_.size(), 0u);
+      layer_count_.assign(layer_free_.size(), 0u);
+      warmth_.assign(base_.size(), 0.0f);
+    }
     dirty_ = CellBox{};
     // A cell is kNeighboursFree when no non-free cell lies within Chebyshev distance 1, and
     // kSamplesFree when no solid cell lies within distance 3 (the reach of the pattern; the
@@ -443,13 +497,25 @@ class CpuSolver final : public Solver {
   const float inv_rho0_;
   std::vector<int64_t> offsets_;  // flat grid offset of each sample in use
   std::vector<int64_t> steps_;    // flat grid offset of each sample's direction (s / level)
-  float sx_[kSampleCount] = {};   // the sample vectors as floats
-  float sy_[kSampleCount] = {};
-  float sz_[kSampleCount] = {};
+  // Per sample slot, zero past the samples in use: the sample vectors as floats and the bias
+  // tables (ModelTables), aligned for Field's lanes.
+  static constexpr int kLanes = 4;
+  static constexpr int kSlots = (kSampleCount + kLanes - 1) / kLanes * kLanes;
+  alignas(16) float sx_[kSlots] = {};
+  alignas(16) float sy_[kSlots] = {};
+  alignas(16) float sz_[kSlots] = {};
+  alignas(16) float attract_base_[kSlots] = {};
+  alignas(16) float attract_slope_[kSlots] = {};
+  alignas(16) float repel_base_[kSlots] = {};
+  alignas(16) float repel_slope_[kSlots] = {};
 
   ParticleSet p_;
   std::vector<uint32_t> cell_;  // padded grid index of each particle (kExited once it left)
   std::vector<uint32_t> grid_;  // particle counts; base_ values outside dirty_
+  // Relative heat only: each cell layer's free cells, particles' heat and count, by padded y,
+  // and each cell's warmth (UpdateWarmth).
+  std::vector<uint32_t> layer_free_, layer_units_, layer_count_;
+  std::vector<float> warmth_;
   std::vector<uint32_t> heat_units_;  // each cell's heat (relative_heat only); 0 outside dirty_
   std::vector<uint32_t> base_;  // what each cell reads when it holds no particle
   std::vector<uint8_t> flags_;  // per cell: kNeighboursFree | kSamplesFree

@@ -87,10 +87,10 @@ absl::StatusOr<ModelParams> ModelParams::FromSettings(const smoke::v1::SimSettin
     case smoke::v1::BIAS_MODE_MULTIPLY:
       p.bias_mode = BiasMode::kMultiply;
       break;
-    case smoke::v1::BIAS_MODE_UNSPECIFIED:
     case smoke::v1::BIAS_MODE_BUOYANT:
       p.bias_mode = BiasMode::kBuoyant;
       break;
+    case smoke::v1::BIAS_MODE_UNSPECIFIED:
     case smoke::v1::BIAS_MODE_RELATIVE:
       p.bias_mode = BiasMode::kRelative;
       break;

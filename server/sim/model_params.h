@@ -25,11 +25,11 @@ struct ModelParams {
   int64_t particle_budget = 1'000'000;
   uint64_t seed = 1;
   smoke::v1::Backend backend = smoke::v1::BACKEND_AUTO;
-  double heat_decay_s = 60.0;
+  double heat_decay_s = 400.0;
   double thin_cooling_factor = 2.0;
-  double rise_bias = 1.5;
+  double rise_bias = 1.8;
   double sink_bias = 0.1;
-  BiasMode bias_mode = BiasMode::kBuoyant;
+  BiasMode bias_mode = BiasMode::kRelative;
   double overdense_slope = 1.0;
   WallMode wall_mode = WallMode::kMirror;
   double turbulent_diffusivity_m2_per_s = kDefaultTurbulentDiffusivityM2PerS;

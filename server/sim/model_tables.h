@@ -28,12 +28,19 @@
 //                = w_j            (BiasMode::kBuoyant: the bias shapes attraction only)
 //                = w_j            (BiasMode::kRelative, the same, with h replaced below)
 // The weight scales the sample's term only; the normaliser sum_j |f_j| is the paper's.
-// BiasMode::kRelative (relative_heat): sample j's bias takes h - W_j instead of h, where W_j is
-// the warmth of the cell the sample reads (c + s_j): Warmth(heat units, count) = the heat of
-// its particles over max(count, rho0), so a thin cell is partly clear, cold air, and a wall or
-// an opening (no particles) reads 0. The heat of a cell is summed in fixed point, HeatUnits
-// per particle (heat x 2^16, truncated: exact, and the same total in any order on every
-// backend).
+// BiasMode::kRelative (relative_heat): sample j's bias takes h - E_j instead of h, where E_j,
+// the gas the particle would displace, is the cooler of
+//   W_j = Warmth(heat units, count) of the cell the sample reads (c + s_j): the heat of its
+//         particles over max(count, rho0), so a thin cell is partly clear, cold air, and a wall
+//         or an opening (no particles) reads 0; and
+//   R_j = RowWarmth of that cell's horizontal cell layer: the heat of all its particles over
+//         max(their count, rho0 x its free cells), the layer's mean, its hydrostatic environment.
+// So a uniform layer is neutral (W_j = R_j = h: no packing under the ceiling), clear air below
+// a layer holds it up (W_j = 0), and a plume column wider than the samples reach, whose own
+// cells are as warm as it is, still rises against the cooler layer mean at each height.
+// Heat is summed in fixed point, the same totals in any order on every backend: HeatUnits per
+// particle for a cell (heat x 2^16, truncated), RowHeatUnits (HeatUnits / 2^8) for a cell layer,
+// exact in 32 bits while a layer holds fewer than 2^24 particles.
 // Hot particles are drawn up and held back from spreading down, in the ratio 1 + rise either
 // way for vertical samples; cold ones (h -> 0) lean slightly down.
 // and the weight of sample j is f_j * (f_j >= 0 ? attract_j(h) : repel_j(h)). Both are stored
@@ -78,6 +85,16 @@ struct ModelTables {
   float Warmth(uint32_t heat_units, uint32_t count) const {
     return static_cast<float>(heat_units) * (1.0f / kHeatUnitsPerHeat) /
            std::max(static_cast<float>(count), target_density);
+  }
+  static constexpr float kRowHeatUnitsPerHeat = 256.0f;
+  // A particle's heat in the units a cell layer's heat is summed in.
+  static uint32_t RowHeatUnits(float heat) { return HeatUnits(heat) >> 8; }
+  // The mean warmth of a cell layer with `free_cells` free cells whose `count` particles' heat
+  // sums to `row_units` (a layer with no free cell reads 0).
+  float RowWarmth(uint32_t row_units, uint32_t count, uint32_t free_cells) const {
+    return static_cast<float>(row_units) * (1.0f / kRowHeatUnitsPerHeat) /
+           std::max(static_cast<float>(count),
+                    target_density * static_cast<float>(std::max(free_cells, 1u)));
   }
 
   // f of a free cell holding `count` particles (any count but kSolidCount).

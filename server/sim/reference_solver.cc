@@ -1,5 +1,6 @@
 #include "server/sim/reference_solver.h"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -55,11 +56,13 @@ class ReferenceSolver final : public Solver {
           return grid_[cells_.Index(c.i + m * s.dx / s.level, c.j + m * s.dy / s.level,
                                     c.k + m * s.dz / s.level)];
         });
-        // The heat the bias sees: the particle's, or its excess over the sample cell's warmth.
+        // The heat the bias sees: the particle's, or its excess over the gas it would displace,
+        // the cooler of the sample cell and that cell's layer (ModelTables).
         float excess = p.heat;
         if (tables_.relative_heat) {
           const auto at = static_cast<size_t>(cells_.Index(c.i + s.dx, c.j + s.dy, c.k + s.dz));
-          excess -= tables_.Warmth(heat_units_[at], grid_[at]);
+          excess -= std::min(tables_.Warmth(heat_units_[at], grid_[at]),
+                             layer_warmth_[static_cast<size_t>(c.j + s.dy + CellMap::kHalo)]);
         }
         const float bias = f >= 0.0f ? tables_.attract_base[j] + excess * tables_.attract_slope[j]
                                      : tables_.repel_base[j] + excess * tables_.repel_slope[j];
@@ -147,11 +150,25 @@ class ReferenceSolver final : public Solver {
     for (int64_t i = 0; i < cells_.padded_cells(); ++i) {
       if (cells_.Type(i) == CellType::kSolid) grid_[static_cast<size_t>(i)] = ModelTables::kSolidCount;
     }
-    if (tables_.relative_heat) heat_units_.assign(grid_.size(), 0);
+    if (!tables_.relative_heat) {
+      for (const Particle& p : particles_) ++grid_[static_cast<size_t>(cells_.IndexOf(p.x, p.y, p.z))];
+      return;
+    }
+    heat_units_.assign(grid_.size(), 0);
+    const auto layers = static_cast<size_t>(cells_.padded_y());
+    std::vector<uint32_t> layer_units(layers, 0), layer_count(layers, 0);
     for (const Particle& p : particles_) {
-      const auto index = static_cast<size_t>(cells_.IndexOf(p.x, p.y, p.z));
-      ++grid_[index];
-      if (tables_.relative_heat) heat_units_[index] += ModelTables::HeatUnits(p.heat);
+      const int64_t index = cells_.IndexOf(p.x, p.y, p.z);
+      ++grid_[static_cast<size_t>(index)];
+      heat_units_[static_cast<size_t>(index)] += ModelTables::HeatUnits(p.heat);
+      const auto layer = static_cast<size_t>(cells_.LayerOf(index));
+      layer_units[layer] += ModelTables::RowHeatUnits(p.heat);
+      ++layer_count[layer];
+    }
+    const std::vector<uint32_t> free = cells_.FreeCellsPerLayer();
+    layer_warmth_.resize(layers);
+    for (size_t y = 0; y < layers; ++y) {
+      layer_warmth_[y] = tables_.RowWarmth(layer_units[y], layer_count[y], free[y]);
     }
   }
 
@@ -161,6 +178,7 @@ class ReferenceSolver final : public Solver {
   std::vector<Particle> particles_;
   std::vector<uint32_t> grid_;
   std::vector<uint32_t> heat_units_;  // the heat of each cell's particles (relative_heat only)
+  std::vector<float> layer_warmth_;   // RowWarmth of each cell layer by padded y (the same)
   int64_t exited_ = 0;
   uint64_t steps_ = 0;  // Step calls so far: the turbulent kicks' counter
 };

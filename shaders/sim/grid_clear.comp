@@ -1,6 +1,7 @@
 #version 310 es
 // Resets the density grid to what the cells read when empty: 0, or SMOKE_SOLID_COUNT in a solid
-// cell, and with SMOKE_RELATIVE_HEAT each cell's heat units to 0. One invocation per padded cell.
+// cell, and with SMOKE_RELATIVE_HEAT each cell's heat units and each cell layer's heat and count
+// to 0 (its free cells stay). One invocation per padded cell.
 #include "sim_bindings.h"
 #include "sim_common.glsl"
 
@@ -18,5 +19,6 @@ void main() {
   grid[i] = cell_types[i] == SMOKE_CELL_SOLID ? SMOKE_SOLID_COUNT : 0u;
 #if SMOKE_RELATIVE_HEAT
   grid[uint(u.padded_cells) + i] = 0u;
+  if (i < 2u * uint(u.padded_y)) grid[2u * uint(u.padded_cells) + i] = 0u;
 #endif
 }

@@ -1,7 +1,8 @@
 #version 310 es
 // Counts particles [first_particle, particle_count) into the density grid. Integer atomics, so
 // the totals are the same whatever order the invocations run in. With SMOKE_RELATIVE_HEAT the
-// grid's second half, from padded_cells on, sums each cell's heat in ModelTables::HeatUnits.
+// grid's second part, from padded_cells on, sums each cell's heat in ModelTables::HeatUnits, and
+// the third, from 2 padded_cells on, each cell layer's in RowHeatUnits and its particles.
 #include "sim_bindings.h"
 #include "sim_common.glsl"
 
@@ -19,6 +20,10 @@ void main() {
   int cell = CellIndex(CellOf(particles[i].xyz));
   atomicAdd(grid[cell], 1u);
 #if SMOKE_RELATIVE_HEAT
-  atomicAdd(grid[u.padded_cells + cell], uint(clamp(particles[i].w, 0.0, 1.0) * 65536.0));
+  uint units = uint(clamp(particles[i].w, 0.0, 1.0) * 65536.0);
+  atomicAdd(grid[u.padded_cells + cell], units);
+  int layer = 2 * u.padded_cells + (cell / u.stride_y) % u.padded_y;
+  atomicAdd(grid[layer], units >> 8u);
+  atomicAdd(grid[layer + u.padded_y], 1u);
 #endif
 }

@@ -20,8 +20,9 @@
 //   SMOKE_HAS_CEILING_JET 1: it carries each cell's ceiling-jet move along x and z after those
 //                         (a room with a physical fire), from word SMOKE_JET_WORD x padded_cells
 //   SMOKE_RELATIVE_HEAT   1: BiasMode::kRelative; the grid buffer holds each cell's heat units
-//                         after the counts (grid_splat.comp), and sample j's bias takes the heat
-//                         less the warmth of cell own + s_j (ModelTables::Warmth)
+//                         after the counts, then each cell layer's heat, count and free cells
+//                         (grid_splat.comp), and sample j's bias takes the heat less the cooler
+//                         of cell own + s_j and its layer (ModelTables::Warmth, RowWarmth)
 #include "sim_bindings.h"
 #include "sim_common.glsl"
 #include "counter_rng.glsl"
@@ -155,7 +156,11 @@ void main() {
     float excess = p.w;
 #if SMOKE_RELATIVE_HEAT
     int at = own + samples.level[j] * samples.step_offset[j];
-    excess -= float(grid[u.padded_cells + at]) * (1.0 / 65536.0) / max(float(grid[at]), u.rho0);
+    float cell_warmth = float(grid[u.padded_cells + at]) * (1.0 / 65536.0) / max(float(grid[at]), u.rho0);
+    int layer = 2 * u.padded_cells + (at / u.stride_y) % u.padded_y;
+    float layer_warmth = float(grid[layer]) * (1.0 / 256.0) /
+        max(float(grid[layer + u.padded_y]), u.rho0 * float(max(grid[layer + 2 * u.padded_y], 1u)));
+    excess -= min(cell_warmth, layer_warmth);
 #endif
     float bias = f >= 0.0 ? samples.attract_base[j] + excess * samples.attract_slope[j]
                           : samples.repel_base[j] + excess * samples.repel_slope[j];

@@ -29,7 +29,9 @@
 #define SMOKE_SSBO_PARTICLES 0      // vec4 (x, y, z, heat) per particle, metres
 #define SMOKE_SSBO_IDS 1            // uint id per particle
 #define SMOKE_SSBO_GRID 2           // uint count per padded cell (SMOKE_SOLID_COUNT: solid),
-                                    // then (SMOKE_RELATIVE_HEAT) its heat units per padded cell
+                                    // then (SMOKE_RELATIVE_HEAT) its heat units per padded cell,
+                                    // and per cell layer (padded y) its particles' row heat
+                                    // units, their count and its free cells (uploaded)
 #define SMOKE_SSBO_CELL_TYPES 3     // uint SMOKE_CELL_* per padded cell
 #define SMOKE_SSBO_ATTRACTION 4     // float f by particle count
 #define SMOKE_SSBO_SAMPLES 5        // SampleTable
@@ -92,7 +94,7 @@ struct StepParams {
                         // rng_a (the step) name its stream
   float emit_column_m;  // emit: height of the birth column above the burner's half cell
   float rho0;           // target particles per cell (update: ModelTables::Warmth)
-  float pad1;
+  int padded_y;         // cell layers of the padded grid (CellMap::padded_y())
   float pad2;
 };
 

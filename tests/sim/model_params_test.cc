@@ -15,10 +15,12 @@ TEST(ModelParamsTest, UnsetFieldsTakeTheDocumentedDefaults) {
   EXPECT_EQ(p.dt_s, 0.1);
   EXPECT_EQ(p.target_particles_per_cell, 4.0);
   EXPECT_EQ(p.sample_levels, 2);
-  EXPECT_EQ(p.heat_decay_s, 60.0);
+  EXPECT_EQ(p.heat_decay_s, 400.0);
+  EXPECT_EQ(p.rise_bias, 1.8);
   EXPECT_EQ(p.particle_budget, 1'000'000);
   EXPECT_EQ(p.backend, smoke::v1::BACKEND_AUTO);
-  EXPECT_EQ(p.bias_mode, BiasMode::kBuoyant);
+  EXPECT_EQ(p.bias_mode, BiasMode::kRelative);
+  EXPECT_TRUE(ModelTables::Build(p).relative_heat);
 }
 
 TEST(ModelParamsTest, SetFieldsAreTakenAsGiven) {
@@ -32,10 +34,10 @@ TEST(ModelParamsTest, SetFieldsAreTakenAsGiven) {
   EXPECT_EQ(p.sample_levels, 1);
   EXPECT_EQ(p.bias_mode, BiasMode::kMultiply);
   EXPECT_EQ(p.backend, smoke::v1::BACKEND_REFERENCE);
-  s.set_bias_mode(smoke::v1::BIAS_MODE_RELATIVE);
-  SMOKE_ASSERT_OK_AND_ASSIGN(ModelParams relative, ModelParams::FromSettings(s));
-  EXPECT_EQ(relative.bias_mode, BiasMode::kRelative);
-  EXPECT_TRUE(ModelTables::Build(relative).relative_heat);
+  s.set_bias_mode(smoke::v1::BIAS_MODE_BUOYANT);
+  SMOKE_ASSERT_OK_AND_ASSIGN(ModelParams buoyant, ModelParams::FromSettings(s));
+  EXPECT_EQ(buoyant.bias_mode, BiasMode::kBuoyant);
+  EXPECT_FALSE(ModelTables::Build(buoyant).relative_heat);
   EXPECT_FALSE(ModelTables::Build(p).relative_heat);
 }
 

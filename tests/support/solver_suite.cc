@@ -192,6 +192,52 @@ TEST_P(SolverSuite, RelativeBuoyancyWeighsTheHeatAgainstTheWarmthOfEachSampledCe
   }
 }
 
+TEST_P(SolverSuite, RelativeBuoyancyRisesAgainstTheCoolerOfTheSampledCellAndItsLayer) {
+  // A hot column (2 particles per cell at heat 1) wider than the samples reach, in clear air:
+  // every cell a probe inside it samples is as warm as the column (0.5), but the cell layers
+  // they lie in hold 98 particles over 400 free cells, a mean warmth of 98 / 1600. The gas a
+  // sample would displace is the cooler of the two, so the column still rises against the clear
+  // air round it: the moves differ from buoyant ones by the layer warmth, not the cell warmth.
+  const CellMap cells = Build(MakeRoom(2.0, 2.0, 2.0, 0.1));
+  ModelParams buoyant;
+  buoyant.bias_mode = BiasMode::kBuoyant;
+  buoyant.turbulent_diffusivity_m2_per_s = 0.0;
+  ModelParams relative = buoyant;
+  relative.bias_mode = BiasMode::kRelative;
+  ParticleSet p;
+  Fill(cells, 7, 14, 4, 17, 7, 14, 2, 1.0f, &p);
+  const uint32_t probe = 1'000'000;
+  p.push_back(1.05f, 1.05f, 1.05f, 1.0f, probe);  // cell (10, 10, 10), the column's axis
+  const float y0 = 1.05f;
+  float y[2] = {0.0f, 0.0f};
+  for (int run = 0; run < 2; ++run) {
+    const std::optional<ParticleSet> stepped = StepOnce(cells, run == 0 ? buoyant : relative, p);
+    ASSERT_TRUE(stepped.has_value());
+    for (size_t i = 0; i < stepped->size(); ++i) {
+      if (stepped->id[i] == probe) y[run] = stepped->y[i];
+    }
+  }
+  const ModelTables tables = ModelTables::Build(relative);
+  const uint32_t per_layer = 7 * 7 * 2;
+  const float layer = tables.RowWarmth(per_layer * ModelTables::RowHeatUnits(1.0f), per_layer, 400);
+  ASSERT_FLOAT_EQ(layer, 98.0f / 1600.0f);
+  ASSERT_FLOAT_EQ(tables.Warmth(2 * ModelTables::HeatUnits(1.0f), 2), 0.5f);
+  const auto& pattern = SamplePattern();
+  const float f = tables.F(2);
+  double den = 0.0;
+  double change = 0.0;
+  for (int j = 0; j < tables.sample_count; ++j) {
+    den += static_cast<double>(std::fabs(f));
+    change -= static_cast<double>(pattern[j].dy * f * layer * tables.attract_slope[j]);
+  }
+  const double u_dt = buoyant.speed_scale_m_per_s * buoyant.dt_s;
+  EXPECT_NEAR(y[1] - y[0], change / den * u_dt, 1e-5);
+  // So the hot column keeps most of its rise (with the cell warmth alone it would keep
+  // 1 - 0.5 of it).
+  EXPECT_GT(y[1] - y0, 0.8f * (y[0] - y0));
+  EXPECT_GT(y[0] - y0, 1e-3f);
+}
+
 TEST_P(SolverSuite, TurbulentKicksHaveTheDiffusionVarianceAndNoDrift) {
   // Particles at exactly rho0 everywhere feel no sampled force (f = 0), so one step moves them
   // by the kick alone: per axis uniform in [-a, a], a = sqrt(3) sqrt(2 D dt), mean 0, variance
