@@ -135,7 +135,7 @@ TEST_P(GpuOneStepParityTest, OneStepFromIdenticalStateAgreesWithTheReference) {
 INSTANTIATE_TEST_SUITE_P(
     ModelVariants, GpuOneStepParityTest,
     ::testing::Values(
-        ModelCase{"defaults", 3, smoke::v1::WALL_MODE_MIRROR, smoke::v1::BIAS_MODE_BUOYANT},
+        ModelCase{"buoyant_bias", 3, smoke::v1::WALL_MODE_MIRROR, smoke::v1::BIAS_MODE_BUOYANT},
         ModelCase{"no_flux_walls", 3, smoke::v1::WALL_MODE_NO_FLUX, smoke::v1::BIAS_MODE_BUOYANT},
         ModelCase{"saturated_walls_multiply_bias", 3, smoke::v1::WALL_MODE_SATURATED,
                   smoke::v1::BIAS_MODE_MULTIPLY},

@@ -180,12 +180,12 @@ void DrawSettings(Draw& d, uint64_t seed, smoke::v1::Backend backend,
   if (d.Chance(0.8)) s->set_sample_levels(d.Int(1, 3));
   s->set_particle_budget(d.Int(static_cast<int>(bounds.max_budget / 4),
                                static_cast<int>(bounds.max_budget)));
-  if (d.Chance(0.5)) s->set_heat_decay_s(d.LogUniform(0.5, 120.0));
+  if (d.Chance(0.5)) s->set_heat_decay_s(d.LogUniform(0.5, 1000.0));
   if (d.Chance(0.5)) s->set_thin_cooling_factor(d.Uniform(0.0, 5.0));
   if (d.Chance(0.5)) s->set_rise_bias(d.Uniform(0.0, 3.0));
   if (d.Chance(0.5)) s->set_sink_bias(d.Uniform(0.0, 0.5));
   if (d.Chance(0.5)) s->set_overdense_slope(d.Uniform(0.0, 10.0));
-  s->set_bias_mode(static_cast<smoke::v1::BiasMode>(d.Int(0, 2)));
+  s->set_bias_mode(static_cast<smoke::v1::BiasMode>(d.Int(0, 3)));
   s->set_wall_mode(static_cast<smoke::v1::WallMode>(d.Int(0, 3)));
 }
 

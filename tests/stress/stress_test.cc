@@ -248,7 +248,7 @@ TEST(StressCaseTest, DefaultSeedsCoverEveryFeature) {
   for (int m = smoke::v1::WALL_MODE_SATURATED; m <= smoke::v1::WALL_MODE_MIRROR; ++m) {
     wanted.push_back("wall mode " + smoke::v1::WallMode_Name(static_cast<smoke::v1::WallMode>(m)));
   }
-  for (int m = smoke::v1::BIAS_MODE_MULTIPLY; m <= smoke::v1::BIAS_MODE_BUOYANT; ++m) {
+  for (int m = smoke::v1::BIAS_MODE_MULTIPLY; m <= smoke::v1::BIAS_MODE_RELATIVE; ++m) {
     wanted.push_back("bias mode " + smoke::v1::BiasMode_Name(static_cast<smoke::v1::BiasMode>(m)));
   }
   for (int a = smoke::v1::Event::kIgniteFire; a <= smoke::v1::Event::kSetOpening; ++a) {
