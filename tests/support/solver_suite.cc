@@ -50,6 +50,32 @@ void Fill(const CellMap& cells, int i0, int i1, int j0, int j1, int k0, int k1, 
   }
 }
 
+// Kick-free buoyant settings, then the same with relative buoyancy.
+std::array<ModelParams, 2> BuoyantThenRelative() {
+  ModelParams buoyant;
+  buoyant.bias_mode = BiasMode::kBuoyant;
+  buoyant.turbulent_diffusivity_m2_per_s = 0.0;
+  ModelParams relative = buoyant;
+  relative.bias_mode = BiasMode::kRelative;
+  return {buoyant, relative};
+}
+
+// The height of particle `probe` after one step from `p` with each of `params`, stepped by
+// `step(params, p)` (SolverSuite::StepOnce); NaN where the step failed or lost the probe.
+template <typename Step>
+std::array<float, 2> ProbeHeights(const Step& step, const std::array<ModelParams, 2>& params,
+                                  const ParticleSet& p, uint32_t probe) {
+  std::array<float, 2> y = {std::nanf(""), std::nanf("")};
+  for (size_t run = 0; run < params.size(); ++run) {
+    const std::optional<ParticleSet> stepped = step(params[run], p);
+    if (!stepped.has_value()) continue;
+    for (size_t i = 0; i < stepped->size(); ++i) {
+      if (stepped->id[i] == probe) y[run] = stepped->y[i];
+    }
+  }
+  return y;
+}
+
 void ExpectInvariants(const CellMap& cells, const Solver& solver, int64_t emitted) {
   ParticleSet p;
   ASSERT_TRUE(solver.ReadParticles(&p).ok());
@@ -153,24 +179,17 @@ TEST_P(SolverSuite, RelativeBuoyancyWeighsTheHeatAgainstTheWarmthOfEachSampledCe
   // with relative buoyancy only the upward ones change: their bias takes h - 0.5 instead of h.
   // The two runs' vertical moves differ by exactly that, for a hot and for a cold particle.
   const CellMap cells = Build(MakeRoom(2.0, 2.0, 2.0, 0.1));
-  ModelParams buoyant;
-  buoyant.bias_mode = BiasMode::kBuoyant;
-  buoyant.turbulent_diffusivity_m2_per_s = 0.0;
-  ModelParams relative = buoyant;
-  relative.bias_mode = BiasMode::kRelative;
+  const std::array<ModelParams, 2> params = BuoyantThenRelative();
+  const ModelParams& buoyant = params[0];
+  const ModelParams& relative = params[1];
+  const auto step = [&](const ModelParams& m, const ParticleSet& q) { return StepOnce(cells, m, q); };
   for (const float heat : {1.0f, 0.0f}) {
     ParticleSet p;
     Fill(cells, 0, 20, 10, 20, 0, 20, 2, 1.0f, &p);
     const uint32_t probe = 1'000'000;
     p.push_back(1.05f, 1.05f, 1.05f, heat, probe);  // cell (10, 10, 10), the layer's bottom row
-    float y[2] = {0.0f, 0.0f};
-    for (int run = 0; run < 2; ++run) {
-      const std::optional<ParticleSet> stepped = StepOnce(cells, run == 0 ? buoyant : relative, p);
-      ASSERT_TRUE(stepped.has_value());
-      for (size_t i = 0; i < stepped->size(); ++i) {
-        if (stepped->id[i] == probe) y[run] = stepped->y[i];
-      }
-    }
+    const std::array<float, 2> y = ProbeHeights(step, params, p, probe);
+    ASSERT_FALSE(std::isnan(y[0]) || std::isnan(y[1]));
     // What the formula gives: the samples' f (2 per cell at and above the probe's row, 0 below),
     // the normaliser, and the upward samples' bias less 0.5 x slope.
     const ModelTables tables = ModelTables::Build(relative);
@@ -199,25 +218,17 @@ TEST_P(SolverSuite, RelativeBuoyancyRisesAgainstTheCoolerOfTheSampledCellAndItsL
   // sample would displace is the cooler of the two, so the column still rises against the clear
   // air round it: the moves differ from buoyant ones by the layer warmth, not the cell warmth.
   const CellMap cells = Build(MakeRoom(2.0, 2.0, 2.0, 0.1));
-  ModelParams buoyant;
-  buoyant.bias_mode = BiasMode::kBuoyant;
-  buoyant.turbulent_diffusivity_m2_per_s = 0.0;
-  ModelParams relative = buoyant;
-  relative.bias_mode = BiasMode::kRelative;
+  const std::array<ModelParams, 2> params = BuoyantThenRelative();
   ParticleSet p;
   Fill(cells, 7, 14, 4, 17, 7, 14, 2, 1.0f, &p);
   const uint32_t probe = 1'000'000;
   p.push_back(1.05f, 1.05f, 1.05f, 1.0f, probe);  // cell (10, 10, 10), the column's axis
   const float y0 = 1.05f;
-  float y[2] = {0.0f, 0.0f};
-  for (int run = 0; run < 2; ++run) {
-    const std::optional<ParticleSet> stepped = StepOnce(cells, run == 0 ? buoyant : relative, p);
-    ASSERT_TRUE(stepped.has_value());
-    for (size_t i = 0; i < stepped->size(); ++i) {
-      if (stepped->id[i] == probe) y[run] = stepped->y[i];
-    }
-  }
-  const ModelTables tables = ModelTables::Build(relative);
+  const std::array<float, 2> y = ProbeHeights(
+      [&](const ModelParams& m, const ParticleSet& q) { return StepOnce(cells, m, q); }, params, p,
+      probe);
+  ASSERT_FALSE(std::isnan(y[0]) || std::isnan(y[1]));
+  const ModelTables tables = ModelTables::Build(params[1]);
   const uint32_t per_layer = 7 * 7 * 2;
   const float layer = tables.RowWarmth(per_layer * ModelTables::RowHeatUnits(1.0f), per_layer, 400);
   ASSERT_FLOAT_EQ(layer, 98.0f / 1600.0f);
@@ -230,7 +241,7 @@ TEST_P(SolverSuite, RelativeBuoyancyRisesAgainstTheCoolerOfTheSampledCellAndItsL
     den += static_cast<double>(std::fabs(f));
     change -= static_cast<double>(pattern[j].dy * f * layer * tables.attract_slope[j]);
   }
-  const double u_dt = buoyant.speed_scale_m_per_s * buoyant.dt_s;
+  const double u_dt = params[0].speed_scale_m_per_s * params[0].dt_s;
   EXPECT_NEAR(y[1] - y[0], change / den * u_dt, 1e-5);
   // So the hot column keeps most of its rise (with the cell warmth alone it would keep
   // 1 - 0.5 of it).
