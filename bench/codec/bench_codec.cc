@@ -43,6 +43,9 @@
 #include <unordered_map>
 #include <vector>
 
+#include "absl/flags/flag.h"
+#include "absl/flags/parse.h"
+#include "absl/flags/usage.h"
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/str_cat.h"
@@ -56,6 +59,12 @@
 #include "server/sim/particle_set.h"
 #include "server/sim/simulation.h"
 #include "smoke/v1/frame.pb.h"
+
+ABSL_FLAG(double, warmup_s, 30.0, "simulated seconds before the recording starts");
+ABSL_FLAG(int, frames, 60, "frames recorded at 10 Hz per scenario");
+ABSL_FLAG(int, repeat, 3, "times each setting's frames are decoded (the decode time is the mean)");
+ABSL_FLAG(std::string, csv, "", "write one row per scenario and setting to this CSV file");
+ABSL_FLAG(std::string, png, "", "write the rate-distortion plot to this PNG file");
 
 namespace {
 
@@ -528,29 +537,19 @@ absl::Status WritePlot(const std::vector<Result>& results, const std::string& pa
 }
 
 absl::StatusOr<Flags> ParseFlags(int argc, char** argv) {
-  Flags flags;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    auto value = [&]() -> absl::StatusOr<std::string> {
-      if (i + 1 >= argc) return absl::InvalidArgumentError(absl::StrCat(arg, ": needs a value"));
-      return std::string(argv[++i]);
-    };
-    absl::StatusOr<std::string> v = arg.rfind("--", 0) == 0 ? value() : absl::InvalidArgumentError(arg);
-    if (!v.ok()) return v.status();
-    if (arg == "--warmup_s") {
-      flags.warmup_s = std::atof(v->c_str());
-    } else if (arg == "--frames") {
-      flags.frames = std::atoi(v->c_str());
-    } else if (arg == "--repeat") {
-      flags.repeat = std::atoi(v->c_str());
-    } else if (arg == "--csv") {
-      flags.csv = *v;
-    } else if (arg == "--png") {
-      flags.png = *v;
-    } else {
-      return absl::InvalidArgumentError(absl::StrCat("unknown flag ", arg));
-    }
+  absl::SetProgramUsageMessage(
+      "Rate and distortion of the wire codec on frames recorded from the example scenarios.\n"
+      "  bench_codec [--warmup_s 30] [--frames 60] [--repeat 3] [--csv FILE] [--png FILE]");
+  const std::vector<char*> positional = absl::ParseCommandLine(argc, argv);
+  if (positional.size() > 1) {
+    return absl::InvalidArgumentError(absl::StrCat("unexpected argument ", positional[1]));
   }
+  Flags flags;
+  flags.warmup_s = absl::GetFlag(FLAGS_warmup_s);
+  flags.frames = absl::GetFlag(FLAGS_frames);
+  flags.repeat = absl::GetFlag(FLAGS_repeat);
+  flags.csv = absl::GetFlag(FLAGS_csv);
+  flags.png = absl::GetFlag(FLAGS_png);
   if (!(flags.warmup_s >= 0.0) || flags.frames < 1 || flags.repeat < 1) {
     return absl::InvalidArgumentError("--warmup_s must be >= 0, --frames and --repeat >= 1");
   }
@@ -567,9 +566,8 @@ int Fail(const absl::Status& s) {
 int main(int argc, char** argv) {
   absl::StatusOr<Flags> flags = ParseFlags(argc, argv);
   if (!flags.ok()) {
-    std::fprintf(stderr,
-                 "usage: bench_codec [--warmup_s 30] [--frames 60] [--repeat 3] [--csv FILE] "
-                 "[--png FILE]\n%s\n", flags.status().ToString().c_str());
+    std::fprintf(stderr, "bench_codec: %s (--help for the flags)\n",
+                 std::string(flags.status().message()).c_str());
     return 2;
   }
   std::vector<Result> results;

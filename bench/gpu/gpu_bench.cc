@@ -24,6 +24,7 @@
 
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
+#include "absl/flags/usage.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "server/gpu/gpu_solver.h"
@@ -180,7 +181,16 @@ std::string Ms(double ms) { return ms < 0.0 ? "-" : absl::StrFormat("%.2f", ms);
 }  // namespace
 
 int main(int argc, char** argv) {
+  absl::SetProgramUsageMessage(
+      "Times the GPU backend's step (splat, 46-sample update, compaction) against the CPU "
+      "backends on layers of 100k, 1M and 10M particles.\n"
+      "  bench_gpu [--max_particles 1000000] [--steps 5] [--threads 0] [--reference] [--csv FILE]");
   absl::ParseCommandLine(argc, argv);
+  if (absl::GetFlag(FLAGS_steps) < 1 || absl::GetFlag(FLAGS_max_particles) < 1 ||
+      absl::GetFlag(FLAGS_threads) < 0) {
+    std::fprintf(stderr, "bench_gpu: --steps and --max_particles must be >= 1, --threads >= 0\n");
+    return 2;
+  }
   std::vector<Row> rows;
   if (absl::Status st = Run(&rows); !st.ok()) {
     std::fprintf(stderr, "bench_gpu: %s\n", std::string(st.message()).c_str());
