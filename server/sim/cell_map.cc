@@ -149,8 +149,10 @@ void CellMap::ApplyOpening(const OpeningCells& opening) {
   }
   if (opening.front_cells.empty()) return;
   const double h = cell_size_m_;
+  // Bernoulli across the opening for the hot gas leaving: the pressure difference
+  // (rho_a - rho_u) g (y - N) accelerates gas of density rho_u, so v^2 = 2 g (y - N)(Tu/Ta - 1).
   const double buoyancy = opening.upper_over_ambient > 1.0
-                              ? 2.0 * 9.81 * (1.0 - 1.0 / opening.upper_over_ambient)
+                              ? 2.0 * 9.81 * (opening.upper_over_ambient - 1.0)
                               : 0.0;
   for (size_t c = 0; c < opening.front_cells.size(); ++c) {
     const auto at = static_cast<size_t>(opening.front_cells[c]);

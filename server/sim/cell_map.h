@@ -113,7 +113,8 @@ class CellMap {
   //
   // Above the plane the hot layer is pushed out by its buoyancy, faster than the model's own
   // spreading would carry it: the orifice velocity of a vent flow (Emmons, SFPE Handbook),
-  //   v(y) = Cd sqrt(2 g (y - N) (1 - Ta / Tu)),  Cd = kDischargeCoefficient,
+  //   v(y) = Cd sqrt(2 g (y - N) (Tu / Ta - 1)),  Cd = kDischargeCoefficient,
+  // (the speed of the hot gas leaving: the hydrostatic pressure difference over its density),
   // with `upper_over_ambient` = Tu / Ta (> 1; 1 or less: no push). The free cells in front of the
   // open part, as deep as kOutflowDepthOfWidth times the opening's width (at least one row),
   // carry v as an outward velocity, which every solver adds to the moves of the particles there

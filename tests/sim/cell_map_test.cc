@@ -128,7 +128,7 @@ TEST(CellMapTest, HotSmokeFlowsOutAboveTheNeutralPlaneAtTheOrificeVelocity) {
   EXPECT_GT(map.version(), version);
   // Row 12 (centre 1.5625 m) in front of the door, half its width deep (0.4375 m: four rows of
   // 0.125 m, rounded): +x, outward.
-  const double expected = 0.7 * std::sqrt(2.0 * 9.81 * 0.5625 * (1.0 - 1.0 / 1.2));
+  const double expected = 0.7 * std::sqrt(2.0 * 9.81 * 0.5625 * (1.2 - 1.0));  // hot gas leaving
   for (int i = 28; i <= 31; ++i) EXPECT_NEAR(vx(i, 12, 16), expected, 1e-6) << "i " << i;
   EXPECT_EQ(vx(27, 12, 16), 0.0f) << "beyond the outflow depth";
   EXPECT_EQ(map.OutflowVelocity(map.Index(31, 12, 16))[1], 0.0f);
@@ -158,9 +158,9 @@ TEST(CellMapTest, OutflowSpeedStaysWithinItsCap) {
   AddOpening(&room, "door", smoke::v1::WALL_X_MAX, 1.5625, 2.4375, 0.0, 2.0, true);
   SMOKE_ASSERT_OK_AND_ASSIGN(CellMap map, CellMap::Build(room));
   map.SetOutflowSpeedCap(1.0);
-  map.SetNeutralPlane(0, 0.5, 2.0);  // Tu = 2 Ta: up to 0.7 sqrt(2 g 1.44 / 2) = 2.6 m/s
+  map.SetNeutralPlane(0, 0.5, 2.0);  // Tu = 2 Ta: up to 0.7 sqrt(2 g 1.44) = 3.7 m/s
   const auto vx = [&](int j) { return map.OutflowVelocity(map.Index(31, j, 16))[0]; };
-  const double slow = 0.7 * std::sqrt(2.0 * 9.81 * (0.5625 - 0.5) * 0.5);  // row 4: 0.55 m/s
+  const double slow = 0.7 * std::sqrt(2.0 * 9.81 * (0.5625 - 0.5) * 1.0);  // row 4: 0.78 m/s
   EXPECT_NEAR(vx(4), slow, 1e-6) << "under the cap";
   EXPECT_FLOAT_EQ(vx(15), 1.0f) << "capped";
   map.SetOutflowSpeedCap(std::nan(""));
