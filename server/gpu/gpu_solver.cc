@@ -140,8 +140,8 @@ class GlesSolver final : public GpuSolver {
     const size_t layers = static_cast<size_t>(cells_.padded_y());
     const size_t grid_words = tables_.relative_heat ? 2 * padded + 3 * layers : padded;
     SMOKE_GL_RETURN_IF_ERROR(Assign(GlBuffer::Create(grid_words * sizeof(uint32_t)), &grid_));
-    // The cell types, then (rooms with side-wall openings) each cell's outflow move per step
-    // along x and along z as float bits (CellMap::OutflowVelocity times dt), then (rooms with a
+    // The cell types, then (rooms with side-wall openings) each cell's vent-flow move per step
+    // along x, y and z as float bits (CellMap::OutflowVelocity times dt), then (rooms with a
     // physical fire) its ceiling-jet move the same way (CellMap::CeilingJetVelocity times dt).
     SMOKE_GL_RETURN_IF_ERROR(
         Assign(GlBuffer::Create(TypeWords() * padded * sizeof(uint32_t)), &cell_types_));
@@ -389,10 +389,10 @@ class GlesSolver final : public GpuSolver {
     return Run(splat_, 0, count_, count_);
   }
 
-  // Words per padded cell of the cell-types buffer: the type, the outflow's two moves, the
+  // Words per padded cell of the cell-types buffer: the type, the vent flow's three moves, the
   // ceiling jet's two.
   size_t TypeWords() const { return JetWord() + (cells_.has_ceiling_jet() ? 2 : 0); }
-  size_t JetWord() const { return cells_.has_outflow() ? 3 : 1; }
+  size_t JetWord() const { return cells_.has_outflow() ? 4 : 1; }
 
   // Uploads the cell types and picks the update variant for them.
   absl::Status UploadCellTypes() {
@@ -409,7 +409,8 @@ class GlesSolver final : public GpuSolver {
       for (size_t i = 0; i < padded; ++i) {
         const float* v = cells_.OutflowVelocity(static_cast<int64_t>(i));
         types[padded + i] = std::bit_cast<uint32_t>(v[0] * dt);
-        types[2 * padded + i] = std::bit_cast<uint32_t>(v[2] * dt);
+        types[2 * padded + i] = std::bit_cast<uint32_t>(v[1] * dt);
+        types[3 * padded + i] = std::bit_cast<uint32_t>(v[2] * dt);
       }
     }
     if (cells_.has_ceiling_jet()) {

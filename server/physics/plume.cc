@@ -24,7 +24,6 @@ double PlumeMassFlowKgPerS(double qc_kw, double z_m) {
 
 double PlumeCentrelineVelocityMPerS(double qc_kw, double z_m) {
   if (!(qc_kw > 0.0) || !(z_m > 0.0)) return std::isnan(qc_kw + z_m) ? qc_kw + z_m : 0.0;
-  constexpr double kGravityMPerS2 = 9.81;
   const double rho_cp_t = AirDensityKgPerM3(kAmbientTemperatureK) * kAirSpecificHeatKjPerKgK *
                           kAmbientTemperatureK;  // kJ/m^3, so Qc in kW gives m^3/s^3 below
   return 3.4 * std::cbrt(kGravityMPerS2 / rho_cp_t) * std::cbrt(qc_kw) / std::cbrt(z_m);

@@ -29,6 +29,7 @@ inline constexpr double kAirMolarMassKgPerMol = 0.0289647;
 inline constexpr double kGasConstantJPerMolK = 8.314462618;
 // cp of air (and of smoke, which is mostly air), as NFPA 92 takes it.
 inline constexpr double kAirSpecificHeatKjPerKgK = 1.0;
+inline constexpr double kGravityMPerS2 = 9.81;
 
 // Ideal-gas density rho = p M / (R T) (kg/m^3) of air at `temperature_k` (> 0). 1.204 kg/m^3 at
 // the ambient defaults.

@@ -103,28 +103,9 @@ absl::StatusOr<CellMap> CellMap::Build(const smoke::v1::Room& room) {
       return absl::InvalidArgumentError(absl::StrCat(
           "room.openings[", o, "]: the rectangle covers no cell centre of its wall"));
     }
-    cells_of.normal_axis = normal_axis;
-    cells_of.outward = outward;
-    if (v_axis == 1) {
-      // The interior cells in front of the opening, kOutflowDepthOfWidth of its width deep (at
-      // least one row).
-      const double width_m = std::clamp(op.u_max_m() - op.u_min_m(), 0.0,
-                                        n[u_axis] * static_cast<double>(map.cell_size_m_));
-      const int depth = std::max(
-          1, static_cast<int>(std::lround(kOutflowDepthOfWidth * width_m /
-                                          static_cast<double>(map.cell_size_m_))));
-      for (size_t w = 0; w < cells_of.wall_cells.size(); ++w) {
-        CellCoord wc = map.CoordOf(cells_of.wall_cells[w]);
-        int c[3] = {wc.i, wc.j, wc.k};
-        if (c[normal_axis] != first) continue;  // the first halo layer only
-        for (int d = 1; d <= depth && d <= n[normal_axis]; ++d) {
-          int inner[3] = {c[0], c[1], c[2]};
-          inner[normal_axis] = first - outward * d;
-          cells_of.front_cells.push_back(map.Index(inner[0], inner[1], inner[2]));
-          cells_of.front_cell_y.push_back(inner[1]);
-        }
-      }
-      if (map.outflow_.empty()) map.outflow_.assign(3 * static_cast<size_t>(map.padded_cells()), 0.0f);
+    cells_of.side_wall = v_axis == 1;
+    if (cells_of.side_wall && map.outflow_.empty()) {
+      map.outflow_.assign(3 * static_cast<size_t>(map.padded_cells()), 0.0f);
     }
     OpeningGeometry geometry;
     geometry.name = op.name();
@@ -134,6 +115,10 @@ absl::StatusOr<CellMap> CellMap::Build(const smoke::v1::Room& room) {
       const auto [lo, hi] = std::minmax_element(cells_of.wall_cell_y.begin(), cells_of.wall_cell_y.end());
       geometry.sill_m = *lo * static_cast<double>(map.cell_size_m_);
       geometry.head_m = (*hi + 1) * static_cast<double>(map.cell_size_m_);
+      const auto rows = static_cast<size_t>(*hi - *lo + 1);
+      // wall_cells holds the opening's cells in every halo layer.
+      geometry.width_m = static_cast<double>(cells_of.wall_cells.size() / (rows * kHalo)) *
+                         static_cast<double>(map.cell_size_m_);
     }
     map.ApplyOpening(cells_of);
     map.openings_.push_back(std::move(cells_of));
@@ -143,51 +128,155 @@ absl::StatusOr<CellMap> CellMap::Build(const smoke::v1::Room& room) {
 }
 
 void CellMap::ApplyOpening(const OpeningCells& opening) {
+  bool changed = false;
   for (size_t c = 0; c < opening.wall_cells.size(); ++c) {
     const bool out = opening.open && opening.wall_cell_y[c] >= opening.inflow_below_j;
-    types_[static_cast<size_t>(opening.wall_cells[c])] = out ? CellType::kOpen : CellType::kSolid;
+    CellType& type = types_[static_cast<size_t>(opening.wall_cells[c])];
+    const CellType want = out ? CellType::kOpen : CellType::kSolid;
+    changed = changed || type != want;
+    type = want;
   }
-  if (opening.front_cells.empty()) return;
-  const double h = cell_size_m_;
-  // Bernoulli across the opening for the hot gas leaving: the pressure difference
-  // (rho_a - rho_u) g (y - N) accelerates gas of density rho_u, so v^2 = 2 g (y - N)(Tu/Ta - 1).
-  const double buoyancy = opening.upper_over_ambient > 1.0
-                              ? 2.0 * 9.81 * (opening.upper_over_ambient - 1.0)
-                              : 0.0;
-  for (size_t c = 0; c < opening.front_cells.size(); ++c) {
-    const auto at = static_cast<size_t>(opening.front_cells[c]);
-    const double above = (opening.front_cell_y[c] + 0.5) * h - opening.neutral_plane_m;
-    double v = 0.0;
-    if (opening.open && types_[at] == CellType::kFree && above > 0.0 && buoyancy > 0.0 &&
-        opening.front_cell_y[c] >= opening.inflow_below_j) {
-      v = std::min(kDischargeCoefficient * std::sqrt(buoyancy * above), outflow_cap_m_per_s_);
-    }
-    float* velocity = outflow_.data() + 3 * at;
-    velocity[0] = velocity[1] = velocity[2] = 0.0f;
-    velocity[opening.normal_axis] = static_cast<float>(opening.outward * v);
+  if (changed && opening.side_wall) {
+    // The next SetVentFlux solves the flow for the new openings; until then there is none.
+    vent_potential_stale_ = true;
+    std::fill(outflow_.begin(), outflow_.end(), 0.0f);
+    vent_flux_m3_per_s_ = 0.0;
   }
 }
 
-void CellMap::SetNeutralPlane(size_t index, double neutral_plane_m, double upper_over_ambient) {
+void CellMap::SetNeutralPlane(size_t index, double neutral_plane_m) {
   OpeningCells& opening = openings_[index];
   if (!geometry_[index].side_wall) return;
   // Cells whose centre, (j + 0.5) h, lies below the plane.
   const double cells = neutral_plane_m / static_cast<double>(cell_size_m_) - 0.5;
   const int below = std::isfinite(cells) ? static_cast<int>(std::ceil(std::clamp(cells, -1.0, 1e6)))
                                          : (cells > 0 ? 1000000 : -1);
-  const double ratio = std::isfinite(upper_over_ambient) ? upper_over_ambient : 1.0;
-  // The velocities follow the plane itself, the cell types only the rows it splits.
-  const bool velocities_move = ratio > 1.0 && opening.neutral_plane_m != neutral_plane_m;
-  const bool unchanged = below == opening.inflow_below_j &&
-                         ratio == opening.upper_over_ambient && !velocities_move;
   opening.neutral_plane_m = neutral_plane_m;
-  if (unchanged) return;
+  if (below == opening.inflow_below_j) return;
   opening.inflow_below_j = below;
-  opening.upper_over_ambient = ratio;
   if (opening.open) {
     ApplyOpening(opening);
     ++version_;
   }
+}
+
+void CellMap::SetVentFlux(double flux_m3_per_s) {
+  if (outflow_.empty()) return;
+  const double flux = flux_m3_per_s > 0.0 ? flux_m3_per_s : 0.0;  // NaN too
+  const bool stale = vent_potential_stale_;
+  if (stale) SolveVentPotential();
+  if (!stale && flux == vent_flux_m3_per_s_) return;
+  vent_flux_m3_per_s_ = flux;
+  std::fill(outflow_.begin(), outflow_.end(), 0.0f);
+  ++version_;
+  if (vent_potential_.empty() || flux == 0.0) return;
+  const double h = cell_size_m_;
+  const double cap = outflow_cap_m_per_s_;
+  const int64_t strides[3] = {1, stride_y(), stride_z()};
+  for (int k = 0; k < nz_; ++k) {
+    for (int j = 0; j < ny_; ++j) {
+      for (int i = 0; i < nx_; ++i) {
+        const int64_t at = Index(i, j, k);
+        if (types_[static_cast<size_t>(at)] != CellType::kFree) continue;
+        const double psi = vent_potential_[static_cast<size_t>(at)];
+        if (std::isnan(psi)) continue;  // cut off from every opening
+        // The velocity through the face towards neighbour `nb`: (psi - psi_nb) / h per unit
+        // flux through a free or sink neighbour, none through anything else.
+        const auto face = [&](int64_t nb) {
+          const double other = vent_potential_[static_cast<size_t>(nb)];
+          return std::isnan(other) ? 0.0 : (psi - other) / h;
+        };
+        for (size_t a = 0; a < 3; ++a) {
+          const double v = flux * 0.5 * (face(at + strides[a]) - face(at - strides[a]));
+          outflow_[3 * static_cast<size_t>(at) + a] = static_cast<float>(std::clamp(v, -cap, cap));
+        }
+      }
+    }
+  }
+}
+
+void CellMap::SolveVentPotential() {
+  vent_potential_stale_ = false;
+  vent_potential_.clear();
+  // psi per padded cell: NaN where no flow passes (walls, floor and ceiling openings, free cells
+  // cut off from every sink), 0 in the sink (open side-wall cells), the unknown elsewhere.
+  const size_t n = static_cast<size_t>(padded_cells());
+  const double kNone = std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> psi(n, kNone);
+  std::vector<int64_t> sinks;
+  for (const OpeningCells& opening : openings_) {
+    if (!opening.side_wall) continue;
+    for (int64_t at : opening.wall_cells) {
+      if (types_[static_cast<size_t>(at)] == CellType::kOpen) {
+        psi[static_cast<size_t>(at)] = 0.0;
+        sinks.push_back(at);
+      }
+    }
+  }
+  // The free cells connected to a sink (flood fill through free cells).
+  const int64_t offsets[6] = {1, -1, stride_y(), -stride_y(), stride_z(), -stride_z()};
+  std::vector<int64_t> cells;
+  for (int64_t sink : sinks) {
+    for (int64_t off : offsets) {
+      const int64_t at = sink + off;
+      if (at < 0 || at >= padded_cells()) continue;
+      if (types_[static_cast<size_t>(at)] != CellType::kFree || !std::isnan(psi[static_cast<size_t>(at)])) continue;
+      psi[static_cast<size_t>(at)] = 1.0;  // reached (the solve starts from 0 below)
+      cells.push_back(at);
+    }
+  }
+  for (size_t c = 0; c < cells.size(); ++c) {
+    for (int64_t off : offsets) {
+      const auto at = static_cast<size_t>(cells[c] + off);  // free cells never touch the outer halo
+      if (types_[at] != CellType::kFree || !std::isnan(psi[at])) continue;
+      psi[at] = 1.0;
+      cells.push_back(static_cast<int64_t>(at));
+    }
+  }
+  if (cells.empty()) return;
+  // Flux conservation per cell: the flux (psi_c - psi_nb) h out through each open face equals
+  // the cell's share of the unit source, 1 / cells: A psi = b with (A psi)_c = sum over its
+  // free and sink neighbours of (psi_c - psi_nb), b = 1 / (cells h). A is symmetric positive
+  // definite (the sink pins psi), so conjugate gradients converge.
+  const double b = 1.0 / (static_cast<double>(cells.size()) * static_cast<double>(cell_size_m_));
+  for (int64_t at : cells) psi[static_cast<size_t>(at)] = 0.0;
+  std::vector<double> r(n, 0.0), p(n, 0.0), ap(n, 0.0);
+  double rr = 0.0;
+  for (int64_t at : cells) {
+    r[static_cast<size_t>(at)] = b;
+    p[static_cast<size_t>(at)] = b;
+    rr += b * b;
+  }
+  const double tolerance = rr * 1e-16;
+  for (int it = 0; it < kVentSolveMaxIterations && rr > tolerance; ++it) {
+    double pap = 0.0;
+    for (int64_t at : cells) {
+      const auto c = static_cast<size_t>(at);
+      double sum = 0.0;
+      for (int64_t off : offsets) {
+        const auto nb = static_cast<size_t>(at + off);
+        if (std::isnan(psi[nb])) continue;
+        sum += p[c] - (types_[nb] == CellType::kFree ? p[nb] : 0.0);
+      }
+      ap[c] = sum;
+      pap += p[c] * sum;
+    }
+    const double alpha = rr / pap;
+    double next = 0.0;
+    for (int64_t at : cells) {
+      const auto c = static_cast<size_t>(at);
+      psi[c] += alpha * p[c];
+      r[c] -= alpha * ap[c];
+      next += r[c] * r[c];
+    }
+    const double beta = next / rr;
+    rr = next;
+    for (int64_t at : cells) {
+      const auto c = static_cast<size_t>(at);
+      p[c] = r[c] + beta * p[c];
+    }
+  }
+  vent_potential_ = std::move(psi);
 }
 
 void CellMap::EnableCeilingJets() {

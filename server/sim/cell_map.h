@@ -109,39 +109,41 @@ class CellMap {
   // inflow part reads as wall (no smoke leaves there, and no sample is drawn out through it).
   // Cells of opening `index` whose centre lies below `neutral_plane_m` (room frame, metres) act
   // as wall while it is open; -infinity (the default) opens it whole. Floor and ceiling
-  // openings ignore it.
-  //
-  // Above the plane the hot layer is pushed out by its buoyancy, faster than the model's own
-  // spreading would carry it: the orifice velocity of a vent flow (Emmons, SFPE Handbook),
-  //   v(y) = Cd sqrt(2 g (y - N) (Tu / Ta - 1)),  Cd = kDischargeCoefficient,
-  // (the speed of the hot gas leaving: the hydrostatic pressure difference over its density),
-  // with `upper_over_ambient` = Tu / Ta (> 1; 1 or less: no push). The free cells in front of the
-  // open part, as deep as kOutflowDepthOfWidth times the opening's width (at least one row),
-  // carry v as an outward velocity, which every solver adds to the moves of the particles there
-  // (OutflowVelocity): the flow into an opening converges over a distance of the order of its
-  // half-width, so the layer is drawn out of that region, not only from the row at the wall.
-  // v is capped at SetOutflowSpeedCap's speed (none by default), so that a step's move stays
-  // within the sub-step budget the step-length validation allows.
-  // Bumps version() when a cell changes type or a velocity changes.
+  // openings ignore it. Bumps version() when a cell changes type.
   struct OpeningGeometry {
     std::string name;
     bool side_wall = false;  // in a wall whose v axis is the height
     bool open = false;
     double sill_m = 0.0;     // bottom and top of its cells (side walls)
     double head_m = 0.0;
+    double width_m = 0.0;    // its cells' extent along the wall (side walls)
   };
   const std::vector<OpeningGeometry>& openings() const { return geometry_; }
-  void SetNeutralPlane(size_t index, double neutral_plane_m, double upper_over_ambient = 1.0);
-  // Caps the outflow speed (m/s) of the velocities set from then on (SetNeutralPlane); set it
-  // before the first. NaN or negative: 0.
+  void SetNeutralPlane(size_t index, double neutral_plane_m);
+
+  // The vent flow: the layer drains through the open parts of the side-wall openings at
+  // `flux_m3_per_s` (what the vent passes: physics::LayerVentThroughput), and the room's gas
+  // approaches them as a potential flow, u = -grad(psi): every free cell connected to an open
+  // side-wall cell is a uniform share of the source, those open cells are the sink (psi = 0),
+  // walls, the inflow part below the neutral plane and floor or ceiling openings are
+  // impermeable. The flow is divergence-free away from the source, so it carries the layer to
+  // the opening without thinning it on the way (a draw confined to the cells in front of the
+  // opening emptied them faster than the model's spreading refilled them). Each free cell's
+  // velocity is the mean of its two face velocities per axis (three axes), capped per axis at
+  // SetOutflowSpeedCap's speed; every solver adds v dt to the moves of the particles there
+  // (OutflowVelocity). The potential for a unit flux is solved (conjugate gradients, at most
+  // kVentSolveMaxIterations) when the open cells change, and scaled by the flux; a change of
+  // either bumps version(). Without an open side-wall cell, or at flux 0, the field is zero.
+  void SetVentFlux(double flux_m3_per_s);
+  double vent_flux_m3_per_s() const { return vent_flux_m3_per_s_; }
+  static constexpr int kVentSolveMaxIterations = 2000;
+  // Caps the vent flow's speed (m/s per axis) from the next SetVentFlux on. NaN or negative: 0.
   void SetOutflowSpeedCap(double max_speed_m_per_s) {
     outflow_cap_m_per_s_ = max_speed_m_per_s > 0.0 ? max_speed_m_per_s : 0.0;
   }
-  static constexpr double kDischargeCoefficient = 0.7;
-  static constexpr double kOutflowDepthOfWidth = 0.5;
   // Whether any cell can carry an outflow velocity (the room has a side-wall opening).
   bool has_outflow() const { return !outflow_.empty(); }
-  // The outflow velocity of a padded cell, m/s per axis (x, y, z); all 0 away from openings.
+  // The vent flow's velocity in a padded cell, m/s per axis (x, y, z); 0 outside the free cells.
   // Only when has_outflow().
   const float* OutflowVelocity(int64_t index) const {
     return outflow_.data() + 3 * static_cast<size_t>(index);
@@ -189,15 +191,15 @@ class CellMap {
     std::vector<int> wall_cell_y;     // each one's interior y index
     int inflow_below_j = -1;          // cells with y index below this act as wall while open
     double neutral_plane_m = -std::numeric_limits<double>::infinity();
-    double upper_over_ambient = 1.0;  // Tu / Ta of the outflow
-    int normal_axis = 0;              // the wall's normal axis and outward sign
-    int outward = 0;
-    std::vector<int64_t> front_cells;  // interior cells in front of the opening (see above)
-    std::vector<int> front_cell_y;     // each one's y index
+    bool side_wall = false;
   };
 
   CellMap() = default;
+  // Sets the opening's cell types; marks the vent flow's potential stale and clears the field
+  // when a type changed.
   void ApplyOpening(const OpeningCells& opening);
+  // The unit-flux potential of the vent flow for the present cell types (SetVentFlux).
+  void SolveVentPotential();
 
   int nx_ = 0;
   int ny_ = 0;
@@ -207,6 +209,9 @@ class CellMap {
   std::vector<CellType> types_;
   std::vector<float> outflow_;  // 3 per padded cell when has_outflow()
   double outflow_cap_m_per_s_ = std::numeric_limits<double>::infinity();
+  std::vector<double> vent_potential_;  // unit-flux psi per padded cell (empty: none)
+  bool vent_potential_stale_ = true;
+  double vent_flux_m3_per_s_ = 0.0;
   std::vector<float> jet_;      // 2 per padded cell when has_ceiling_jet()
   std::vector<CeilingJetSource> jet_sources_;
   double jet_max_speed_m_per_s_ = 0.0;

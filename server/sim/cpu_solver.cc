@@ -269,6 +269,7 @@ class CpuSolver final : public Solver {
     const float h_cell = cells_.cell_size_m();
     ++update_count_;
     caches_.resize(chunks);
+    const uint32_t kick_prefix = rng::KickPrefix(params_seed_, moves_);
     pool_.ParallelFor(static_cast<int64_t>(p_.size()), [&](int chunk, int64_t begin, int64_t end) {
       std::vector<FieldCacheEntry>& cache = caches_[static_cast<size_t>(chunk)];
       cache.resize(kFieldCacheSize);
@@ -289,14 +290,15 @@ class CpuSolver final : public Solver {
                       field.a0[2] + h * field.a1[2]};
         if (cells_.has_outflow()) {
           const float* v = cells_.OutflowVelocity(cell_[i]);
-          d[0] += v[0] * dt_;  // side walls only: no vertical component
+          d[0] += v[0] * dt_;  // the vent flow (CellMap::SetVentFlux)
+          d[1] += v[1] * dt_;
           d[2] += v[2] * dt_;
         }
         if (cells_.has_ceiling_jet()) {
           d[0] += field.jet[0] * h;
           d[2] += field.jet[1] * h;
         }
-        if (kick_m_ > 0.0f) AddTurbulentKick(params_seed_, moves_, p_.id[i], kick_m_, d);
+        if (kick_m_ > 0.0f) AddTurbulentKick(kick_prefix, p_.id[i], kick_m_, d);
         const float dx = d[0], dy = d[1], dz = d[2];
         if (field.clear && std::fabs(dx) <= h_cell && std::fabs(dy) <= h_cell &&
             std::fabs(dz) <= h_cell) {

@@ -37,15 +37,15 @@ inline float CeilingJetFlux(float count, float inv_rho0) {
   return 1.0f / std::max(1.0f, count * inv_rho0);
 }
 
-// Turbulent mixing: the random part of a particle's displacement in step `step`, added to d.
-// Per axis uniform in [-amplitude, amplitude] (amplitude = sqrt(3) sigma for a diffusivity D:
+// Turbulent mixing: the random part of a particle's displacement in a step, added to d. Per
+// axis uniform in [-amplitude, amplitude] (amplitude = sqrt(3) sigma for a diffusivity D:
 // sigma = sqrt(2 D dt)), drawn from the counter hash of (seed, step, id) (rng/turbulent_kick.h),
 // so every backend and every thread order draws the same kick, and the codec can predict it.
-inline void AddTurbulentKick(uint64_t seed, uint64_t step, uint32_t id, float amplitude_m,
-                             float d[3]) {
-  const auto s = static_cast<uint32_t>(step);
+// `prefix` is rng::KickPrefix(seed, step): the same for every particle of the step, so callers
+// compute it once per step.
+inline void AddTurbulentKick(uint32_t prefix, uint32_t id, float amplitude_m, float d[3]) {
   for (uint32_t axis = 0; axis < 3; ++axis) {
-    const float u = rng::UnitFloat(rng::CounterHash(seed, s, rng::kKickStream, 3u * id + axis));
+    const float u = rng::UnitFloat(rng::CounterDraw(prefix, 3u * id + axis));
     d[axis] += amplitude_m * (2.0f * u - 1.0f);
   }
 }

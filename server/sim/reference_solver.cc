@@ -41,6 +41,7 @@ class ReferenceSolver final : public Solver {
     const float dt_over_tau = static_cast<float>(params_.dt_s / params_.heat_decay_s);
     const float thin = static_cast<float>(params_.thin_cooling_factor);
     const auto kick_m = params_.TurbulentKickFloatM();
+    const uint32_t kick_prefix = rng::KickPrefix(params_.seed, steps_);
     const float inv_rho0 = 1.0f / tables_.target_density;
     const auto dt = static_cast<float>(params_.dt_s);
     std::vector<Particle> kept;
@@ -78,7 +79,8 @@ class ReferenceSolver final : public Solver {
       float d[3] = {num[0] * inv_den * u_dt, num[1] * inv_den * u_dt, num[2] * inv_den * u_dt};
       if (cells_.has_outflow()) {
         const float* v = cells_.OutflowVelocity(cells_.Index(c));
-        d[0] += v[0] * dt;  // side walls only: no vertical component
+        d[0] += v[0] * dt;  // the vent flow (CellMap::SetVentFlux)
+        d[1] += v[1] * dt;
         d[2] += v[2] * dt;
       }
       if (cells_.has_ceiling_jet()) {
@@ -87,7 +89,7 @@ class ReferenceSolver final : public Solver {
         d[0] += v[0] * dt * flux * heat;
         d[2] += v[1] * dt * flux * heat;
       }
-      if (kick_m > 0.0f) AddTurbulentKick(params_.seed, steps_, p.id, kick_m, d);
+      if (kick_m > 0.0f) AddTurbulentKick(kick_prefix, p.id, kick_m, d);
       if (MoveParticle(cells_, p.x, p.y, p.z, d[0], d[1], d[2]) == MoveResult::kExited) {
         ++exited_;
         continue;

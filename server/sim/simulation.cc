@@ -7,6 +7,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "server/physics/plume.h"
+#include "server/physics/vent_flow.h"
 #include "server/sim/vertical_profile.h"
 
 namespace smoke::sim {
@@ -200,19 +201,45 @@ double Simulation::DriveFires() {
   // the ceiling, so its smoke joins the layer between the interface and the ceiling (PlumeBirths).
   const double ceiling_m = h * cells_->ny();
   const double layer_bottom_m = std::floor(std::min(interface_m_, ceiling_m - h) / h) * h;
-  double soot_kg = 0.0;
-  for (size_t f = 0; f < fires_.size(); ++f) {
-    FireState& fire = fires_[f];
+  double convective_kw = 0.0;
+  for (FireState& fire : fires_) {
     if (!fire.spec.has_value()) continue;
     fire.hrr_kw = fire.curve.has_value() ? fire.curve->HrrKw(t_mid - fire.origin_s) : 0.0;
     fire.production = physics::PlumeSmokeProduction(fire.hrr_kw, fire.spec->fuel,
                                                     interface_m_ - fire.base_y_m);
+    convective_kw += fire.production.convective_kw;
+  }
+  // A layer that reaches an open door or window passes what the vent flow draws out of it; what
+  // the plumes do not deliver is air mixed in across the interface, so the smoke the fires
+  // produce is at least that throughput, shared by their convective heat
+  // (physics::LayerVentThroughput).
+  const physics::VentThroughput vent = VentThroughput(convective_kw);
+  double soot_kg = 0.0;
+  for (size_t f = 0; f < fires_.size(); ++f) {
+    FireState& fire = fires_[f];
+    if (!fire.spec.has_value()) continue;
+    physics::SmokeProduction& p = fire.production;
+    const double share = p.convective_kw > 0.0 ? p.convective_kw / convective_kw : 0.0;
+    if (share * vent.volume_flow_m3_per_s > p.volume_flow_m3_per_s) {
+      p.mass_flow_kg_per_s = share * vent.mass_flow_kg_per_s;
+      p.volume_flow_m3_per_s = share * vent.volume_flow_m3_per_s;
+      p.temperature_rise_k = vent.temperature_rise_k;
+    }
     fire.rate_per_s = fire.production.volume_flow_m3_per_s * particles_per_m3;
     emitter_->SetSource(f, fire.rate_per_s, fire.hrr_kw > 0.0, PlumeBirths(fire, layer_bottom_m));
     soot_kg += fire.production.soot_kg_per_s * params_.dt_s;
   }
   SetCeilingJets();
   return soot_kg;
+}
+
+physics::VentThroughput Simulation::VentThroughput(double convective_kw) const {
+  std::vector<physics::VentOpening> vents;
+  for (const CellMap::OpeningGeometry& g : cells_->openings()) {
+    if (g.side_wall && g.open) vents.push_back({g.sill_m, g.head_m, g.width_m});
+  }
+  return physics::LayerVentThroughput(vents, convective_kw, interface_m_,
+                                      physics::kMaxSmokeTemperatureRiseK);
 }
 
 void Simulation::SetCeilingJets() {
@@ -319,11 +346,23 @@ void Simulation::SetNeutralPlanes() {
     if (!g.side_wall) continue;
     // A well-mixed hot room venting through one opening (Emmons, SFPE Handbook "Vent flows"):
     // equal mass in and out puts the neutral plane at (head - N) / (N - sill) = (Tu/Ta)^(1/3).
-    const double plane = g.sill_m + (g.head_m - g.sill_m) / (1.0 + std::cbrt(ratio));
+    const double plane = physics::NeutralPlaneM({g.sill_m, g.head_m, g.width_m}, ratio);
     // Keep the top cell row open, so that even a one-row vent passes the outflow.
     neutral_planes_m_[o] = std::min(plane, g.head_m - h);
-    cells_->SetNeutralPlane(o, neutral_planes_m_[o], ratio);
+    cells_->SetNeutralPlane(o, neutral_planes_m_[o]);
   }
+  cells_->SetVentFlux(VentFluxM3PerS());
+}
+
+double Simulation::VentFluxM3PerS() const {
+  double convective_kw = 0.0;
+  for (const FireState& fire : fires_) convective_kw += fire.production.convective_kw;
+  const double flux = VentThroughput(convective_kw).volume_flow_m3_per_s;
+  if (!(flux > 0.0)) return 0.0;
+  // In steps of 1/16 octave (4.4 %), so that the field is rescaled every few percent of a
+  // changing fire rather than at every re-read; a function of the saved state alone, so that a
+  // restored room sets the same field.
+  return std::exp2(std::round(std::log2(flux) * 16.0) / 16.0);
 }
 
 absl::Status Simulation::Step() {

@@ -46,6 +46,7 @@
 #include "absl/strings/string_view.h"
 #include "server/physics/fire_spec.h"
 #include "server/physics/smoke_source.h"
+#include "server/physics/vent_flow.h"
 #include "server/sim/birth_ledger.h"
 #include "server/sim/cell_map.h"
 #include "server/sim/curve_recipe.h"
@@ -177,6 +178,12 @@ class Simulation {
   // cell layer up to the ceiling, and the plume's share in the column below it; on the burner
   // when a solid cell stands over it.
   BirthSpread PlumeBirths(const FireState& fire, double layer_bottom_m) const;
+  // The steady throughput of the layer through the open side-wall openings at the current
+  // interface, heated by `convective_kw` (physics::LayerVentThroughput).
+  physics::VentThroughput VentThroughput(double convective_kw) const;
+  // What the vent flow drains (CellMap::SetVentFlux): the throughput for the fires' last
+  // convective heat, in steps of 1/16 octave.
+  double VentFluxM3PerS() const;
   // Whether every cell from the burner up to the ceiling above the burner's centre is free, so
   // that the plume reaches the ceiling there (FireState::plume_reaches_ceiling caches it).
   bool PlumeReachesCeiling(const FireState& fire) const;

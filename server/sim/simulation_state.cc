@@ -185,7 +185,7 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Restore(
     const OpeningSnapshot& snap = state.openings[o];
     if (absl::Status st = sim->cells_->SetOpening(snap.name, snap.open); !st.ok()) return st;
     sim->neutral_planes_m_[o] = snap.neutral_plane_m;
-    sim->cells_->SetNeutralPlane(o, snap.neutral_plane_m, state.vent_upper_over_ambient);
+    sim->cells_->SetNeutralPlane(o, snap.neutral_plane_m);
   }
 
   // The ceiling jets from the fires' last HRR, as the saved room last set them.
@@ -208,6 +208,8 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Restore(
   sim->next_event_ = state.next_event;
   sim->interface_m_ = state.interface_m;
   sim->soot_ = state.soot;
+  // The vent flow from the fires' last heat and the interface, as the saved room last set it.
+  sim->cells_->SetVentFlux(sim->VentFluxM3PerS());
   return sim;
 }
 

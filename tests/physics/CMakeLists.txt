@@ -6,4 +6,5 @@ smoke_add_test(physics_test
     smoke_source_test.cc
     tenability_test.cc
     two_zone_test.cc
+    vent_flow_test.cc
   LIBS smoke_physics)

@@ -87,6 +87,7 @@ TEST(CellMapTest, NeutralPlaneTurnsTheLowerPartOfASideOpeningIntoInflowWall) {
   ASSERT_EQ(map.openings().size(), 2u);
   const CellMap::OpeningGeometry& door = map.openings()[0];
   EXPECT_TRUE(door.side_wall);
+  EXPECT_DOUBLE_EQ(door.width_m, 1.0);  // the centres 1.5625 .. 2.4375 m: eight cells
   EXPECT_DOUBLE_EQ(door.sill_m, 0.0);
   EXPECT_DOUBLE_EQ(door.head_m, 2.0);
   EXPECT_FALSE(map.openings()[1].side_wall);
@@ -115,66 +116,94 @@ TEST(CellMapTest, NeutralPlaneTurnsTheLowerPartOfASideOpeningIntoInflowWall) {
   EXPECT_EQ(map.Type(map.Index(8, 24, 8)), CellType::kOpen);
 }
 
-TEST(CellMapTest, HotSmokeFlowsOutAboveTheNeutralPlaneAtTheOrificeVelocity) {
-  smoke::v1::Room room = MakeRoom(4.0, 3.0, 4.0, 0.125);
-  AddOpening(&room, "door", smoke::v1::WALL_X_MAX, 1.5625, 2.4375, 0.0, 2.0, true);
-  AddOpening(&room, "window", smoke::v1::WALL_Z_MIN, 1.0, 2.0, 1.0, 2.0, false);
+// A wall open from floor to ceiling makes the vent flow one-dimensional: the flux through the
+// plane after cell column i is the source of the columns up to it, Q (i + 1) / nx, so column
+// i's velocity (the mean of its two faces) is Q / A (i + 1/2) / nx along the wall's normal.
+TEST(CellMapTest, VentFlowCarriesTheSourceToTheOpeningAsAPotentialFlow) {
+  smoke::v1::Room room = MakeRoom(2.0, 1.0, 1.0, 0.25);  // 8 x 4 x 4 cells
+  AddOpening(&room, "wall", smoke::v1::WALL_X_MAX, 0.0, 1.0, 0.0, 1.0, true);
   SMOKE_ASSERT_OK_AND_ASSIGN(CellMap map, CellMap::Build(room));
   ASSERT_TRUE(map.has_outflow());
-  const auto vx = [&](int i, int j, int k) { return map.OutflowVelocity(map.Index(i, j, k))[0]; };
-  EXPECT_EQ(vx(31, 12, 16), 0.0f) << "no push until a plane and a temperature are set";
+  EXPECT_EQ(map.OutflowVelocity(map.Index(7, 2, 2))[0], 0.0f) << "no flow before a flux is set";
   const uint64_t version = map.version();
-  map.SetNeutralPlane(0, 1.0, 1.2);  // Tu = 1.2 Ta
+  const double q = 0.3;  // m^3/s through the 1 m^2 wall
+  map.SetVentFlux(q);
   EXPECT_GT(map.version(), version);
-  // Row 12 (centre 1.5625 m) in front of the door, half its width deep (0.4375 m: four rows of
-  // 0.125 m, rounded): +x, outward.
-  const double expected = 0.7 * std::sqrt(2.0 * 9.81 * 0.5625 * (1.2 - 1.0));  // hot gas leaving
-  for (int i = 28; i <= 31; ++i) EXPECT_NEAR(vx(i, 12, 16), expected, 1e-6) << "i " << i;
-  EXPECT_EQ(vx(27, 12, 16), 0.0f) << "beyond the outflow depth";
-  EXPECT_EQ(map.OutflowVelocity(map.Index(31, 12, 16))[1], 0.0f);
-  EXPECT_EQ(map.OutflowVelocity(map.Index(31, 12, 16))[2], 0.0f);
-  EXPECT_EQ(vx(31, 6, 16), 0.0f) << "below the plane: inflow, no push";
-  EXPECT_EQ(vx(31, 12, 8), 0.0f) << "beside the door";
-  EXPECT_GT(vx(31, 15, 16), vx(31, 12, 16)) << "faster higher up";
-  // Closing the door stops the flow; re-opening restores it; ambient smoke is not pushed.
-  ASSERT_THAT(map.SetOpening("door", false), IsOk());
-  EXPECT_EQ(vx(31, 12, 16), 0.0f);
-  ASSERT_THAT(map.SetOpening("door", true), IsOk());
-  EXPECT_NEAR(vx(31, 12, 16), expected, 1e-6);
-  map.SetNeutralPlane(0, 1.0, 1.0);
-  EXPECT_EQ(vx(31, 12, 16), 0.0f);
-  // The closed window (z = 0 wall) pushes nothing, along -z when open.
-  map.SetNeutralPlane(1, 1.0, 1.2);
-  EXPECT_EQ(map.OutflowVelocity(map.Index(12, 12, 0))[2], 0.0f);
-  ASSERT_THAT(map.SetOpening("window", true), IsOk());
-  EXPECT_LT(map.OutflowVelocity(map.Index(12, 12, 0))[2], 0.0f);
-  // The 1 m window draws from 0.5 m deep (four rows), the depth following its own width.
-  EXPECT_LT(map.OutflowVelocity(map.Index(12, 12, 3))[2], 0.0f);
-  EXPECT_EQ(map.OutflowVelocity(map.Index(12, 12, 4))[2], 0.0f);
+  EXPECT_DOUBLE_EQ(map.vent_flux_m3_per_s(), q);
+  for (int i = 0; i < 8; ++i) {
+    for (int j = 0; j < 4; ++j) {
+      for (int k = 0; k < 4; ++k) {
+        const float* v = map.OutflowVelocity(map.Index(i, j, k));
+        EXPECT_NEAR(v[0], q * (i + 0.5) / 8.0, 1e-5) << i << " " << j << " " << k;
+        EXPECT_NEAR(v[1], 0.0, 1e-6);
+        EXPECT_NEAR(v[2], 0.0, 1e-6);
+      }
+    }
+  }
+  // The field scales with the flux; the same flux again changes nothing.
+  const uint64_t set = map.version();
+  map.SetVentFlux(q);
+  EXPECT_EQ(map.version(), set);
+  map.SetVentFlux(2.0 * q);
+  EXPECT_NEAR(map.OutflowVelocity(map.Index(7, 2, 2))[0], 2.0 * q * 7.5 / 8.0, 1e-5);
+  // Closing the wall stops the flow at once; a NaN or negative flux is none.
+  ASSERT_THAT(map.SetOpening("wall", false), IsOk());
+  EXPECT_EQ(map.OutflowVelocity(map.Index(7, 2, 2))[0], 0.0f);
+  map.SetVentFlux(q);
+  EXPECT_EQ(map.OutflowVelocity(map.Index(7, 2, 2))[0], 0.0f) << "closed: nowhere to go";
+  ASSERT_THAT(map.SetOpening("wall", true), IsOk());
+  map.SetVentFlux(std::nan(""));
+  EXPECT_EQ(map.OutflowVelocity(map.Index(7, 2, 2))[0], 0.0f);
+  map.SetVentFlux(q);
+  EXPECT_NEAR(map.OutflowVelocity(map.Index(7, 2, 2))[0], q * 7.5 / 8.0, 1e-5);
 }
 
-TEST(CellMapTest, OutflowSpeedStaysWithinItsCap) {
+TEST(CellMapTest, VentFlowDrawsTheRoomTowardsTheOpenPartAboveTheNeutralPlane) {
   smoke::v1::Room room = MakeRoom(4.0, 3.0, 4.0, 0.125);
   AddOpening(&room, "door", smoke::v1::WALL_X_MAX, 1.5625, 2.4375, 0.0, 2.0, true);
+  AddOpening(&room, "vent", smoke::v1::WALL_CEILING, 1.0, 1.5, 1.0, 1.5, true);
   SMOKE_ASSERT_OK_AND_ASSIGN(CellMap map, CellMap::Build(room));
-  map.SetOutflowSpeedCap(1.0);
-  map.SetNeutralPlane(0, 0.5, 2.0);  // Tu = 2 Ta: up to 0.7 sqrt(2 g 1.44) = 3.7 m/s
-  const auto vx = [&](int j) { return map.OutflowVelocity(map.Index(31, j, 16))[0]; };
-  const double slow = 0.7 * std::sqrt(2.0 * 9.81 * (0.5625 - 0.5) * 1.0);  // row 4: 0.78 m/s
-  EXPECT_NEAR(vx(4), slow, 1e-6) << "under the cap";
-  EXPECT_FLOAT_EQ(vx(15), 1.0f) << "capped";
-  map.SetOutflowSpeedCap(std::nan(""));
-  map.SetNeutralPlane(0, 0.6, 2.0);
-  EXPECT_EQ(vx(15), 0.0f) << "a NaN cap stops the push rather than lifting the cap";
+  map.SetNeutralPlane(0, 1.0);  // rows 0..7 of the door take the inflow, 8..15 are open
+  map.SetVentFlux(1.0);
+  const auto v = [&](int i, int j, int k) { return map.OutflowVelocity(map.Index(i, j, k)); };
+  // In front of the open part the gas leaves outward, faster the nearer the door.
+  EXPECT_GT(v(31, 12, 16)[0], 0.5f);  // 1 m^3/s through 0.875 m x 1 m
+  EXPECT_GT(v(31, 12, 16)[0], v(29, 12, 16)[0]);
+  EXPECT_GT(v(29, 12, 16)[0], v(20, 12, 16)[0]);
+  EXPECT_GT(v(20, 12, 16)[0], 0.0f);
+  // Gas in front of the inflow part is drawn up towards the open part, not out through it.
+  EXPECT_GT(v(31, 4, 16)[1], 0.0f);
+  // Gas under the ceiling flows down towards the door's open part, not out of the ceiling vent
+  // (only side-wall openings drain the layer).
+  EXPECT_LT(v(31, 23, 16)[1], 0.0f);
+  EXPECT_GT(v(10, 23, 10)[0], 0.0f);
+  // Beside the door the flow converges on it.
+  EXPECT_GT(v(31, 12, 4)[2], 0.0f);
+  EXPECT_LT(v(31, 12, 28)[2], 0.0f);
+  // Moving the plane re-solves: with the whole door open the gas in front of its foot leaves.
+  map.SetNeutralPlane(0, -std::numeric_limits<double>::infinity());
+  map.SetVentFlux(1.0);
+  EXPECT_GT(v(31, 1, 16)[0], 0.0f);
 }
 
-TEST(CellMapTest, ANarrowOpeningDrawsFromOneRowAtLeast) {
-  smoke::v1::Room room = MakeRoom(2.0, 2.0, 2.0, 0.25);
-  AddOpening(&room, "slot", smoke::v1::WALL_X_MIN, 0.75, 1.0, 1.0, 2.0, true);  // one cell wide
+TEST(CellMapTest, VentFlowStaysWithinItsCap) {
+  smoke::v1::Room room = MakeRoom(2.0, 1.0, 1.0, 0.25);
+  AddOpening(&room, "slot", smoke::v1::WALL_X_MAX, 0.25, 0.5, 0.25, 0.5, true);  // one cell
   SMOKE_ASSERT_OK_AND_ASSIGN(CellMap map, CellMap::Build(room));
-  map.SetNeutralPlane(0, 1.0, 1.2);
-  EXPECT_LT(map.OutflowVelocity(map.Index(0, 6, 3))[0], 0.0f) << "the row at the wall";
-  EXPECT_EQ(map.OutflowVelocity(map.Index(1, 6, 3))[0], 0.0f) << "0.125 m rounds to that row";
+  map.SetOutflowSpeedCap(0.5);
+  map.SetVentFlux(10.0);  // 160 m/s through the slot uncapped
+  float fastest = 0.0f;
+  for (int64_t i = 0; i < map.padded_cells(); ++i) {
+    for (int a = 0; a < 3; ++a) {
+      ASSERT_TRUE(std::isfinite(map.OutflowVelocity(i)[a])) << i;
+      fastest = std::max(fastest, std::fabs(map.OutflowVelocity(i)[a]));
+    }
+  }
+  EXPECT_FLOAT_EQ(fastest, 0.5f);
+  map.SetOutflowSpeedCap(std::nan(""));
+  map.SetVentFlux(5.0);
+  EXPECT_EQ(map.OutflowVelocity(map.Index(7, 1, 1))[0], 0.0f)
+      << "a NaN cap stops the flow rather than lifting the cap";
 }
 
 TEST(CellMapTest, CeilingVentUsesXAndZ) {

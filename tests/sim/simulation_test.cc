@@ -219,23 +219,31 @@ TEST(SimulationFirePhysicsTest, DoorOutflowStaysWithinTheStepLengthBudget) {
   ASSERT_GT(model_cells, 13.0);
   ASSERT_LT(model_cells, 15.0);
   SMOKE_ASSERT_OK_AND_ASSIGN(std::unique_ptr<Simulation> sim, Simulation::Create(s));
-  ASSERT_THAT(sim->RunUntil(1.0), IsOk());  // the neutral plane is set at the 0.5 s re-read
   const CellMap& cells = sim->cells();
   ASSERT_TRUE(cells.has_outflow());
   ASSERT_TRUE(cells.has_ceiling_jet());
-  double outflow = 0.0;
-  double jet = 0.0;
-  for (int64_t index = 0; index < cells.padded_cells(); ++index) {
-    for (int a = 0; a < 3; ++a) {
-      outflow = std::max(outflow, static_cast<double>(std::fabs(cells.OutflowVelocity(index)[a])));
-    }
-    for (int a = 0; a < 2; ++a) {
-      jet = std::max(jet, static_cast<double>(std::fabs(cells.CeilingJetVelocity(index)[a])));
-    }
-  }
   const double dt = params.dt_s;
   const double cap = (ModelParams::kMaxStepCells - model_cells - 1.0) * h / dt;
-  EXPECT_NEAR(outflow, cap, 1e-5) << "the orifice velocity is over the cap at the door's head";
+  // The vent flow starts once the layer has come down to the door's head and grows as it comes
+  // further (0.5 s re-reads): run until it reaches the cap.
+  double outflow = 0.0;
+  double jet = 0.0;
+  for (double t = 0.5; t <= 60.0 && outflow < cap - 1e-5; t += 0.5) {
+    ASSERT_THAT(sim->RunUntil(t), IsOk());
+    outflow = 0.0;
+    jet = 0.0;
+    for (int64_t index = 0; index < cells.padded_cells(); ++index) {
+      for (int a = 0; a < 3; ++a) {
+        outflow =
+            std::max(outflow, static_cast<double>(std::fabs(cells.OutflowVelocity(index)[a])));
+      }
+      for (int a = 0; a < 2; ++a) {
+        jet = std::max(jet, static_cast<double>(std::fabs(cells.CeilingJetVelocity(index)[a])));
+      }
+    }
+  }
+  ASSERT_GT(cells.vent_flux_m3_per_s(), 0.0);
+  EXPECT_NEAR(outflow, cap, 1e-5) << "the vent flow is over the cap at the door";
   EXPECT_LE(model_cells + (outflow + jet) * dt / h, ModelParams::kMaxStepCells + 1e-6);
 }
 

@@ -52,12 +52,17 @@ TEST(TurbulentMixingTest, TheKicksIntegerFormIsTheSolversKickExactly) {
     for (uint64_t step = 0; step < 40; step += 3) {
       for (uint32_t id = 0; id < 2000; id += 7) {
         float d[3] = {0.0f, 0.0f, 0.0f};
-        AddTurbulentKick(seed, step, id, amplitude, d);
         const uint32_t prefix = rng::KickPrefix(seed, step);
+        AddTurbulentKick(prefix, id, amplitude, d);
         for (uint32_t a = 0; a < 3; ++a) {
           const float units = static_cast<float>(rng::KickUnits(prefix, id, a));
           ASSERT_EQ(d[a], amplitude * (units / static_cast<float>(rng::kKickUnitsPerAmplitude)))
               << "seed " << seed << " step " << step << " id " << id << " axis " << a;
+          // The stream the GPU shader draws (shaders/sim/counter_rng.glsl): the full hash of
+          // (seed, step, kKickStream, 3 id + axis).
+          const float u = rng::UnitFloat(
+              rng::CounterHash(seed, static_cast<uint32_t>(step), rng::kKickStream, 3u * id + a));
+          ASSERT_EQ(d[a], amplitude * (2.0f * u - 1.0f)) << "seed " << seed << " step " << step;
         }
       }
     }
