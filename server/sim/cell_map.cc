@@ -163,13 +163,13 @@ void CellMap::SetNeutralPlane(size_t index, double neutral_plane_m) {
 void CellMap::SetVentFlux(double flux_m3_per_s) {
   if (outflow_.empty()) return;
   const double flux = flux_m3_per_s > 0.0 ? flux_m3_per_s : 0.0;  // NaN too
-  const bool stale = vent_potential_stale_;
-  if (stale) SolveVentPotential();
-  if (!stale && flux == vent_flux_m3_per_s_) return;
+  if (flux == vent_flux_m3_per_s_ && (flux == 0.0 || !vent_potential_stale_)) return;
   vent_flux_m3_per_s_ = flux;
   std::fill(outflow_.begin(), outflow_.end(), 0.0f);
   ++version_;
-  if (vent_potential_.empty() || flux == 0.0) return;
+  if (flux == 0.0) return;  // no solve until the layer drains (a stale potential waits)
+  if (vent_potential_stale_) SolveVentPotential();
+  if (vent_potential_.empty()) return;
   const double h = cell_size_m_;
   const double cap = outflow_cap_m_per_s_;
   const int64_t strides[3] = {1, stride_y(), stride_z()};

@@ -132,8 +132,9 @@ class CellMap {
   // velocity is the mean of its two face velocities per axis (three axes), capped per axis at
   // SetOutflowSpeedCap's speed; every solver adds v dt to the moves of the particles there
   // (OutflowVelocity). The potential for a unit flux is solved (conjugate gradients, at most
-  // kVentSolveMaxIterations) when the open cells change, and scaled by the flux; a change of
-  // either bumps version(). Without an open side-wall cell, or at flux 0, the field is zero.
+  // kVentSolveMaxIterations) at the first non-zero flux after the open cells changed, and scaled
+  // by the flux; a change of the field bumps version(). A change of the open cells clears the
+  // field until the next call. Without an open side-wall cell, or at flux 0, the field is zero.
   void SetVentFlux(double flux_m3_per_s);
   double vent_flux_m3_per_s() const { return vent_flux_m3_per_s_; }
   static constexpr int kVentSolveMaxIterations = 2000;

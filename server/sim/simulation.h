@@ -213,7 +213,7 @@ class Simulation {
   std::vector<uint32_t> counts_;  // RefreshInterface's scratch
   std::vector<double> neutral_planes_m_;  // per opening, as last set (saved with the state)
   std::vector<CellMap::CeilingJetSource> jet_sources_;  // scratch for SetCeilingJets
-  double vent_upper_over_ambient_ = 1.0;   // Tu / Ta the outflow was last set with (saved too)
+  double vent_upper_over_ambient_ = 1.0;   // Tu / Ta the neutral planes were last set with (saved)
   ParticleSet alive_;             // PruneBirths' scratch
 };
 

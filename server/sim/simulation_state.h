@@ -64,7 +64,7 @@ struct SimulationState {
   Emitter::State emitter;
   std::vector<FireSnapshot> fires;        // scenario order
   std::vector<OpeningSnapshot> openings;  // scenario order
-  double vent_upper_over_ambient = 1.0;   // Tu / Ta the openings' outflow was last set with
+  double vent_upper_over_ambient = 1.0;   // Tu / Ta the neutral planes were last set with
   ParticleSet particles;                  // the solver's order
   SolverCounters solver;
 };
