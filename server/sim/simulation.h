@@ -23,7 +23,10 @@
 // is set from the smoke's temperature (the hottest plume's delivered temperature; ambient
 // without a fire) as for a well-mixed hot room, (head - N) / (N - sill) = (Tu / Ta)^(1/3); smoke
 // leaves above it, and below it the opening reads as wall, where cool air comes in
-// (CellMap::SetNeutralPlane).
+// (CellMap::SetNeutralPlane). Once the layer reaches an opening, the fires' smoke is at least
+// the layer's steady vent throughput (physics::LayerVentThroughput: what the plumes do not
+// deliver is air mixed in across the interface), and the room drains towards the openings'
+// open parts as a potential flow carrying that flux (CellMap::SetVentFlux).
 //
 // Soot: the room's soot is one well-mixed pool shared equally by its particles (the plume
 // stirs the layer it rises into, as a two-zone model assumes), so a cell holds

@@ -173,6 +173,46 @@ TEST_P(SolverSuite, CeilingJetCarriesHotSmokeOutwardAndLeavesColdSmoke) {
   EXPECT_EQ(moved[1][cold], moved[0][cold]);
 }
 
+TEST_P(SolverSuite, VentFlowMovesEachParticleByItsCellsVelocityOnAllThreeAxes) {
+  // The same particles stepped once with the door's vent flow off and once on: each particle's
+  // move differs by its cell's v dt (CellMap::SetVentFlux), vertically too.
+  smoke::v1::Room room = MakeRoom(4.0, 3.0, 4.0, 0.25);
+  AddOpening(&room, "door", smoke::v1::WALL_X_MAX, 1.5, 2.5, 0.0, 2.0, true);
+  CellMap without = Build(room);
+  CellMap with = Build(room);
+  for (CellMap* map : {&without, &with}) map->SetNeutralPlane(0, 1.0);
+  with.SetVentFlux(1.0);
+  ModelParams params;
+  params.turbulent_diffusivity_m2_per_s = 0.0;  // no kick, so the two runs see the same moves
+  ParticleSet p;
+  Fill(without, 0, 16, 8, 12, 0, 16, 4, 0.5f, &p);  // a layer above 2 m at rho0
+  const uint32_t low = 1'000'000, high = 1'000'001;
+  p.push_back(3.6f, 0.6f, 2.1f, 0.5f, low);    // cell (14, 2, 8): below the plane, by the door
+  p.push_back(3.4f, 1.6f, 2.1f, 0.5f, high);   // cell (13, 6, 8): in front of the open part
+  std::map<uint32_t, std::array<float, 3>> moved[2];
+  for (int run = 0; run < 2; ++run) {
+    const std::optional<ParticleSet> stepped = StepOnce(run == 0 ? without : with, params, p);
+    ASSERT_TRUE(stepped.has_value());
+    const ParticleSet& after = *stepped;
+    for (size_t i = 0; i < after.size(); ++i) {
+      if (after.id[i] == low || after.id[i] == high) {
+        moved[run][after.id[i]] = {after.x[i], after.y[i], after.z[i]};
+      }
+    }
+  }
+  ASSERT_EQ(moved[0].size(), 2u);
+  ASSERT_EQ(moved[1].size(), 2u);
+  const auto dt = static_cast<float>(params.dt_s);
+  const float* v_low = with.OutflowVelocity(with.Index(14, 2, 8));
+  const float* v_high = with.OutflowVelocity(with.Index(13, 6, 8));
+  ASSERT_GT(v_low[1], 0.05f);   // drawn up towards the open part
+  ASSERT_GT(v_high[0], 0.1f);   // out through it
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_NEAR(moved[1][low][a] - moved[0][low][a], v_low[a] * dt, 1e-5f) << "axis " << a;
+    EXPECT_NEAR(moved[1][high][a] - moved[0][high][a], v_high[a] * dt, 1e-5f) << "axis " << a;
+  }
+}
+
 TEST_P(SolverSuite, RelativeBuoyancyWeighsTheHeatAgainstTheWarmthOfEachSampledCell) {
   // A thin hot layer (2 particles per cell at heat 1, warmth 2 / rho0 = 0.5) over clear air, and
   // one particle in its bottom row. Its samples upward read the layer, downward clear air, so
