@@ -76,6 +76,25 @@ std::array<float, 2> ProbeHeights(const Step& step, const std::array<ModelParams
   return y;
 }
 
+// The positions of particles `probes` after one step from `p` on each of `maps`, stepped by
+// `step(map, p)` (SolverSuite::StepOnce); a run that failed or lost a probe lacks its entry.
+using Positions = std::map<uint32_t, std::array<float, 3>>;
+template <typename Step>
+std::array<Positions, 2> ProbePositions(const Step& step, const std::array<const CellMap*, 2>& maps,
+                                        const ParticleSet& p, const std::vector<uint32_t>& probes) {
+  std::array<Positions, 2> moved;
+  for (size_t run = 0; run < maps.size(); ++run) {
+    const std::optional<ParticleSet> stepped = step(*maps[run], p);
+    if (!stepped.has_value()) continue;
+    for (size_t i = 0; i < stepped->size(); ++i) {
+      if (std::find(probes.begin(), probes.end(), stepped->id[i]) != probes.end()) {
+        moved[run][stepped->id[i]] = {stepped->x[i], stepped->y[i], stepped->z[i]};
+      }
+    }
+  }
+  return moved;
+}
+
 void ExpectInvariants(const CellMap& cells, const Solver& solver, int64_t emitted) {
   ParticleSet p;
   ASSERT_TRUE(solver.ReadParticles(&p).ok());
@@ -150,17 +169,8 @@ TEST_P(SolverSuite, CeilingJetCarriesHotSmokeOutwardAndLeavesColdSmoke) {
   const uint32_t hot = 1'000'000, cold = 1'000'001;
   p.push_back(3.1f, 2.9f, 2.05f, 1.0f, hot);   // cell (12, 11, 8), 1.1 m from the axis
   p.push_back(0.9f, 2.9f, 1.95f, 0.0f, cold);  // cell (3, 11, 7)
-  std::map<uint32_t, std::array<float, 3>> moved[2];
-  for (int run = 0; run < 2; ++run) {
-    const std::optional<ParticleSet> stepped = StepOnce(run == 0 ? without : with, params, p);
-    ASSERT_TRUE(stepped.has_value());
-    const ParticleSet& after = *stepped;
-    for (size_t i = 0; i < after.size(); ++i) {
-      if (after.id[i] == hot || after.id[i] == cold) {
-        moved[run][after.id[i]] = {after.x[i], after.y[i], after.z[i]};
-      }
-    }
-  }
+  const auto step = [&](const CellMap& m, const ParticleSet& q) { return StepOnce(m, params, q); };
+  std::array<Positions, 2> moved = ProbePositions(step, {&without, &with}, p, {hot, cold});
   ASSERT_EQ(moved[0].size(), 2u);
   ASSERT_EQ(moved[1].size(), 2u);
   const float* v = with.CeilingJetVelocity(with.Index(12, 11, 8));
@@ -189,17 +199,8 @@ TEST_P(SolverSuite, VentFlowMovesEachParticleByItsCellsVelocityOnAllThreeAxes) {
   const uint32_t low = 1'000'000, high = 1'000'001;
   p.push_back(3.6f, 0.6f, 2.1f, 0.5f, low);    // cell (14, 2, 8): below the plane, by the door
   p.push_back(3.4f, 1.6f, 2.1f, 0.5f, high);   // cell (13, 6, 8): in front of the open part
-  std::map<uint32_t, std::array<float, 3>> moved[2];
-  for (int run = 0; run < 2; ++run) {
-    const std::optional<ParticleSet> stepped = StepOnce(run == 0 ? without : with, params, p);
-    ASSERT_TRUE(stepped.has_value());
-    const ParticleSet& after = *stepped;
-    for (size_t i = 0; i < after.size(); ++i) {
-      if (after.id[i] == low || after.id[i] == high) {
-        moved[run][after.id[i]] = {after.x[i], after.y[i], after.z[i]};
-      }
-    }
-  }
+  const auto step = [&](const CellMap& m, const ParticleSet& q) { return StepOnce(m, params, q); };
+  std::array<Positions, 2> moved = ProbePositions(step, {&without, &with}, p, {low, high});
   ASSERT_EQ(moved[0].size(), 2u);
   ASSERT_EQ(moved[1].size(), 2u);
   const auto dt = static_cast<float>(params.dt_s);
