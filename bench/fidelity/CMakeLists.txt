@@ -8,7 +8,8 @@ target_link_libraries(smoke_fidelity
 add_executable(bench_fidelity bench_fidelity.cc)
 target_compile_definitions(bench_fidelity PRIVATE
   SMOKE_FDS_REFERENCE_DIR="${PROJECT_SOURCE_DIR}/../shared/reference/fds"
-  SMOKE_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+  SMOKE_FIDELITY_MATRIX="${PROJECT_SOURCE_DIR}/bench/fidelity/matrix.csv"
+  SMOKE_REPO_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(bench_fidelity
   PRIVATE smoke_fidelity smoke_scenario smoke_sim_runner smoke_report absl::flags
           absl::flags_parse absl::flags_usage absl::strings absl::str_format smoke_warnings)

@@ -1,9 +1,13 @@
-// bench_fidelity: our model against the FDS reference cases (shared/reference/fds), the fire-
-// physics acceptance report. For each case it runs scenarios/fds-<case>.textproto and prints the
-// layer height every 15 s against FDS, the RMSE over the run, the time visibility at 1.8 m falls
-// below 10 m, the soot density at 1.8 m at the end and the wall time, each against its target;
-// it writes <png_dir>/<case>-layer.png, -visibility.png and -temperature.png (our curves over
-// FDS's) and, with --csv, one row per score.
+// bench_fidelity: our model against the validation matrix (bench/fidelity/matrix.csv: the FDS
+// reference cases, each marked train or test), the fire-physics acceptance report. For each case
+// it runs the case's scenario and prints the layer height every 15 s against FDS, the RMSE over
+// the run, the time visibility at 1.8 m falls below 10 m and stays there for 10 s, the soot
+// density at 1.8 m at the end, the upper layer's temperature rise and the speed, each against its
+// target; it writes <png_dir>/<case>-layer.png, -visibility.png, -temperature.png (our curves
+// over FDS's) and <case>-samples.csv (our run, one row per second), and, with --csv, one row per
+// score. A summary per split closes the report. With --convergence each case also runs at twice
+// and half its cell size (where the grid stays under --max_cells) and the report gives the layer
+// curves' RMSE between the sizes, in % of the room height.
 //
 // Each case runs with --seeds seeds (the scenario's seed and the next ones): the turbulent kick
 // and the births are drawn from the seed, and a single run's visibility time moves by +-1.5 s
@@ -11,12 +15,14 @@
 // and passes when the median meets the target; the range is printed beside it. The table every
 // 15 s and the plots are the first seed's run.
 //
-//   build/bench/fidelity/bench_fidelity                    # both cases, 180 s, cpu backend
-//   build/bench/fidelity/bench_fidelity --cases door --csv out/fidelity.csv
+//   build/bench/fidelity/bench_fidelity                  # every case whose reference is here
+//   build/bench/fidelity/bench_fidelity --split test --csv out/fidelity.csv
+//   build/bench/fidelity/bench_fidelity --cases door --convergence --seeds 1
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -28,6 +34,8 @@
 #include "absl/flags/usage.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/match.h"
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_split.h"
 #include "google/protobuf/text_format.h"
 #include "bench/fidelity/fds_reference.h"
@@ -36,13 +44,22 @@
 #include "server/scenario/scenario_loader.h"
 #include "server/tools/sim_runner.h"
 
-ABSL_FLAG(std::string, cases, "closed-room,door",
-          "Comma-separated FDS cases (folder names under --reference_dir).");
+ABSL_FLAG(std::string, matrix, SMOKE_FIDELITY_MATRIX,
+          "The validation matrix: case,split,reference,scenario,duration_s per line.");
+ABSL_FLAG(std::string, cases, "",
+          "Comma-separated matrix cases; empty: every case whose reference and scenario exist.");
+ABSL_FLAG(std::string, split, "all", "all, train or test: the matrix cases to run.");
 ABSL_FLAG(std::string, reference_dir, SMOKE_FDS_REFERENCE_DIR,
-          "Folder of the FDS reference cases.");
-ABSL_FLAG(std::string, scenario_dir, SMOKE_SCENARIO_DIR,
-          "Folder holding fds-<case>.textproto.");
-ABSL_FLAG(double, duration_s, 180.0, "Simulated seconds per case (FDS ran 180 s).");
+          "Folder of the shared FDS reference cases (the matrix's shared/...).");
+ABSL_FLAG(std::string, repo_dir, SMOKE_REPO_DIR,
+          "The repository root (the matrix's other paths are relative to it).");
+ABSL_FLAG(double, duration_s, 0.0, "Simulated seconds per case; 0: the matrix's (what FDS ran).");
+ABSL_FLAG(double, cell_size_m, 0.0, "Overrides every case's cell size (m); 0: the scenario's.");
+ABSL_FLAG(bool, convergence, false,
+          "Also run each case (first seed) at twice and half its cell size and report the layer "
+          "curves' RMSE between the sizes (% of H).");
+ABSL_FLAG(int64_t, max_cells, 400000,
+          "--convergence skips a cell size whose grid has more cells than this.");
 ABSL_FLAG(std::string, backend, "cpu", "reference, cpu, gpu or auto.");
 ABSL_FLAG(int32_t, threads, 0, "Worker threads for the cpu backend; 0 = all cores.");
 ABSL_FLAG(int32_t, seeds, 3,
@@ -95,24 +112,35 @@ std::string Fmt(double v, const char* fmt = "%.2f") {
   return std::isnan(v) ? std::string("never") : absl::StrFormat(fmt, v);
 }
 
+// |ours - fds| / fds for two times that may be "never" (NaN): both never is no error, one never
+// a whole one.
+double TimeError(double ours, double fds) {
+  if (std::isnan(ours) && std::isnan(fds)) return 0.0;
+  if (std::isnan(ours) || std::isnan(fds)) return 1.0;
+  return std::abs(ours - fds) / fds;
+}
+
 std::vector<Score> Scores(const FidelityResult& r) {
   std::vector<Score> scores;
   const double h = r.room_height_m;
   scores.push_back({"layer height RMSE vs z_soot50 (m)", r.layer_rmse_m, 0.0,
                     r.layer_rmse_m / h, "<= 10 % of H", r.layer_rmse_m <= 0.1 * h});
   for (int i = 0; i < 2; ++i) {
-    const double ours = r.ours_vis10_s[i];
-    const double fds = r.fds_vis10_s[i];
-    const double err = std::abs(ours - fds) / fds;
-    scores.push_back({absl::StrCat("time visibility at 1.8 m < 10 m at loc", i + 1, " (s)"), ours,
-                      fds, err, "within 15 %", !std::isnan(ours) && err <= 0.15});
+    const double err = TimeError(r.ours_vis10_s[i], r.fds_vis10_s[i]);
+    scores.push_back({absl::StrCat("time vis. at 1.8 m < 10 m for 10 s, loc", i + 1, " (s)"),
+                      r.ours_vis10_s[i], r.fds_vis10_s[i], err, "within 15 %", err <= 0.15});
   }
   const double soot_err =
       std::abs(r.ours_end_soot_kg_m3 - r.fds_end_soot_kg_m3) / r.fds_end_soot_kg_m3;
   scores.push_back({"soot at 1.8 m at the end (kg/m3)", r.ours_end_soot_kg_m3,
                     r.fds_end_soot_kg_m3, soot_err, "within 25 %", soot_err <= 0.25});
-  scores.push_back({"speed (simulated s per wall s)", r.speed, 0.0, r.speed, ">= 100",
-                    r.speed >= 100.0});
+  const double rise_err = std::abs(r.ours_rise_k - r.fds_rise_k) / r.fds_rise_k;
+  scores.push_back({"upper layer rise, mean from 30 s (K)", r.ours_rise_k, r.fds_rise_k, rise_err,
+                    "within 20 %", rise_err <= 0.20});
+  // The targets: >= 100x real time up to 100 m3, >= 20x up to 1000 m3.
+  const double target = r.room_volume_m3 <= 100.0 ? 100.0 : 20.0;
+  scores.push_back({"speed (simulated s per wall s)", r.speed, 0.0, r.speed,
+                    absl::StrCat(">= ", target), r.speed >= target});
   return scores;
 }
 
@@ -179,13 +207,297 @@ absl::Status WritePlots(const std::string& name, const FidelityResult& r, const 
   return smoke::report::WriteLineChartPng(temp, dir + "/" + name + "-temperature.png");
 }
 
+
+// One line of the matrix.
+struct MatrixCase {
+  std::string name;
+  std::string split;
+  std::string reference_dir;
+  std::string scenario_path;
+  double duration_s = 180.0;
+};
+
+// Reads the matrix CSV (# comments; a header line). Paths "shared/X" resolve to
+// --reference_dir/X, any other to --repo_dir.
+absl::StatusOr<std::vector<MatrixCase>> ReadMatrix(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot open"));
+  std::vector<MatrixCase> cases;
+  std::string line;
+  bool header = true;
+  for (int line_no = 1; std::getline(in, line); ++line_no) {
+    if (line.empty() || line[0] == '#') continue;
+    const std::vector<std::string> cells = absl::StrSplit(line, ',');
+    if (header) {
+      header = false;
+      continue;
+    }
+    MatrixCase c;
+    if (cells.size() != 5 || !absl::SimpleAtod(cells[4], &c.duration_s) || !(c.duration_s > 0.0) ||
+        (cells[1] != "train" && cells[1] != "test")) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          path, ":", line_no, ": want case,train|test,reference,scenario,duration_s > 0"));
+    }
+    c.name = cells[0];
+    c.split = cells[1];
+    const std::string shared = "shared/";
+    c.reference_dir = absl::StartsWith(cells[2], shared)
+                          ? absl::StrCat(absl::GetFlag(FLAGS_reference_dir), "/",
+                                         cells[2].substr(shared.size()))
+                          : absl::StrCat(absl::GetFlag(FLAGS_repo_dir), "/", cells[2]);
+    c.scenario_path = absl::StrCat(absl::GetFlag(FLAGS_repo_dir), "/", cells[3]);
+    cases.push_back(std::move(c));
+  }
+  return cases;
+}
+
+// The matrix cases the flags select; a named case that is not in the matrix is an error.
+absl::StatusOr<std::vector<MatrixCase>> SelectCases(const std::vector<MatrixCase>& matrix) {
+  const std::string split = absl::GetFlag(FLAGS_split);
+  if (split != "all" && split != "train" && split != "test") {
+    return absl::InvalidArgumentError(absl::StrCat("--split ", split, ": want all, train or test"));
+  }
+  std::vector<MatrixCase> out;
+  const std::string names = absl::GetFlag(FLAGS_cases);
+  if (!names.empty()) {
+    for (absl::string_view name : absl::StrSplit(names, ',')) {
+      const auto it = std::find_if(matrix.begin(), matrix.end(),
+                                   [&](const MatrixCase& c) { return c.name == name; });
+      if (it == matrix.end()) {
+        return absl::NotFoundError(absl::StrCat("--cases: no case \"", name, "\" in the matrix"));
+      }
+      out.push_back(*it);
+    }
+  } else {
+    out = matrix;
+  }
+  out.erase(std::remove_if(out.begin(), out.end(),
+                           [&](const MatrixCase& c) { return split != "all" && c.split != split; }),
+            out.end());
+  return out;
+}
+
+// The layer curve of a run, sampled every second.
+smoke::bench::Series LayerSeries(const FidelityResult& r) {
+  smoke::bench::Series s;
+  for (const FidelitySample& x : r.samples) {
+    s.t_s.push_back(x.t_s);
+    s.value.push_back(x.layer_m);
+  }
+  return s;
+}
+
+// RMSE between two runs' layer curves over t >= 1 s.
+double CurveRmse(const FidelityResult& a, const FidelityResult& b) {
+  const smoke::bench::Series sb = LayerSeries(b);
+  double sq = 0.0;
+  int n = 0;
+  for (const FidelitySample& x : a.samples) {
+    if (x.t_s < 1.0) continue;
+    sq += std::pow(x.layer_m - sb.At(x.t_s), 2.0);
+    ++n;
+  }
+  return n > 0 ? std::sqrt(sq / n) : 0.0;
+}
+
+absl::Status WriteSamplesCsv(const std::string& path, const FidelityResult& r,
+                             const FdsReference& fds) {
+  std::ofstream out(path);
+  out << "time_s,layer_m,fds_soot50_m,thermal_m,fds_zint_m,upper_c,fds_upper_c,vis_loc1_m,"
+         "fds_vis_loc1_m,vis_loc2_m,fds_vis_loc2_m,soot_head_kg_m3,fds_soot_head_kg_m3,particles\n";
+  for (const FidelitySample& s : r.samples) {
+    const double t = s.t_s;
+    out << absl::StrFormat("%.3f,%.4f,%.4f,%.4f,%.4f,%.2f,%.2f,%.3f,%.3f,%.3f,%.3f,%.6g,%.6g,%d\n",
+                           t, s.layer_m, fds.soot50_m.At(t), s.thermal_m, fds.zint_locmean_m.At(t),
+                           s.upper_c, fds.upper_c.At(t), s.visibility_m[0],
+                           fds.visibility_m[0].At(t), s.visibility_m[1], fds.visibility_m[1].At(t),
+                           0.5 * (s.soot_head_kg_m3[0] + s.soot_head_kg_m3[1]),
+                           0.5 * (fds.soot_head_kg_m3[0].At(t) + fds.soot_head_kg_m3[1].At(t)),
+                           s.particles);
+  }
+  if (!out) return absl::UnavailableError(absl::StrCat(path, ": cannot write"));
+  return absl::OkStatus();
+}
+
+void PrintTable(const FidelityResult& r, const FdsReference& fds) {
+  std::cout << absl::StreamFormat("%6s %9s %9s %9s %9s %8s %8s %8s %8s %9s\n", "t_s", "layer_m",
+                                  "fds_m", "thermal_m", "fds_zint", "upper_c", "fds_c", "vis1_m",
+                                  "fds_vis1", "particles");
+  for (const FidelitySample& s : r.samples) {
+    const double t = s.t_s;
+    if (std::fmod(t + 1e-6, 15.0) > 1e-3) continue;
+    std::cout << absl::StreamFormat("%6.0f %9.2f %9.2f %9.2f %9.2f %8.1f %8.1f %8.2f %8.2f %9d\n",
+                                    t, s.layer_m, fds.soot50_m.At(t), s.thermal_m,
+                                    fds.zint_locmean_m.At(t), s.upper_c, fds.upper_c.At(t),
+                                    s.visibility_m[0], fds.visibility_m[0].At(t), s.particles);
+  }
+}
+
+// What one case's runs gave, for the summary.
+struct CaseOutcome {
+  std::string name;
+  std::string split;
+  std::vector<Score> scores;  // medians over the seeds
+  const char* skipped = nullptr;  // why it did not run
+  double convergence_pct[2] = {std::nan(""), std::nan("")};  // 2h vs h, h/2 vs h
+};
+
+// Runs `scenario` at cell size `cell_m` (seed as set), for --convergence.
+absl::StatusOr<FidelityResult> RunAtCellSize(smoke::v1::Scenario scenario, double cell_m,
+                                             const FdsReference& fds,
+                                             const smoke::bench::FidelityOptions& options) {
+  scenario.mutable_room()->set_cell_size_m(cell_m);
+  return smoke::bench::RunFidelityCase(scenario, fds, options);
+}
+
+// Runs one matrix case over the seeds, prints its report and plots; the outcome for the summary.
+absl::StatusOr<CaseOutcome> RunCase(const MatrixCase& c, const smoke::v1::SimSettings& overrides,
+                                    smoke::v1::Backend backend, int seeds) {
+  CaseOutcome outcome;
+  outcome.name = c.name;
+  outcome.split = c.split;
+  if (!std::filesystem::exists(c.reference_dir)) {
+    outcome.skipped = "no FDS reference yet";
+    return outcome;
+  }
+  if (!std::filesystem::exists(c.scenario_path)) {
+    outcome.skipped = "no scenario yet";
+    return outcome;
+  }
+  absl::StatusOr<FdsReference> fds = FdsReference::Load(c.reference_dir);
+  if (!fds.ok()) {
+    outcome.skipped = "reference not in the single-space layout";
+    std::cerr << "bench_fidelity: " << c.name << ": " << fds.status().message() << "\n";
+    return outcome;
+  }
+  absl::StatusOr<smoke::v1::Scenario> scenario = smoke::scenario::LoadScenarioFile(c.scenario_path);
+  if (!scenario.ok()) return scenario.status();
+  scenario->mutable_settings()->MergeFrom(overrides);
+  scenario->mutable_settings()->set_backend(backend);
+  if (const double h = absl::GetFlag(FLAGS_cell_size_m); h > 0.0) {
+    scenario->mutable_room()->set_cell_size_m(h);
+  }
+  smoke::bench::FidelityOptions options;
+  options.duration_s = absl::GetFlag(FLAGS_duration_s) > 0.0 ? absl::GetFlag(FLAGS_duration_s)
+                                                             : c.duration_s;
+  options.threads = absl::GetFlag(FLAGS_threads);
+  const uint64_t first_seed =
+      scenario->settings().has_seed() ? scenario->settings().seed() : uint64_t{1};
+  std::vector<std::vector<Score>> runs;
+  std::optional<FidelityResult> first;
+  for (int k = 0; k < seeds; ++k) {
+    const uint64_t seed = first_seed + static_cast<uint64_t>(k);
+    scenario->mutable_settings()->set_seed(seed);
+    std::cerr << "bench_fidelity: " << c.name << " (" << c.split << "): " << options.duration_s
+              << " s at " << scenario->room().cell_size_m() << " m, seed " << seed << " (" << k + 1
+              << " of " << seeds << ")...\n";
+    absl::StatusOr<FidelityResult> r = smoke::bench::RunFidelityCase(*scenario, *fds, options);
+    if (!r.ok()) return absl::Status(r.status().code(), absl::StrCat(c.name, ": ", r.status().message()));
+    runs.push_back(Scores(*r));
+    if (k == 0) first = *std::move(r);
+  }
+  outcome.scores = MedianScores(runs);
+  const FidelityResult& r = *first;
+  std::cout << absl::StreamFormat(
+      "\n== %s [%s] (backend %s, %.0f s simulated in %.2f s wall at %.3g m cells; seed %d of %d "
+      "seeds; %.3g M cell-steps/s, %.3g M particle-steps/s, compression solve <= %d iterations)\n",
+      c.name, c.split, r.backend, r.samples.back().t_s, r.wall_s, scenario->room().cell_size_m(),
+      first_seed, seeds, r.cell_steps_per_s * 1e-6, r.particle_steps_per_s * 1e-6,
+      r.compression_iterations_max);
+  PrintTable(r, *fds);
+  const std::string dir = absl::GetFlag(FLAGS_png_dir);
+  if (absl::Status s = WritePlots(c.name, r, *fds, dir); !s.ok()) return s;
+  if (absl::Status s = WriteSamplesCsv(absl::StrCat(dir, "/", c.name, "-samples.csv"), r, *fds);
+      !s.ok()) {
+    return s;
+  }
+  if (absl::GetFlag(FLAGS_convergence)) {
+    scenario->mutable_settings()->set_seed(first_seed);
+    const double h = scenario->room().cell_size_m();
+    const double factors[2] = {2.0, 0.5};
+    for (int f = 0; f < 2; ++f) {
+      const double cell = h * factors[f];
+      const double cells = std::ceil(scenario->room().size_m().x() / cell) *
+                           std::ceil(scenario->room().size_m().y() / cell) *
+                           std::ceil(scenario->room().size_m().z() / cell);
+      if (cells > static_cast<double>(absl::GetFlag(FLAGS_max_cells))) continue;
+      std::cerr << "bench_fidelity: " << c.name << ": convergence run at " << cell << " m...\n";
+      absl::StatusOr<FidelityResult> other = RunAtCellSize(*scenario, cell, *fds, options);
+      if (!other.ok()) return other.status();
+      outcome.convergence_pct[f] = 100.0 * CurveRmse(r, *other) / r.room_height_m;
+      std::cout << absl::StreamFormat(
+          "  convergence: layer curve at %.3g m vs %.3g m: RMSE %.3f m = %.1f %% of H (target "
+          "<= 5 %%); vs FDS %.3f m; %.1f simulated s per wall s\n",
+          cell, h, CurveRmse(r, *other), outcome.convergence_pct[f], other->layer_rmse_m,
+          other->speed);
+    }
+  }
+  return outcome;
+}
+
+void PrintScores(const CaseOutcome& outcome, int seeds, std::vector<std::string>* csv_rows) {
+  std::cout << absl::StreamFormat("  %-46s %-15s %-23s  %-14s %-13s\n", "score",
+                                  seeds > 1 ? "ours (median)" : "ours", "range over seeds", "fds",
+                                  "target");
+  for (const Score& score : outcome.scores) {
+    const std::string range =
+        seeds > 1 ? absl::StrCat(Fmt(score.ours_min, "%.4g"), " .. ", Fmt(score.ours_max, "%.4g"))
+                  : std::string("-");
+    std::cout << absl::StreamFormat("  %-46s %-15s %-23s  %-14s %-13s %s\n", score.metric,
+                                    Fmt(score.ours, "%.4g"), range,
+                                    score.fds == 0.0 ? std::string("-") : Fmt(score.fds, "%.4g"),
+                                    score.target, score.pass ? "PASS" : "FAIL");
+    csv_rows->push_back(absl::StrFormat("%s,%s,%s,%.6g,%.6g,%.6g,%s,%d,%.6g,%.6g,%d", outcome.name,
+                                        outcome.split, score.metric, score.ours, score.fds,
+                                        score.error, score.target, score.pass ? 1 : 0,
+                                        score.ours_min, score.ours_max, seeds));
+  }
+}
+
+// One line per case, then the pass counts per split and metric.
+void PrintSummary(const std::vector<CaseOutcome>& outcomes) {
+  std::cout << "\n== summary (medians over the seeds; error as the target states it)\n";
+  std::cout << absl::StreamFormat("  %-12s %-5s %9s %9s %9s %9s %9s %9s %8s %8s\n", "case", "split",
+                                  "layer%H", "vis1_err", "vis2_err", "soot_err", "rise_err",
+                                  "speed", "conv2h%", "convh/2%");
+  for (const CaseOutcome& o : outcomes) {
+    if (o.skipped != nullptr) {
+      std::cout << absl::StreamFormat("  %-12s %-5s skipped: %s\n", o.name, o.split, o.skipped);
+      continue;
+    }
+    std::cout << absl::StreamFormat("  %-12s %-5s", o.name, o.split);
+    for (const Score& s : o.scores) {
+      std::cout << absl::StreamFormat(" %8s%s",
+                                      Fmt(s.metric.rfind("speed", 0) == 0 ? s.error : 100.0 * s.error,
+                                          "%.1f"),
+                                      s.pass ? " " : "*");
+    }
+    std::cout << absl::StreamFormat(" %8s %8s\n", Fmt(o.convergence_pct[0], "%.1f"),
+                                    Fmt(o.convergence_pct[1], "%.1f"));
+  }
+  std::cout << "  (* = fails its target; errors in %, speed in simulated s per wall s)\n";
+  for (const char* split : {"train", "test"}) {
+    int cases = 0, passed = 0, total = 0;
+    for (const CaseOutcome& o : outcomes) {
+      if (o.split != split || o.skipped != nullptr) continue;
+      ++cases;
+      for (const Score& s : o.scores) {
+        ++total;
+        passed += s.pass ? 1 : 0;
+      }
+    }
+    std::cout << absl::StreamFormat("  %s: %d cases, %d of %d scores pass\n", split, cases, passed,
+                                    total);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   absl::SetProgramUsageMessage(
-      "Runs the FDS reference cases with our model and scores them against FDS.\n"
-      "  bench_fidelity [--cases closed-room,door] [--duration_s 180] [--backend cpu]\n"
-      "                 [--seeds 3] [--csv FILE] [--png_dir out/fidelity]");
+      "Runs the validation matrix (FDS reference cases) with our model and scores it.\n"
+      "  bench_fidelity [--cases a,b] [--split all|train|test] [--seeds 3] [--convergence]\n"
+      "                 [--cell_size_m H] [--settings TEXT] [--csv FILE] [--png_dir out/fidelity]");
   absl::ParseCommandLine(argc, argv);
   const int seeds = absl::GetFlag(FLAGS_seeds);
   if (seeds < 1 || seeds > 100) {
@@ -204,92 +516,36 @@ int main(int argc, char** argv) {
                  "is above)\n";
     return 2;
   }
+  absl::StatusOr<std::vector<MatrixCase>> matrix = ReadMatrix(absl::GetFlag(FLAGS_matrix));
+  if (!matrix.ok()) {
+    std::cerr << "bench_fidelity: " << matrix.status().message() << "\n";
+    return 2;
+  }
+  absl::StatusOr<std::vector<MatrixCase>> cases = SelectCases(*matrix);
+  if (!cases.ok()) {
+    std::cerr << "bench_fidelity: " << cases.status().message() << "\n";
+    return 2;
+  }
   std::vector<std::string> csv_rows;
-  bool all_pass = true;
-  const std::vector<std::string> cases = absl::StrSplit(absl::GetFlag(FLAGS_cases), ',');
-  for (const std::string& name : cases) {
-    absl::StatusOr<FdsReference> fds =
-        FdsReference::Load(absl::StrCat(absl::GetFlag(FLAGS_reference_dir), "/", name));
-    if (!fds.ok()) {
-      std::cerr << "bench_fidelity: " << fds.status().message() << "\n";
-      return 2;
-    }
-    const std::string scenario_path =
-        absl::StrCat(absl::GetFlag(FLAGS_scenario_dir), "/fds-", name, ".textproto");
-    absl::StatusOr<smoke::v1::Scenario> scenario =
-        smoke::scenario::LoadScenarioFile(scenario_path);
-    if (!scenario.ok()) {
-      std::cerr << "bench_fidelity: " << scenario.status().message() << "\n";
-      return 2;
-    }
-    scenario->mutable_settings()->MergeFrom(overrides);
-    scenario->mutable_settings()->set_backend(*backend);
-    smoke::bench::FidelityOptions options;
-    options.duration_s = absl::GetFlag(FLAGS_duration_s);
-    options.threads = absl::GetFlag(FLAGS_threads);
-    const uint64_t first_seed =
-        scenario->settings().has_seed() ? scenario->settings().seed() : uint64_t{1};
-    std::vector<std::vector<Score>> runs;
-    absl::StatusOr<FidelityResult> first;
-    for (int k = 0; k < seeds; ++k) {
-      const uint64_t seed = first_seed + static_cast<uint64_t>(k);
-      scenario->mutable_settings()->set_seed(seed);
-      std::cerr << "bench_fidelity: running " << scenario_path << " for " << options.duration_s
-                << " s, seed " << seed << " (" << k + 1 << " of " << seeds << ")...\n";
-      absl::StatusOr<FidelityResult> r = smoke::bench::RunFidelityCase(*scenario, *fds, options);
-      if (!r.ok()) {
-        std::cerr << "bench_fidelity: " << scenario_path << ": " << r.status().message() << "\n";
-        return 1;
-      }
-      runs.push_back(Scores(*r));
-      if (k == 0) first = std::move(r);
-    }
-    const FidelityResult* r = &*first;
-    std::cout << absl::StreamFormat(
-        "\n== %s (backend %s, %.0f s simulated in %.2f s wall; seed %d of %d seeds)\n", name,
-        r->backend, r->samples.back().t_s, r->wall_s, first_seed, seeds);
-    std::cout << absl::StreamFormat("%6s %9s %9s %9s %9s %8s %8s %8s %8s %9s\n", "t_s",
-                                    "layer_m", "fds_m", "thermal_m", "fds_zint", "upper_c",
-                                    "fds_c", "vis1_m", "fds_vis1", "particles");
-    for (const FidelitySample& s : r->samples) {
-      const double t = s.t_s;
-      if (std::fmod(t + 1e-6, 15.0) > 1e-3) continue;
-      std::cout << absl::StreamFormat("%6.0f %9.2f %9.2f %9.2f %9.2f %8.1f %8.1f %8.2f %8.2f %9d\n",
-                                      t, s.layer_m, fds->soot50_m.At(t), s.thermal_m,
-                                      fds->zint_locmean_m.At(t), s.upper_c, fds->upper_c.At(t),
-                                      s.visibility_m[0], fds->visibility_m[0].At(t), s.particles);
-    }
-    std::cout << absl::StreamFormat("  %-46s %-15s %-23s  %-14s %-13s\n", "score",
-                                    seeds > 1 ? "ours (median)" : "ours", "range over seeds",
-                                    "fds", "target");
-    for (const Score& score : MedianScores(runs)) {
-      const std::string range =
-          seeds > 1 ? absl::StrCat(Fmt(score.ours_min, "%.4g"), " .. ", Fmt(score.ours_max, "%.4g"))
-                    : std::string("-");
-      std::cout << absl::StreamFormat("  %-46s %-15s %-23s  %-14s %-13s %s\n", score.metric,
-                                      Fmt(score.ours, "%.4g"), range,
-                                      score.fds == 0.0 ? std::string("-") : Fmt(score.fds, "%.4g"),
-                                      score.target, score.pass ? "PASS" : "FAIL");
-      all_pass = all_pass && score.pass;
-      csv_rows.push_back(absl::StrFormat("%s,%s,%.6g,%.6g,%.6g,%s,%d,%.6g,%.6g,%d", name,
-                                         score.metric, score.ours, score.fds, score.error,
-                                         score.target, score.pass ? 1 : 0, score.ours_min,
-                                         score.ours_max, seeds));
-    }
-    if (absl::Status s = WritePlots(name, *r, *fds, absl::GetFlag(FLAGS_png_dir)); !s.ok()) {
-      std::cerr << "bench_fidelity: " << s.message() << "\n";
+  std::vector<CaseOutcome> outcomes;
+  for (const MatrixCase& c : *cases) {
+    absl::StatusOr<CaseOutcome> outcome = RunCase(c, overrides, *backend, seeds);
+    if (!outcome.ok()) {
+      std::cerr << "bench_fidelity: " << outcome.status().message() << "\n";
       return 1;
     }
+    if (outcome->skipped == nullptr) PrintScores(*outcome, seeds, &csv_rows);
+    outcomes.push_back(*std::move(outcome));
   }
+  PrintSummary(outcomes);
   if (const std::string path = absl::GetFlag(FLAGS_csv); !path.empty()) {
     std::ofstream out(path);
-    out << "case,metric,ours,fds,error,target,pass,ours_min,ours_max,seeds\n";
+    out << "case,split,metric,ours,fds,error,target,pass,ours_min,ours_max,seeds\n";
     for (const std::string& row : csv_rows) out << row << "\n";
     if (!out) {
       std::cerr << "bench_fidelity: cannot write " << path << "\n";
       return 1;
     }
   }
-  std::cout << (all_pass ? "\nall targets met\n" : "\nsome targets not met (FAIL above)\n");
   return 0;
 }

@@ -32,6 +32,21 @@ double Series::FirstBelow(double threshold) const {
   return std::numeric_limits<double>::quiet_NaN();
 }
 
+double Series::FirstBelowFor(double threshold, double hold_s) const {
+  for (size_t i = 0; i < value.size(); ++i) {
+    if (value[i] >= threshold) continue;
+    const double start = i == 0 ? t_s[0]
+                                : t_s[i - 1] + (value[i - 1] - threshold) /
+                                                   (value[i - 1] - value[i]) * (t_s[i] - t_s[i - 1]);
+    size_t j = i;
+    while (j < value.size() && value[j] < threshold) ++j;
+    // Below from start to t_s[j - 1]; it held if that spans hold_s or reaches the end.
+    if (j == value.size() || t_s[j - 1] - start >= hold_s) return start;
+    i = j;
+  }
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
 absl::StatusOr<NumericCsv> NumericCsv::Read(const std::string& path) {
   std::ifstream in(path);
   if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot open"));
@@ -105,11 +120,12 @@ absl::StatusOr<FdsReference> FdsReference::Load(const std::string& case_dir) {
     const char* file;
     std::vector<std::string> columns;
     Series* out;
+    bool optional = false;  // absent: the series stays empty
   };
   const std::vector<Want> wants = {
       {"layer_height.csv", {"z_soot50_mean_profile_m"}, &ref.soot50_m},
       {"layer_height.csv", {"z_int_locmean_m"}, &ref.zint_locmean_m},
-      {"layer_height.csv", {"z_int_of_mean_T_profile_m"}, &ref.zint_mean_t_m},
+      {"layer_height.csv", {"z_int_of_mean_T_profile_m"}, &ref.zint_mean_t_m, true},
       {"layer_temperature.csv", {"T_upper_loc1_C", "T_upper_loc2_C", "T_upper_loc3_C"},
        &ref.upper_c},
       {"visibility.csv", {"visibility_loc1_m"}, &ref.visibility_m[0]},
@@ -122,6 +138,7 @@ absl::StatusOr<FdsReference> FdsReference::Load(const std::string& case_dir) {
     const std::string path = absl::StrCat(case_dir, "/", want.file);
     absl::StatusOr<NumericCsv> csv = NumericCsv::Read(path);
     if (!csv.ok()) return csv.status();
+    if (want.optional && !csv->Column(want.columns.front()).ok()) continue;
     absl::StatusOr<Series> s = SeriesOf(*csv, path, want.columns);
     if (!s.ok()) return s.status();
     *want.out = *std::move(s);

@@ -23,13 +23,18 @@ struct Series {
   double At(double t) const;
   // The first time the series falls below `threshold` (linear between samples); NaN if never.
   double FirstBelow(double threshold) const;
+  // The first time it falls below `threshold` and stays below for at least `hold_s` (every
+  // sample in [t, t + hold_s] below; a run that ends below within hold_s counts when it
+  // stays below to its end); NaN if never. A transient dip (a puff at one device) does not
+  // count.
+  double FirstBelowFor(double threshold, double hold_s) const;
 };
 
 struct FdsReference {
   std::string name;
   Series soot50_m;        // layer_height.csv z_soot50_mean_profile_m
   Series zint_locmean_m;  // layer_height.csv z_int_locmean_m (FDS LAYER HEIGHT, mean of 3)
-  Series zint_mean_t_m;   // layer_height.csv z_int_of_mean_T_profile_m
+  Series zint_mean_t_m;   // layer_height.csv z_int_of_mean_T_profile_m (empty where absent)
   Series upper_c;         // layer_temperature.csv, mean of T_upper_loc1..3_C
   Series visibility_m[2];  // visibility.csv visibility_loc1_m, visibility_loc2_m
   Series soot_head_kg_m3[2];  // visibility.csv soot_head_loc1_kg_m3, soot_head_loc2_kg_m3

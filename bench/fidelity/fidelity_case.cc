@@ -2,6 +2,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <algorithm>
+#include <cstdint>
 #include <memory>
 
 #include "server/backends/backend_factory.h"
@@ -12,13 +14,19 @@
 namespace smoke::bench {
 namespace {
 
-double FirstBelow(const std::vector<FidelitySample>& samples, int probe, double threshold) {
+double VisibilityTime(const std::vector<FidelitySample>& samples, int probe) {
   Series s;
   for (const FidelitySample& x : samples) {
     s.t_s.push_back(x.t_s);
     s.value.push_back(x.visibility_m[probe]);
   }
-  return s.FirstBelow(threshold);
+  return s.FirstBelowFor(kVisibilityLimitM, kVisibilityHoldS);
+}
+
+int64_t FreeCells(const sim::CellMap& cells) {
+  int64_t free = 0;
+  for (uint32_t n : cells.FreeCellsPerLayer()) free += n;
+  return free;
 }
 
 }  // namespace
@@ -46,9 +54,21 @@ absl::StatusOr<FidelityResult> RunFidelityCase(const smoke::v1::Scenario& scenar
   FidelityResult result;
   result.backend = (*sim)->solver().name().data();
   result.room_height_m = (*sim)->cells().ny() * static_cast<double>((*sim)->cells().cell_size_m());
+  const size_t x = static_cast<size_t>((*sim)->cells().nx());
+  const size_t z = static_cast<size_t>((*sim)->cells().nz());
+  result.room_volume_m3 = result.room_height_m * static_cast<double>(x * z) *
+                          std::pow(static_cast<double>((*sim)->cells().cell_size_m()), 2.0);
+  const int64_t free_cells = FreeCells((*sim)->cells());
+  double particle_steps = 0.0;
   const auto start = std::chrono::steady_clock::now();
   for (double t = 0.0;; t += options.sample_every_s) {
+    const uint64_t step_before = (*sim)->step_index();
+    const int64_t alive_before = (*sim)->counters().alive;
     if (absl::Status st = (*sim)->RunUntil(t); !st.ok()) return st;
+    const double steps = static_cast<double>((*sim)->step_index() - step_before);
+    particle_steps += steps * 0.5 * static_cast<double>(alive_before + (*sim)->counters().alive);
+    result.compression_iterations_max =
+        std::max(result.compression_iterations_max, (*sim)->compression_iterations());
     absl::StatusOr<sim::RoomObservation> seen = observer.Observe(**sim);
     if (!seen.ok()) return seen.status();
     FidelitySample s;
@@ -68,6 +88,9 @@ absl::StatusOr<FidelityResult> RunFidelityCase(const smoke::v1::Scenario& scenar
   }
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   result.speed = result.samples.back().t_s / result.wall_s;
+  result.cell_steps_per_s = static_cast<double>(free_cells) *
+                            static_cast<double>((*sim)->step_index()) / result.wall_s;
+  result.particle_steps_per_s = particle_steps / result.wall_s;
 
   double layer_sq = 0.0, thermal_sq = 0.0;
   int n = 0;
@@ -80,9 +103,19 @@ absl::StatusOr<FidelityResult> RunFidelityCase(const smoke::v1::Scenario& scenar
   result.layer_rmse_m = n > 0 ? std::sqrt(layer_sq / n) : 0.0;
   result.thermal_rmse_m = n > 0 ? std::sqrt(thermal_sq / n) : 0.0;
   for (int i = 0; i < 2; ++i) {
-    result.ours_vis10_s[i] = FirstBelow(result.samples, i, 10.0);
-    result.fds_vis10_s[i] = fds.visibility_m[i].FirstBelow(10.0);
+    result.ours_vis10_s[i] = VisibilityTime(result.samples, i);
+    result.fds_vis10_s[i] = fds.visibility_m[i].FirstBelowFor(kVisibilityLimitM, kVisibilityHoldS);
   }
+  double ours_rise = 0.0, fds_rise = 0.0;
+  int rise_n = 0;
+  for (const FidelitySample& s : result.samples) {
+    if (s.t_s < kTemperatureFromS) continue;
+    ours_rise += s.upper_c - kAmbientC;
+    fds_rise += fds.upper_c.At(s.t_s) - kAmbientC;
+    ++rise_n;
+  }
+  result.ours_rise_k = rise_n > 0 ? ours_rise / rise_n : 0.0;
+  result.fds_rise_k = rise_n > 0 ? fds_rise / rise_n : 0.0;
   const FidelitySample& last = result.samples.back();
   result.ours_end_soot_kg_m3 = 0.5 * (last.soot_head_kg_m3[0] + last.soot_head_kg_m3[1]);
   result.fds_end_soot_kg_m3 =

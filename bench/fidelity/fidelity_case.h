@@ -10,10 +10,14 @@
 // Scores (the targets in brackets):
 //   * layer_rmse_m: RMSE of our layer_height_m against FDS z_soot50_mean_profile_m, over the
 //     samples from the first second to the end [<= 10 % of the room height];
-//   * vis10_s[i]: the first time visibility at probe i falls below 10 m, ours and FDS's
-//     [within 15 %];
+//   * vis10_s[i]: the first time visibility at probe i falls below 10 m and stays below for
+//     10 s (Series::FirstBelowFor), ours and FDS's [within 15 %];
 //   * end soot at 1.8 m: the mean of the two probes at the end [within 25 %];
-//   * speed: simulated seconds per wall second of stepping and observing [>= 100].
+//   * upper-layer temperature rise: the mean over t >= 30 s of the upper temperature less
+//     ambient (ours: RoomObserver's two-zone upper temperature; FDS: UPPER TEMPERATURE, mean of
+//     its columns) [within 20 %];
+//   * speed: simulated seconds per wall second of stepping and observing [>= 100 up to 100 m3,
+//     >= 20 up to 1000 m3], with cell-steps and particle-steps per wall second.
 #ifndef SMOKE_BENCH_FIDELITY_FIDELITY_CASE_H_
 #define SMOKE_BENCH_FIDELITY_FIDELITY_CASE_H_
 
@@ -24,6 +28,13 @@
 #include "smoke/v1/scenario.pb.h"
 
 namespace smoke::bench {
+
+// The visibility rule: below kVisibilityLimitM for at least kVisibilityHoldS.
+inline constexpr double kVisibilityLimitM = 10.0;
+inline constexpr double kVisibilityHoldS = 10.0;
+// The upper-temperature rise is averaged from this time on (before it there is hardly a layer).
+inline constexpr double kTemperatureFromS = 30.0;
+inline constexpr double kAmbientC = 20.0;
 
 struct FidelityOptions {
   double duration_s = 180.0;
@@ -51,8 +62,14 @@ struct FidelityResult {
   double fds_vis10_s[2] = {0.0, 0.0};
   double ours_end_soot_kg_m3 = 0.0;
   double fds_end_soot_kg_m3 = 0.0;
+  double ours_rise_k = 0.0;  // mean upper-layer temperature rise, t >= kTemperatureFromS
+  double fds_rise_k = 0.0;
+  double room_volume_m3 = 0.0;
   double wall_s = 0.0;
   double speed = 0.0;  // simulated s per wall s
+  double cell_steps_per_s = 0.0;      // free cells x steps, per wall s
+  double particle_steps_per_s = 0.0;  // particles moved x steps, per wall s
+  int compression_iterations_max = 0;  // the compression flow's largest solve
   const char* backend = "";
 };
 

@@ -156,8 +156,8 @@ ErrorParts ErrorAgainst(const FidelityResult& run, const RunCurves& ref) {
   if (n == 0) return e;
   e.layer = std::sqrt(layer_sq / n) / run.room_height_m;
   e.soot = soot_ref_sq > 0.0 ? std::sqrt(soot_sq / soot_ref_sq) : kNan;
-  const double ref_vis10[2] = {ref.visibility_m[0].FirstBelow(10.0),
-                               ref.visibility_m[1].FirstBelow(10.0)};
+  const double ref_vis10[2] = {ref.visibility_m[0].FirstBelowFor(kVisibilityLimitM, kVisibilityHoldS),
+                               ref.visibility_m[1].FirstBelowFor(kVisibilityLimitM, kVisibilityHoldS)};
   e.vis10 = Vis10Part(run.ours_vis10_s, ref_vis10);
   return e;
 }

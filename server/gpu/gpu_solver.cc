@@ -164,6 +164,8 @@ class GlesSolver final : public GpuSolver {
     if (cells_.version() != cells_version_) {
       SMOKE_GL_RETURN_IF_ERROR(UploadCellTypes());
       SMOKE_GL_RETURN_IF_ERROR(RebuildGrid());
+    } else if (cells_.flow_version() != flow_version_) {
+      SMOKE_GL_RETURN_IF_ERROR(UploadCellTypes());  // the flow moved; no cell changed type
     }
     const int64_t n_births = births.total();
     if (n_births > 0) {
@@ -292,7 +294,9 @@ class GlesSolver final : public GpuSolver {
     count_ = n;
     exited_ = 0;
     steps_ = 0;
-    if (cells_.version() != cells_version_) SMOKE_GL_RETURN_IF_ERROR(UploadCellTypes());
+    if (cells_.version() != cells_version_ || cells_.flow_version() != flow_version_) {
+      SMOKE_GL_RETURN_IF_ERROR(UploadCellTypes());
+    }
     return RebuildGrid();
   }
 
@@ -389,8 +393,8 @@ class GlesSolver final : public GpuSolver {
     return Run(splat_, 0, count_, count_);
   }
 
-  // Words per padded cell of the cell-types buffer: the type, the vent flow's three moves, the
-  // ceiling jet's two.
+  // Words per padded cell of the cell-types buffer: the type, the cell flow's three moves (the
+  // vent flow plus the compression flow), the ceiling jet's two.
   size_t TypeWords() const { return JetWord() + (cells_.has_ceiling_jet() ? 2 : 0); }
   size_t JetWord() const { return cells_.has_outflow() ? 4 : 1; }
 
@@ -453,6 +457,7 @@ class GlesSolver final : public GpuSolver {
       SMOKE_GL_RETURN_IF_ERROR(Load("sim/particle_update.comp", defines, &variant));
     }
     cells_version_ = cells_.version();
+    flow_version_ = cells_.flow_version();
     return absl::OkStatus();
   }
 
@@ -522,6 +527,7 @@ class GlesSolver final : public GpuSolver {
   int64_t count_ = 0;
   int64_t exited_ = 0;
   uint64_t cells_version_ = ~uint64_t{0};
+  uint64_t flow_version_ = ~uint64_t{0};  // of the flow words uploaded with the cell types
   bool has_openings_ = true;
   bool has_obstacles_ = true;
   bool timings_on_ = false;

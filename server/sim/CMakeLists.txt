@@ -2,6 +2,7 @@
 add_library(smoke_sim STATIC
   birth_ledger.cc
   cell_map.cc
+  compression_flow.cc
   cpu_solver.cc
   curve_recipe.cc
   emission_plan.cc

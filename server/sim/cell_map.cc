@@ -104,8 +104,9 @@ absl::StatusOr<CellMap> CellMap::Build(const smoke::v1::Room& room) {
           "room.openings[", o, "]: the rectangle covers no cell centre of its wall"));
     }
     cells_of.side_wall = v_axis == 1;
-    if (cells_of.side_wall && map.outflow_.empty()) {
-      map.outflow_.assign(3 * static_cast<size_t>(map.padded_cells()), 0.0f);
+    if (cells_of.side_wall) {
+      map.EnableFlow();
+      map.has_side_wall_opening_ = true;
     }
     OpeningGeometry geometry;
     geometry.name = op.name();
@@ -139,8 +140,9 @@ void CellMap::ApplyOpening(const OpeningCells& opening) {
   if (changed && opening.side_wall) {
     // The next SetVentFlux solves the flow for the new openings; until then there is none.
     vent_potential_stale_ = true;
-    std::fill(outflow_.begin(), outflow_.end(), 0.0f);
+    std::fill(vent_flow_.begin(), vent_flow_.end(), 0.0f);
     vent_flux_m3_per_s_ = 0.0;
+    ComposeFlow();
   }
 }
 
@@ -161,15 +163,17 @@ void CellMap::SetNeutralPlane(size_t index, double neutral_plane_m) {
 }
 
 void CellMap::SetVentFlux(double flux_m3_per_s) {
-  if (outflow_.empty()) return;
+  if (outflow_.empty() || !has_side_wall_opening_) return;
   const double flux = flux_m3_per_s > 0.0 ? flux_m3_per_s : 0.0;  // NaN too
   if (flux == vent_flux_m3_per_s_ && (flux == 0.0 || !vent_potential_stale_)) return;
   vent_flux_m3_per_s_ = flux;
-  std::fill(outflow_.begin(), outflow_.end(), 0.0f);
+  std::fill(vent_flow_.begin(), vent_flow_.end(), 0.0f);
   ++version_;
-  if (flux == 0.0) return;  // no solve until the layer drains (a stale potential waits)
-  if (vent_potential_stale_) SolveVentPotential();
-  if (vent_potential_.empty()) return;
+  if (flux != 0.0 && vent_potential_stale_) SolveVentPotential();  // a stale one waits for a flux
+  if (flux == 0.0 || vent_potential_.empty()) {
+    ComposeFlow();
+    return;
+  }
   const double h = cell_size_m_;
   const double cap = outflow_cap_m_per_s_;
   const int64_t strides[3] = {1, stride_y(), stride_z()};
@@ -188,11 +192,47 @@ void CellMap::SetVentFlux(double flux_m3_per_s) {
         };
         for (size_t a = 0; a < 3; ++a) {
           const double v = flux * 0.5 * (face(at + strides[a]) - face(at - strides[a]));
-          outflow_[3 * static_cast<size_t>(at) + a] = static_cast<float>(std::clamp(v, -cap, cap));
+          vent_flow_[3 * static_cast<size_t>(at) + a] = static_cast<float>(std::clamp(v, -cap, cap));
         }
       }
     }
   }
+  ComposeFlow();
+}
+
+void CellMap::EnableFlow() {
+  if (!outflow_.empty()) return;
+  const size_t n = 3 * static_cast<size_t>(padded_cells());
+  outflow_.assign(n, 0.0f);
+  vent_flow_.assign(n, 0.0f);
+}
+
+void CellMap::EnableCompressionFlow() {
+  EnableFlow();
+  if (compression_flow_.empty()) compression_flow_.assign(outflow_.size(), 0.0f);
+}
+
+void CellMap::SetCompressionFlow(const std::vector<float>& velocity) {
+  if (compression_flow_.empty() || velocity.size() != compression_flow_.size()) return;
+  if (velocity == compression_flow_) return;
+  compression_flow_ = velocity;
+  ComposeFlow();
+}
+
+void CellMap::ComposeFlow() {
+  if (compression_flow_.empty()) {
+    if (outflow_ != vent_flow_) {
+      outflow_ = vent_flow_;
+      ++flow_version_;
+    }
+    return;
+  }
+  const double cap = outflow_cap_m_per_s_;
+  for (size_t c = 0; c < outflow_.size(); ++c) {
+    const double v = static_cast<double>(vent_flow_[c]) + static_cast<double>(compression_flow_[c]);
+    outflow_[c] = static_cast<float>(std::clamp(v, -cap, cap));
+  }
+  ++flow_version_;
 }
 
 void CellMap::SolveVentPotential() {

@@ -142,13 +142,28 @@ class CellMap {
   void SetOutflowSpeedCap(double max_speed_m_per_s) {
     outflow_cap_m_per_s_ = max_speed_m_per_s > 0.0 ? max_speed_m_per_s : 0.0;
   }
-  // Whether any cell can carry an outflow velocity (the room has a side-wall opening).
+  // The compression flow (compression_flow.h): the velocity that drains smoke packed beyond the
+  // target density, set by the Simulation from each density re-read. EnableCompressionFlow
+  // makes room for it (all zero); call it before a solver is built, so that the solver lays out
+  // its buffers for a cell flow. SetCompressionFlow takes 3 floats per padded cell (m/s; a
+  // vector of another length is ignored) and bumps flow_version(), not version(): no cell
+  // changed type.
+  void EnableCompressionFlow();
+  bool has_compression_flow() const { return !compression_flow_.empty(); }
+  void SetCompressionFlow(const std::vector<float>& velocity);
+
+  // Whether any cell can carry a flow velocity (the room has a side-wall opening, or the
+  // compression flow is enabled).
   bool has_outflow() const { return !outflow_.empty(); }
-  // The vent flow's velocity in a padded cell, m/s per axis (x, y, z); 0 outside the free cells.
-  // Only when has_outflow().
+  // The cell's flow velocity, m/s per axis (x, y, z): the vent flow plus the compression flow,
+  // capped per axis at SetOutflowSpeedCap's speed; 0 outside the free cells. Every solver adds
+  // v dt to the moves of the particles there. Only when has_outflow().
   const float* OutflowVelocity(int64_t index) const {
     return outflow_.data() + 3 * static_cast<size_t>(index);
   }
+  // Incremented whenever OutflowVelocity changes (with or without a change of cell type), so
+  // that a solver that copies the field (the GPU's) knows when to copy it again.
+  uint64_t flow_version() const { return flow_version_; }
 
   // The ceiling jet: a plume that reaches the ceiling turns there into a radial jet that runs at
   // 1-3 m/s (physics::CeilingJetVelocityMPerS), far faster than the model's own spreading, so
@@ -201,6 +216,10 @@ class CellMap {
   void ApplyOpening(const OpeningCells& opening);
   // The unit-flux potential of the vent flow for the present cell types (SetVentFlux).
   void SolveVentPotential();
+  // Allocates the flow fields (all zero).
+  void EnableFlow();
+  // outflow_ = the vent flow + the compression flow, capped; bumps flow_version_.
+  void ComposeFlow();
 
   int nx_ = 0;
   int ny_ = 0;
@@ -208,7 +227,11 @@ class CellMap {
   float cell_size_m_ = 0.0f;
   float inv_cell_size_ = 0.0f;
   std::vector<CellType> types_;
-  std::vector<float> outflow_;  // 3 per padded cell when has_outflow()
+  std::vector<float> outflow_;  // 3 per padded cell when has_outflow(): the composed flow
+  std::vector<float> vent_flow_;         // its parts, as outflow_
+  std::vector<float> compression_flow_;  // empty unless EnableCompressionFlow
+  bool has_side_wall_opening_ = false;
+  uint64_t flow_version_ = 0;
   double outflow_cap_m_per_s_ = std::numeric_limits<double>::infinity();
   std::vector<double> vent_potential_;  // unit-flux psi per padded cell (empty: none)
   bool vent_potential_stale_ = true;

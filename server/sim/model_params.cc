@@ -27,8 +27,26 @@ constexpr double kInf = HUGE_VAL;
 
 }  // namespace
 
-absl::StatusOr<ModelParams> ModelParams::FromSettings(const smoke::v1::SimSettings& s) {
+ModelParams ModelParams::Paper() {
   ModelParams p;
+  p.target_particles_per_cell = 5.0;
+  p.sample_levels = 3;
+  p.bias_mode = BiasMode::kMultiply;
+  p.wall_mode = WallMode::kSaturated;
+  p.overdense_slope = 0.0;  // f saturates at -1
+  p.thin_cooling_factor = 0.0;  // heat by age alone
+  p.turbulent_diffusivity_m2_per_s = 0.0;
+  p.compression_relaxation_s = 0.0;
+  p.equal_level_weights = true;
+  p.fire_flows = false;
+  return p;
+}
+
+absl::StatusOr<ModelParams> ModelParams::FromSettings(const smoke::v1::SimSettings& s) {
+  if (!smoke::v1::ModelPreset_IsValid(s.model_preset())) {
+    return Bad("model_preset", "a known ModelPreset", s.model_preset());
+  }
+  ModelParams p = s.model_preset() == smoke::v1::MODEL_PRESET_PAPER ? Paper() : ModelParams();
   struct RealField {
     bool has;
     double value;
@@ -57,6 +75,8 @@ absl::StatusOr<ModelParams> ModelParams::FromSettings(const smoke::v1::SimSettin
       {s.has_turbulent_diffusivity_m2_per_s(), s.turbulent_diffusivity_m2_per_s(),
        "turbulent_diffusivity_m2_per_s", 0.0, true, kMaxTurbulentDiffusivityM2PerS,
        &p.turbulent_diffusivity_m2_per_s},
+      {s.has_compression_relaxation_s(), s.compression_relaxation_s(), "compression_relaxation_s",
+       0.0, true, 1000.0, &p.compression_relaxation_s},
   };
   for (const RealField& f : reals) {
     if (!f.has) continue;
@@ -90,7 +110,8 @@ absl::StatusOr<ModelParams> ModelParams::FromSettings(const smoke::v1::SimSettin
     case smoke::v1::BIAS_MODE_BUOYANT:
       p.bias_mode = BiasMode::kBuoyant;
       break;
-    case smoke::v1::BIAS_MODE_UNSPECIFIED:
+    case smoke::v1::BIAS_MODE_UNSPECIFIED:  // the preset's
+      break;
     case smoke::v1::BIAS_MODE_RELATIVE:
       p.bias_mode = BiasMode::kRelative;
       break;
@@ -104,7 +125,8 @@ absl::StatusOr<ModelParams> ModelParams::FromSettings(const smoke::v1::SimSettin
     case smoke::v1::WALL_MODE_NO_FLUX:
       p.wall_mode = WallMode::kNoFlux;
       break;
-    case smoke::v1::WALL_MODE_UNSPECIFIED:
+    case smoke::v1::WALL_MODE_UNSPECIFIED:  // the preset's
+      break;
     case smoke::v1::WALL_MODE_MIRROR:
       p.wall_mode = WallMode::kMirror;
       break;

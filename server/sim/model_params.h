@@ -33,6 +33,16 @@ struct ModelParams {
   double overdense_slope = 1.0;
   WallMode wall_mode = WallMode::kMirror;
   double turbulent_diffusivity_m2_per_s = kDefaultTurbulentDiffusivityM2PerS;
+  // The compression flow's relaxation time (compression_flow.h); 0: off.
+  double compression_relaxation_s = 1.0;
+  // The paper's model (MODEL_PRESET_PAPER): every sample's term weighs 1 (no level weights),
+  // and the fire physics drives no flow (births on the burner; no ceiling jet, no vent flow,
+  // openings open whole).
+  bool equal_level_weights = false;
+  bool fire_flows = true;
+
+  // The defaults of MODEL_PRESET_PAPER (the unset fields of a paper-preset SimSettings).
+  static ModelParams Paper();
   // The per-axis amplitude of the turbulent kick, sqrt(3) sqrt(2 D dt) (particle_motion.h).
   double TurbulentKickM() const;
   // The same amplitude as the float every solver adds to its moves, and which the codec's

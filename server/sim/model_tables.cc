@@ -37,7 +37,7 @@ ModelTables ModelTables::Build(const ModelParams& params) {
   for (int j = 0; j < kSampleCount; ++j) {
     const double up = pattern[j].up;
     const double down = pattern[j].down;
-    const double w = pattern[j].weight;
+    const double w = params.equal_level_weights ? 1.0 : static_cast<double>(pattern[j].weight);
     // attract_j(h) = w_j (1 + rise h up_j - hold h down_j + sink (1 - h) down_j)
     t.attract_base[j] = static_cast<float>(w * (1.0 + sink * down));
     t.attract_slope[j] = static_cast<float>(w * (rise * up - hold * down - sink * down));

@@ -57,6 +57,7 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(
   }
   sim->params_ = *params;
   sim->cells_ = std::make_unique<CellMap>(*std::move(cells));
+  sim->FitDensityToBudget();
   for (FireState& fire : sim->fires_) fire.plume_reaches_ceiling = sim->PlumeReachesCeiling(fire);
   // A door's outflow gets the step budget the model and the ceiling jet's cell leave.
   const double h = sim->cells_->cell_size_m();
@@ -65,7 +66,13 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(
   // A physical fire's plume spreads under the ceiling as a jet (SetCeilingJets); the field is
   // laid out before the solver, which sizes its buffers for it.
   for (const FireState& fire : sim->fires_) {
-    if (fire.spec.has_value()) sim->cells_->EnableCeilingJets();
+    if (fire.spec.has_value() && sim->params_.fire_flows) sim->cells_->EnableCeilingJets();
+  }
+  // Smoke packed beyond rho0 drains as a potential flow (compression_flow.h), laid out before
+  // the solver as well.
+  if (sim->params_.compression_relaxation_s > 0.0) {
+    sim->cells_->EnableCompressionFlow();
+    sim->compression_ = std::make_unique<CompressionFlow>(*sim->cells_);
   }
   sim->emitter_ = std::make_unique<Emitter>(*sim->cells_, sim->params_.seed, scenario.fires());
   const SolverFactory& factory = options.factory ? options.factory : SolverFactory(CreateSolver);
@@ -213,7 +220,8 @@ double Simulation::DriveFires() {
   // the plumes do not deliver is air mixed in across the interface, so the smoke the fires
   // produce is at least that throughput, shared by their convective heat
   // (physics::LayerVentThroughput).
-  const physics::VentThroughput vent = VentThroughput(convective_kw);
+  const physics::VentThroughput vent =
+      params_.fire_flows ? VentThroughput(convective_kw) : physics::VentThroughput{};
   double soot_kg = 0.0;
   for (size_t f = 0; f < fires_.size(); ++f) {
     FireState& fire = fires_[f];
@@ -278,8 +286,8 @@ BirthSpread Simulation::PlumeBirths(const FireState& fire, double layer_bottom_m
   const double burner_cell_m = std::floor(fire.base_y_m / h) * h;
   const double bottom_m = std::max(burner_cell_m, layer_bottom_m);
   // Under an obstacle (a table over a fire) the smoke is born on the burner and finds its own
-  // way round.
-  if (!fire.plume_reaches_ceiling) return {};
+  // way round; so it is in the paper's model.
+  if (!fire.plume_reaches_ceiling || !params_.fire_flows) return {};
   BirthSpread spread;
   // Births over the layer: from the interface's cell layer to the lower half of the top one
   // (only the top layer before any layer has formed). Born below it, hot particles had to climb
@@ -297,14 +305,48 @@ BirthSpread Simulation::PlumeBirths(const FireState& fire, double layer_bottom_m
   return spread;
 }
 
+void Simulation::FitDensityToBudget() {
+  scenario_rho0_ = params_.target_particles_per_cell;
+  int64_t free_cells = 0;
+  for (uint32_t n : cells_->FreeCellsPerLayer()) free_cells += n;
+  if (free_cells == 0) return;
+  const double fit = static_cast<double>(params_.particle_budget) / static_cast<double>(free_cells);
+  if (fit >= params_.target_particles_per_cell) return;
+  params_.target_particles_per_cell = std::max(1.0, fit);
+  budget_short_ = fit < 1.0;
+}
+
+void Simulation::UpdateCompressionFlow(bool any_particles) {
+  if (compression_ == nullptr) return;
+  if (!any_particles) {
+    if (compression_->empty()) return;
+    compression_->Clear();
+  } else {
+    // The flow holds until the next re-read, so it may remove no more than all of the excess
+    // in that time: a shorter relaxation would overshoot.
+    const double interval_s = static_cast<double>(interface_every_steps_) * params_.dt_s;
+    compression_iterations_ =
+        compression_->Solve(counts_, params_.target_particles_per_cell,
+                            std::max(params_.compression_relaxation_s, interval_s));
+  }
+  ApplyCompressionFlow();
+}
+
+void Simulation::ApplyCompressionFlow() {
+  compression_->Velocity(&compression_velocity_);
+  cells_->SetCompressionFlow(compression_velocity_);
+}
+
 absl::Status Simulation::RefreshInterface() {
   const double room_m = cells_->cell_size_m() * cells_->ny();
   const int64_t alive = solver_->alive();
   if (alive == 0) {
     interface_m_ = room_m;
+    UpdateCompressionFlow(false);
     return absl::OkStatus();
   }
   if (absl::Status st = solver_->ReadDensity(&counts_); !st.ok()) return st;
+  UpdateCompressionFlow(true);
   // The smoke's own extent: a cell with rho0 particles is full of smoke, so the region the
   // plume has filled ends where the cells fall below half full.
   const std::vector<double> profile = VerticalProfile(*cells_, counts_);
@@ -332,6 +374,7 @@ absl::Status Simulation::PruneBirths() {
 }
 
 void Simulation::SetNeutralPlanes() {
+  if (!params_.fire_flows) return;  // the paper's openings are open whole, with no vent flow
   // The smoke's temperature: what the hottest burning plume delivers (ambient without a fire).
   double rise_k = 0.0;
   for (const FireState& fire : fires_) {
@@ -355,6 +398,7 @@ void Simulation::SetNeutralPlanes() {
 }
 
 double Simulation::VentFluxM3PerS() const {
+  if (!params_.fire_flows) return 0.0;
   double convective_kw = 0.0;
   for (const FireState& fire : fires_) convective_kw += fire.production.convective_kw;
   const double flux = VentThroughput(convective_kw).volume_flow_m3_per_s;

@@ -52,6 +52,7 @@
 #include "server/physics/vent_flow.h"
 #include "server/sim/birth_ledger.h"
 #include "server/sim/cell_map.h"
+#include "server/sim/compression_flow.h"
 #include "server/sim/curve_recipe.h"
 #include "server/sim/emitter.h"
 #include "server/sim/model_params.h"
@@ -134,6 +135,17 @@ class Simulation {
   std::vector<FireReading> fires() const;
 
   const CellMap& cells() const { return *cells_; }
+  // The particle budget and rho0: a particle stands for h^3 / rho0 of smoky gas, so the room's
+  // free volume full of smoke takes rho0 x its free cells. Where that exceeds the budget, rho0
+  // is lowered to budget / free cells at creation (each particle then stands for more gas; not
+  // below 1) and params() carries the lowered value; scenario_rho0() is the one asked for.
+  // budget_short() is true when even rho0 = 1 does not fit: emission will be refused before
+  // the room is full, and every report says so.
+  double scenario_rho0() const { return scenario_rho0_; }
+  bool rho0_lowered() const { return params_.target_particles_per_cell < scenario_rho0_; }
+  bool budget_short() const { return budget_short_; }
+  // Conjugate-gradient iterations of the last compression-flow solve (0 with the flow off).
+  int compression_iterations() const { return compression_iterations_; }
   const ModelParams& params() const { return params_; }
   const Solver& solver() const { return *solver_; }
   Solver& solver() { return *solver_; }
@@ -194,6 +206,13 @@ class Simulation {
   // (CellMap::SetCeilingJets); after DriveFires and on restore.
   void SetCeilingJets();
   absl::Status RefreshInterface();
+  // Solves the compression flow for counts_ (the density just re-read) and sets it on the cell
+  // map; clears it when no particle is alive. No-op with the flow off.
+  void UpdateCompressionFlow(bool any_particles);
+  // Lowers rho0 where the room full of smoke would not fit in the particle budget (Create).
+  void FitDensityToBudget();
+  // Sets the cell map's compression flow from compression_'s potential.
+  void ApplyCompressionFlow();
   // Splits every open side-wall opening into outflow above its neutral plane and inflow below.
   void SetNeutralPlanes();
   // Drops the birth-ledger entries older than the oldest particle alive.
@@ -216,6 +235,11 @@ class Simulation {
   std::vector<uint32_t> counts_;  // RefreshInterface's scratch
   std::vector<double> neutral_planes_m_;  // per opening, as last set (saved with the state)
   std::vector<CellMap::CeilingJetSource> jet_sources_;  // scratch for SetCeilingJets
+  double scenario_rho0_ = 0.0;
+  bool budget_short_ = false;
+  std::unique_ptr<CompressionFlow> compression_;  // null with the flow off
+  std::vector<float> compression_velocity_;       // scratch for ApplyCompressionFlow
+  int compression_iterations_ = 0;                // of the last solve
   double vent_upper_over_ambient_ = 1.0;   // Tu / Ta the neutral planes were last set with (saved)
   ParticleSet alive_;             // PruneBirths' scratch
 };

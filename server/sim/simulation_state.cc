@@ -64,6 +64,9 @@ absl::StatusOr<SimulationState> Simulation::SaveState() const {
     state.openings.push_back({openings[o].name, openings[o].open, neutral_planes_m_[o]});
   }
   state.vent_upper_over_ambient = vent_upper_over_ambient_;
+  if (compression_ != nullptr && !compression_->empty()) {
+    state.compression_potential = compression_->potential();
+  }
   if (absl::Status st = solver_->ReadParticles(&state.particles); !st.ok()) return st;
   state.solver = solver_->counters();
   return state;
@@ -210,6 +213,17 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Restore(
   sim->soot_ = state.soot;
   // The vent flow from the fires' last heat and the interface, as the saved room last set it.
   sim->cells_->SetVentFlux(sim->VentFluxM3PerS());
+  // The compression flow from its saved potential.
+  if (!state.compression_potential.empty()) {
+    if (sim->compression_ == nullptr ||
+        !sim->compression_->SetPotential(state.compression_potential)) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "compression_potential: ", state.compression_potential.size(),
+          " values do not fit the room's ", sim->cells_->interior_cells(),
+          " cells with the compression flow on, or one is not finite"));
+    }
+    sim->ApplyCompressionFlow();
+  }
   return sim;
 }
 
@@ -302,6 +316,8 @@ void StateToProto(const SimulationState& state, smoke::v1::SavedSimulation* out)
   Assign(state.particles.heat, p->mutable_heat());
   Assign(state.particles.id, p->mutable_id());
   out->set_vent_upper_over_ambient(state.vent_upper_over_ambient);
+  out->mutable_compression_potential()->Assign(state.compression_potential.begin(),
+                                               state.compression_potential.end());
   out->set_solver_exited(state.solver.exited);
   out->set_solver_moves(state.solver.moves);
 }
@@ -381,6 +397,8 @@ absl::StatusOr<SimulationState> StateFromProto(const smoke::v1::SavedSimulation&
   }
   state.solver = {proto.solver_exited(), proto.solver_moves()};
   state.vent_upper_over_ambient = proto.vent_upper_over_ambient();
+  state.compression_potential.assign(proto.compression_potential().begin(),
+                                     proto.compression_potential().end());
   return state;
 }
 

@@ -12,7 +12,7 @@
 // emitter (per-fire rates, carries, the id serial), the birth ledger, the soot pool, each
 // fire's physics (its HRR curve as a recipe: the base curve and the extinguish / re-ignite
 // events applied to it, the curve's origin, the last step's HRR and plume production), the
-// openings (open, neutral plane), the smoke-layer interface, and the solver's particles with
+// openings (open, neutral plane), the smoke-layer interface, the compression flow's potential, and the solver's particles with
 // its counters. Derived data (the density grid, tables, the solver's caches) is rebuilt.
 //
 // Plain value type; no invariants are enforced here: Simulation::Restore checks a state
@@ -65,6 +65,7 @@ struct SimulationState {
   std::vector<FireSnapshot> fires;        // scenario order
   std::vector<OpeningSnapshot> openings;  // scenario order
   double vent_upper_over_ambient = 1.0;   // Tu / Ta the neutral planes were last set with
+  std::vector<double> compression_potential;  // per interior cell; empty: none
   ParticleSet particles;                  // the solver's order
   SolverCounters solver;
 };

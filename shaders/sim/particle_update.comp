@@ -15,8 +15,9 @@
 //   SMOKE_HAS_OBSTACLES   0: every interior cell is free, so a move's cell type follows from its
 //                         coordinates (only halo cells, solid or open, are read, and with no
 //                         openings none are)
-//   SMOKE_HAS_OUTFLOW     1: the cell-types buffer carries each cell's vent-flow move along x,
-//                         y and z after the types (a room with a side-wall opening; gpu_solver.cc)
+//   SMOKE_HAS_OUTFLOW     1: the cell-types buffer carries each cell's flow move along x, y
+//                         and z after the types (a room with a side-wall opening or the
+//                         compression flow; gpu_solver.cc)
 //   SMOKE_HAS_CEILING_JET 1: it carries each cell's ceiling-jet move along x and z after those
 //                         (a room with a physical fire), from word SMOKE_JET_WORD x padded_cells
 //   SMOKE_RELATIVE_HEAT   1: BiasMode::kRelative; the grid buffer holds each cell's heat units
@@ -176,9 +177,10 @@ void main() {
   float heat = p.w * exp(-u.dt_over_tau * (1.0 + u.thin_factor * thin));
   vec3 d = vec3(num_x * inv_den * u.u_dt_m, num_y * inv_den * u.u_dt_m,
                 num_z * inv_den * u.u_dt_m);
-#if SMOKE_HAS_OPENINGS && SMOKE_HAS_OUTFLOW
-  // The vent flow towards the open side-wall openings (CellMap::SetVentFlux): the moves per
-  // step along x, y and z follow the cell types (gpu_solver.cc).
+#if SMOKE_HAS_OUTFLOW
+  // The cell's flow, the vent flow towards the open side-wall openings plus the compression
+  // flow (CellMap::OutflowVelocity): the moves per step along x, y and z follow the cell types
+  // (gpu_solver.cc).
   d.x += uintBitsToFloat(cell_types[u.padded_cells + own]);
   d.y += uintBitsToFloat(cell_types[2 * u.padded_cells + own]);
   d.z += uintBitsToFloat(cell_types[3 * u.padded_cells + own]);

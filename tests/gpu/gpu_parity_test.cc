@@ -60,8 +60,10 @@ class GpuOneStepParityTest : public ::testing::TestWithParam<ModelCase> {};
 
 // Runs the reference to a realistic state (plume, ceiling layer, outflow where there is a
 // vent), loads it into both solvers, steps each once and compares within the stated tolerances.
-void ExpectOneStepParity(const smoke::v1::Scenario& s, const std::string& name,
-                         bool expect_exits) {
+// The compression flow is off: the reference ran to that state and the GPU did not, so their
+// cell maps would carry different flows (SolverSuite checks the flow on every backend).
+void ExpectOneStepParity(smoke::v1::Scenario s, const std::string& name, bool expect_exits) {
+  s.mutable_settings()->set_compression_relaxation_s(0.0);
   std::unique_ptr<Simulation> ref = MakeSim(s, smoke::v1::BACKEND_REFERENCE);
   std::unique_ptr<Simulation> gpu = MakeSim(s, smoke::v1::BACKEND_GPU);
   ASSERT_NE(ref, nullptr);

@@ -3,6 +3,7 @@ smoke_add_test(sim_test
     backend_parity_test.cc
     birth_ledger_test.cc
     cell_map_test.cc
+    compression_flow_test.cc
     emitter_test.cc
     model_params_test.cc
     model_tables_test.cc

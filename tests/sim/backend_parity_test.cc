@@ -21,9 +21,14 @@
 namespace smoke::sim {
 namespace {
 
-std::unique_ptr<Simulation> MakeSim(smoke::v1::Backend backend, int threads) {
+// `compression`: whether the compression flow runs (the one-step test steps two solvers whose
+// simulations ran differently, so their cell maps would carry different flows).
+std::unique_ptr<Simulation> MakeSim(smoke::v1::Backend backend, int threads,
+                                    bool compression = true) {
+  smoke::v1::Scenario scenario = smoke::testing::SmallFireScenario(backend);
+  if (!compression) scenario.mutable_settings()->set_compression_relaxation_s(0.0);
   absl::StatusOr<std::unique_ptr<Simulation>> sim =
-      Simulation::Create(smoke::testing::SmallFireScenario(backend), SolverOptions(threads));
+      Simulation::Create(scenario, SolverOptions(threads));
   EXPECT_TRUE(sim.ok()) << sim.status();
   return *std::move(sim);
 }
@@ -37,13 +42,13 @@ std::map<uint32_t, std::array<float, 4>> ById(const Solver& solver) {
 }
 
 TEST(BackendParityTest, OneStepFromIdenticalStateAgreesToRounding) {
-  std::unique_ptr<Simulation> ref = MakeSim(smoke::v1::BACKEND_REFERENCE, 1);
+  std::unique_ptr<Simulation> ref = MakeSim(smoke::v1::BACKEND_REFERENCE, 1, false);
   ASSERT_TRUE(ref->RunUntil(5.0).ok());  // a realistic state: plume, ceiling layer
   ParticleSet state;
   ASSERT_TRUE(ref->solver().ReadParticles(&state).ok());
   ASSERT_GT(state.size(), 5'000u);
 
-  std::unique_ptr<Simulation> cpu = MakeSim(smoke::v1::BACKEND_CPU, 2);
+  std::unique_ptr<Simulation> cpu = MakeSim(smoke::v1::BACKEND_CPU, 2, false);
   ASSERT_TRUE(cpu->solver().SetParticles(state).ok());
   ASSERT_TRUE(ref->solver().SetParticles(state).ok());
   std::vector<uint32_t> ref_before, cpu_before;

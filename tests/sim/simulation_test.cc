@@ -72,6 +72,51 @@ TEST_P(SimulationTest, ClosedRoomFillsFromTheCeilingDown) {
   EXPECT_LT(mean(late, 0, 3), 0.5 * mean(late, n - 5, n));
 }
 
+// The paper's model as written (MODEL_PRESET_PAPER): hot young particles rise from the source,
+// the smoke reaches the ceiling and fills the room from the top down.
+TEST_P(SimulationTest, PaperModelRisesReachesTheCeilingAndFillsTheRoomFromTheTopDown) {
+  smoke::v1::Scenario scenario = SmallFireScenario(GetParam(), 750.0);
+  scenario.mutable_settings()->set_model_preset(smoke::v1::MODEL_PRESET_PAPER);
+  SMOKE_ASSERT_OK_AND_ASSIGN(std::unique_ptr<Simulation> sim, Simulation::Create(scenario));
+  ASSERT_EQ(sim->params().target_particles_per_cell, 5.0);
+  ASSERT_FALSE(sim->cells().has_compression_flow());
+  auto mean = [](const std::vector<double>& p, size_t begin, size_t end) {
+    return std::accumulate(p.begin() + static_cast<std::ptrdiff_t>(begin),
+                           p.begin() + static_cast<std::ptrdiff_t>(end), 0.0) /
+           static_cast<double>(end - begin);
+  };
+  // Hot young particles rise: after 3 s the particles hotter than 0.99 (younger than ~4 s at
+  // the default heat decay) stand well above the source on the floor.
+  ASSERT_TRUE(sim->RunUntil(3.0).ok());
+  ParticleSet p;
+  ASSERT_TRUE(sim->solver().ReadParticles(&p).ok());
+  double hot_y = 0.0;
+  int hot = 0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    if (p.heat[i] < 0.99f) continue;
+    hot_y += static_cast<double>(p.y[i]);
+    ++hot;
+  }
+  ASSERT_GT(hot, 100);
+  EXPECT_GT(hot_y / hot, 0.5);
+  // The smoke reaches the ceiling first: the top rows hold far more than those over the floor.
+  ASSERT_TRUE(sim->RunUntil(8.0).ok());
+  const std::vector<double> early = Profile(*sim);
+  const size_t n = early.size();
+  EXPECT_GT(mean(early, n - 3, n), 2.0 * mean(early, 0, 3));
+  // Then it fills the room down to the floor: at 60 s every cell layer off the walls holds
+  // smoke. (Not a
+  // uniform cloud: with walls read as full and equal sample weights the formula packs the
+  // second cell layer under the ceiling and grows alternating rows, docs/model.md; the
+  // physical preset exists for that.)
+  ASSERT_TRUE(sim->RunUntil(60.0).ok());
+  const std::vector<double> late = Profile(*sim);
+  const double room = mean(late, 0, n);
+  ASSERT_GT(room, 5.0);
+  // (The rows against the floor and the ceiling stay thin: a full wall repels like dense smoke.)
+  for (size_t j = 1; j + 1 < n; ++j) EXPECT_GT(late[j], 0.1 * room) << "cell layer " << j;
+}
+
 TEST_P(SimulationTest, TimedEventsIgniteExtinguishAndOpen) {
   smoke::v1::Scenario s = SmallFireScenario(GetParam());
   s.mutable_fires(0)->set_ignited(false);

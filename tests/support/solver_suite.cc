@@ -214,6 +214,69 @@ TEST_P(SolverSuite, VentFlowMovesEachParticleByItsCellsVelocityOnAllThreeAxes) {
   }
 }
 
+TEST_P(SolverSuite, CompressionFlowSetBetweenStepsMovesTheNextStepByVDt) {
+  // Two solvers on two maps with the compression flow enabled step the same particles once with
+  // no flow; then one map gets a flow (no cell changes type, so only flow_version() moves) and
+  // both step again: each particle's second move differs by its cell's v dt on all three axes.
+  const smoke::v1::Room room = MakeRoom(2.0, 2.0, 2.0, 0.1);
+  CellMap without = Build(room);
+  CellMap with = Build(room);
+  for (CellMap* map : {&without, &with}) map->EnableCompressionFlow();
+  ModelParams params;
+  params.turbulent_diffusivity_m2_per_s = 0.0;  // no kick, so the two runs see the same moves
+  ParticleSet p;
+  Fill(without, 5, 15, 5, 15, 5, 15, 2, 0.5f, &p);
+  std::unique_ptr<Solver> a = Make(without, params);
+  std::unique_ptr<Solver> b = Make(with, params);
+  ASSERT_NE(a, nullptr);
+  ASSERT_NE(b, nullptr);
+  for (Solver* solver : {a.get(), b.get()}) {
+    ASSERT_TRUE(solver->SetParticles(p).ok());
+    ASSERT_TRUE(solver->Step({}).ok());
+  }
+  std::vector<float> flow(3 * static_cast<size_t>(with.padded_cells()), 0.0f);
+  for (int64_t c = 0; c < with.padded_cells(); ++c) {
+    if (with.Type(c) != CellType::kFree) continue;
+    const CellCoord at = with.CoordOf(c);
+    flow[3 * static_cast<size_t>(c)] = 0.02f * static_cast<float>(at.i % 3);
+    flow[3 * static_cast<size_t>(c) + 1] = -0.03f;
+    flow[3 * static_cast<size_t>(c) + 2] = 0.01f * static_cast<float>(at.k % 2);
+  }
+  const uint64_t version = with.version();
+  with.SetCompressionFlow(flow);
+  ASSERT_EQ(with.version(), version);
+  ParticleSet before;
+  ASSERT_TRUE(b->ReadParticles(&before).ok());
+  std::map<uint32_t, std::array<float, 3>> expected_shift;
+  const auto dt = static_cast<float>(params.dt_s);
+  for (size_t i = 0; i < before.size(); ++i) {
+    const float* v = with.OutflowVelocity(with.IndexOf(before.x[i], before.y[i], before.z[i]));
+    expected_shift[before.id[i]] = {v[0] * dt, v[1] * dt, v[2] * dt};
+  }
+  ParticleSet after_a, after_b;
+  ASSERT_TRUE(a->Step({}).ok());
+  ASSERT_TRUE(b->Step({}).ok());
+  ASSERT_TRUE(a->ReadParticles(&after_a).ok());
+  ASSERT_TRUE(b->ReadParticles(&after_b).ok());
+  ASSERT_EQ(after_a.size(), after_b.size());
+  std::map<uint32_t, std::array<float, 3>> moved_a;
+  for (size_t i = 0; i < after_a.size(); ++i) {
+    moved_a[after_a.id[i]] = {after_a.x[i], after_a.y[i], after_a.z[i]};
+  }
+  int checked = 0;
+  for (size_t i = 0; i < after_b.size(); ++i) {
+    const std::array<float, 3>& other = moved_a.at(after_b.id[i]);
+    const std::array<float, 3>& shift = expected_shift.at(after_b.id[i]);
+    const float got[3] = {after_b.x[i], after_b.y[i], after_b.z[i]};
+    for (int axis = 0; axis < 3; ++axis) {
+      ASSERT_NEAR(got[axis] - other[axis], shift[axis], 1e-5f)
+          << "particle " << after_b.id[i] << " axis " << axis;
+    }
+    ++checked;
+  }
+  EXPECT_GT(checked, 1000);
+}
+
 TEST_P(SolverSuite, RelativeBuoyancyWeighsTheHeatAgainstTheWarmthOfEachSampledCell) {
   // A thin hot layer (2 particles per cell at heat 1, warmth 2 / rho0 = 0.5) over clear air, and
   // one particle in its bottom row. Its samples upward read the layer, downward clear air, so
