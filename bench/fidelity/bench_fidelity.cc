@@ -472,8 +472,11 @@ void PrintSummary(const std::vector<CaseOutcome>& outcomes) {
                                           "%.1f"),
                                       s.pass ? " " : "*");
     }
-    std::cout << absl::StreamFormat(" %8s %8s\n", Fmt(o.convergence_pct[0], "%.1f"),
-                                    Fmt(o.convergence_pct[1], "%.1f"));
+    const auto conv = [](double pct) {
+      return std::isnan(pct) ? std::string("-") : absl::StrFormat("%.1f", pct);
+    };
+    std::cout << absl::StreamFormat(" %8s %8s\n", conv(o.convergence_pct[0]),
+                                    conv(o.convergence_pct[1]));
   }
   std::cout << "  (* = fails its target; errors in %, speed in simulated s per wall s)\n";
   for (const char* split : {"train", "test"}) {
