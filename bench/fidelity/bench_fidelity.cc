@@ -127,7 +127,7 @@ std::vector<Score> Scores(const FidelityResult& r) {
                     r.layer_rmse_m / h, "<= 10 % of H", r.layer_rmse_m <= 0.1 * h});
   for (int i = 0; i < 2; ++i) {
     const double err = TimeError(r.ours_vis10_s[i], r.fds_vis10_s[i]);
-    scores.push_back({absl::StrCat("time vis. at 1.8 m < 10 m for 10 s, loc", i + 1, " (s)"),
+    scores.push_back({absl::StrCat("time vis. at 1.8 m < 10 m for 10 s at loc", i + 1, " (s)"),
                       r.ours_vis10_s[i], r.fds_vis10_s[i], err, "within 15 %", err <= 0.15});
   }
   const double soot_err =
@@ -135,7 +135,7 @@ std::vector<Score> Scores(const FidelityResult& r) {
   scores.push_back({"soot at 1.8 m at the end (kg/m3)", r.ours_end_soot_kg_m3,
                     r.fds_end_soot_kg_m3, soot_err, "within 25 %", soot_err <= 0.25});
   const double rise_err = std::abs(r.ours_rise_k - r.fds_rise_k) / r.fds_rise_k;
-  scores.push_back({"upper layer rise, mean from 30 s (K)", r.ours_rise_k, r.fds_rise_k, rise_err,
+  scores.push_back({"upper layer rise: mean from 30 s (K)", r.ours_rise_k, r.fds_rise_k, rise_err,
                     "within 20 %", rise_err <= 0.20});
   // The targets: >= 100x real time up to 100 m3, >= 20x up to 1000 m3.
   const double target = r.room_volume_m3 <= 100.0 ? 100.0 : 20.0;
@@ -423,6 +423,11 @@ absl::StatusOr<CaseOutcome> RunCase(const MatrixCase& c, const smoke::v1::SimSet
       if (cells > static_cast<double>(absl::GetFlag(FLAGS_max_cells))) continue;
       std::cerr << "bench_fidelity: " << c.name << ": convergence run at " << cell << " m...\n";
       absl::StatusOr<FidelityResult> other = RunAtCellSize(*scenario, cell, *fds, options);
+      if (absl::IsInvalidArgument(other.status())) {  // the geometry does not fit that grid
+        std::cout << absl::StreamFormat("  convergence: no run at %.3g m: %s\n", cell,
+                                        other.status().message());
+        continue;
+      }
       if (!other.ok()) return other.status();
       outcome.convergence_pct[f] = 100.0 * CurveRmse(r, *other) / r.room_height_m;
       std::cout << absl::StreamFormat(

@@ -244,6 +244,8 @@ absl::Status Room::FillStatusLocked(smoke::v1::RoomStatus* out) const {
   out->set_subscribers(static_cast<uint32_t>(hub_.subscribers()));
   out->set_frames_sent(frames_sent_.load(std::memory_order_relaxed));
   out->set_frames_dropped(frames_dropped_.load(std::memory_order_relaxed));
+  out->set_target_particles_per_cell(sim_->target_particles_per_cell());
+  out->set_particle_budget_short(sim_->particle_budget_short());
   return absl::OkStatus();
 }
 

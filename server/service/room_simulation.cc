@@ -195,6 +195,10 @@ int RoomSimulation::ny() const { return sim_->cells().ny(); }
 int RoomSimulation::nz() const { return sim_->cells().nz(); }
 double RoomSimulation::cell_size_m() const { return sim_->cells().cell_size_m(); }
 int64_t RoomSimulation::particle_budget() const { return sim_->params().particle_budget; }
+double RoomSimulation::target_particles_per_cell() const {
+  return sim_->params().target_particles_per_cell;
+}
+bool RoomSimulation::particle_budget_short() const { return sim_->budget_short(); }
 absl::string_view RoomSimulation::backend_name() const { return sim_->solver().name(); }
 
 codec::AxisBox RoomSimulation::bounds() const {

@@ -90,6 +90,10 @@ class RoomSimulation {
   int nz() const;
   double cell_size_m() const;
   int64_t particle_budget() const;
+  // rho0 in force (lowered where a room full of smoke would not fit the budget) and whether
+  // even rho0 = 1 does not fit (sim::Simulation::rho0_lowered, budget_short); fixed at creation.
+  double target_particles_per_cell() const;
+  bool particle_budget_short() const;
   absl::string_view backend_name() const;
   const smoke::v1::Scenario& scenario() const { return scenario_; }
   // The room interior, the particle codec's quantisation bounds.

@@ -168,6 +168,18 @@ absl::Status SimRunner::Run(std::ostream& table, std::ostream& progress) {
       "smoke-sim: %s, backend %s, %dx%dx%d cells of %.3f m, %.1f s simulated, %d samples\n",
       options_.scenario_path, sim_->solver().name(), sim_->cells().nx(), sim_->cells().ny(),
       sim_->cells().nz(), sim_->cells().cell_size_m(), end_s, sample_steps.size());
+  if (sim_->budget_short()) {
+    progress << absl::StreamFormat(
+        "smoke-sim: warning: the particle budget (%d) is below the room's free cells: even at "
+        "rho0 = 1 the room cannot fill, and emission will be refused before it does\n",
+        sim_->params().particle_budget);
+  } else if (sim_->rho0_lowered()) {
+    progress << absl::StreamFormat(
+        "smoke-sim: rho0 lowered from %g to %.3g particles per cell so that the room full of smoke "
+        "fits the particle budget (%d); each particle stands for more gas\n",
+        sim_->scenario_rho0(), sim_->params().target_particles_per_cell,
+        sim_->params().particle_budget);
+  }
 
   const Clock::time_point start = Clock::now();
   double stepping_s = 0.0;

@@ -1,0 +1,96 @@
+#!/usr/bin/env python3
+"""Turns bench_fidelity's --csv output into the README's results table (Markdown).
+
+  python3 scripts/fidelity_table.py out/fidelity/matrix.csv            # print the table
+  python3 scripts/fidelity_table.py out/fidelity/matrix.csv --update README.md
+
+--update replaces the text between the lines '<!-- fidelity-table:begin -->' and
+'<!-- fidelity-table:end -->' of the file, so the README's figures always come from a run.
+"""
+import argparse
+import csv
+import sys
+
+# bench_fidelity's metrics, in the order of its scores, with the README's column names.
+COLUMNS = [
+    ("layer height RMSE", "layer RMSE (% H)"),
+    ("at loc1", "vis. < 10 m, loc1"),
+    ("at loc2", "vis. < 10 m, loc2"),
+    ("soot at 1.8 m", "soot at 1.8 m, end"),
+    ("upper layer rise", "upper-layer rise"),
+    ("speed", "speed (x real time)"),
+]
+
+
+def cell(row):
+    """One score as the table shows it: the error in % (the speed as is), and a mark if failed."""
+    metric = row["metric"]
+    error = float(row["error"])
+    if metric.startswith("speed"):
+        text = "%.0f" % error
+    else:
+        text = "%.0f %%" % (100.0 * error) if not metric.startswith("layer") else "%.1f" % (100.0 * error)
+    return text if row["pass"] == "1" else "**%s** ✗" % text
+
+
+def table(rows):
+    cases = []
+    by_case = {}
+    for row in rows:
+        key = (row["case"], row["split"])
+        if key not in by_case:
+            cases.append(key)
+            by_case[key] = {}
+        for prefix, _ in COLUMNS:
+            if prefix in row["metric"]:
+                by_case[key][prefix] = row
+    lines = ["| case | split | " + " | ".join(name for _, name in COLUMNS) + " |",
+             "|---|---|" + "---:|" * len(COLUMNS)]
+    for name, split in sorted(cases, key=lambda c: (c[1] != "train", c[0])):
+        scores = by_case[(name, split)]
+        lines.append("| %s | %s | %s |" % (name, split, " | ".join(
+            cell(scores[p]) if p in scores else "-" for p, _ in COLUMNS)))
+    for split in ("train", "test"):
+        chosen = [r for r in rows if r["split"] == split and not r["metric"].startswith("speed")]
+        passed = sum(r["pass"] == "1" for r in chosen)
+        n_cases = len({r["case"] for r in chosen})
+        lines.append("")
+        lines.append("%s: %d cases, %d of %d accuracy scores pass." % (split, n_cases, passed, len(chosen)))
+    seeds = {r["seeds"] for r in rows}
+    lines.append("")
+    lines.append("Errors against FDS as each target states it (layer RMSE in %% of the room "
+                 "height, target 10; visibility times 15 %%; soot 25 %%; rise 20 %%); speed on one "
+                 "thread (target 100x up to 100 m3, 20x up to 1000 m3); medians over %s seeds; "
+                 "✗ fails." % "/".join(sorted(seeds)))
+    return "\n".join(lines)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("csv", help="bench_fidelity --csv output")
+    parser.add_argument("--update", metavar="FILE", help="replace the table between the markers")
+    args = parser.parse_args()
+    try:
+        with open(args.csv, newline="") as f:
+            rows = list(csv.DictReader(f))
+    except OSError as e:
+        sys.exit("fidelity_table: %s" % e)
+    if not rows:
+        sys.exit("fidelity_table: %s: no scores" % args.csv)
+    text = table(rows)
+    if not args.update:
+        print(text)
+        return
+    begin, end = "<!-- fidelity-table:begin -->", "<!-- fidelity-table:end -->"
+    with open(args.update) as f:
+        doc = f.read()
+    if begin not in doc or end not in doc:
+        sys.exit("fidelity_table: %s has no %s ... %s markers" % (args.update, begin, end))
+    head, rest = doc.split(begin, 1)
+    _, tail = rest.split(end, 1)
+    with open(args.update, "w") as f:
+        f.write(head + begin + "\n" + text + "\n" + end + tail)
+
+
+if __name__ == "__main__":
+    main()
