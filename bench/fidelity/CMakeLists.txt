@@ -1,9 +1,9 @@
 # bench_fidelity: our model against the FDS reference cases (shared/reference/fds).
-add_library(smoke_fidelity STATIC fds_reference.cc fidelity_case.cc)
+add_library(smoke_fidelity STATIC fds_reference.cc fidelity_case.cc nfpa92_family.cc)
 target_include_directories(smoke_fidelity PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(smoke_fidelity
   PUBLIC smoke_proto absl::status absl::statusor
-  PRIVATE smoke_sim smoke_backends smoke_scenario absl::strings smoke_warnings)
+  PRIVATE smoke_sim smoke_backends smoke_scenario smoke_physics absl::strings smoke_warnings)
 
 add_executable(bench_fidelity bench_fidelity.cc)
 target_compile_definitions(bench_fidelity PRIVATE

@@ -40,6 +40,7 @@
 #include "google/protobuf/text_format.h"
 #include "bench/fidelity/fds_reference.h"
 #include "bench/fidelity/fidelity_case.h"
+#include "bench/fidelity/nfpa92_family.h"
 #include "server/report/line_chart.h"
 #include "server/scenario/scenario_loader.h"
 #include "server/tools/sim_runner.h"
@@ -58,6 +59,9 @@ ABSL_FLAG(double, cell_size_m, 0.0, "Overrides every case's cell size (m); 0: th
 ABSL_FLAG(bool, convergence, false,
           "Also run each case (first seed) at twice and half its cell size and report the layer "
           "curves' RMSE between the sizes (% of H).");
+ABSL_FLAG(bool, nfpa92, true,
+          "Also run the NFPA 92 filling correlations' analytic family (test split; layer height "
+          "only) when no --cases are named or they name nfpa92.");
 ABSL_FLAG(int64_t, max_cells, 400000,
           "--convergence skips a cell size whose grid has more cells than this.");
 ABSL_FLAG(std::string, backend, "cpu", "reference, cpu, gpu or auto.");
@@ -261,6 +265,7 @@ absl::StatusOr<std::vector<MatrixCase>> SelectCases(const std::vector<MatrixCase
   const std::string names = absl::GetFlag(FLAGS_cases);
   if (!names.empty()) {
     for (absl::string_view name : absl::StrSplit(names, ',')) {
+      if (absl::StartsWith(name, "nfpa92")) continue;  // the analytic family (RunNfpa92Case)
       const auto it = std::find_if(matrix.begin(), matrix.end(),
                                    [&](const MatrixCase& c) { return c.name == name; });
       if (it == matrix.end()) {
@@ -440,6 +445,45 @@ absl::StatusOr<CaseOutcome> RunCase(const MatrixCase& c, const smoke::v1::SimSet
   return outcome;
 }
 
+// One case of the NFPA 92 family over the seeds: the layer height against the correlation, up
+// to where it applies, and the speed.
+absl::StatusOr<CaseOutcome> RunNfpa92Case(const smoke::bench::Nfpa92Case& c,
+                                          const smoke::v1::SimSettings& overrides,
+                                          smoke::v1::Backend backend, int seeds) {
+  CaseOutcome outcome;
+  outcome.name = c.name;
+  outcome.split = "test";
+  smoke::v1::Scenario scenario = smoke::bench::Nfpa92Scenario(c);
+  scenario.mutable_settings()->MergeFrom(overrides);
+  scenario.mutable_settings()->set_backend(backend);
+  const FdsReference reference = smoke::bench::Nfpa92Reference(c, scenario);
+  smoke::bench::FidelityOptions options;
+  options.duration_s = smoke::bench::Nfpa92DurationS(c, scenario);
+  options.threads = absl::GetFlag(FLAGS_threads);
+  std::vector<std::vector<Score>> runs;
+  for (int k = 0; k < seeds; ++k) {
+    scenario.mutable_settings()->set_seed(1 + static_cast<uint64_t>(k));
+    std::cerr << "bench_fidelity: " << c.name << " (NFPA 92): " << options.duration_s << " s at "
+              << scenario.room().cell_size_m() << " m, seed " << k + 1 << " of " << seeds << "...\n";
+    absl::StatusOr<FidelityResult> r = smoke::bench::RunFidelityCase(scenario, reference, options);
+    if (!r.ok()) return absl::Status(r.status().code(), absl::StrCat(c.name, ": ", r.status().message()));
+    std::vector<Score> all = Scores(*r);
+    runs.push_back({all.front(), all.back()});  // the layer height and the speed
+    if (k == 0) {
+      std::cout << absl::StreamFormat(
+          "\n== %s [test, NFPA 92: H %.3g m, A/H^2 %.3g, %s] (%.0f s at %.3g m cells, %.2f s "
+          "wall)\n",
+          c.name, c.height_m, c.aspect,
+          c.alpha_kw_per_s2 > 0.0 ? absl::StrFormat("alpha %.4g kW/s2", c.alpha_kw_per_s2)
+                                  : absl::StrFormat("%.0f kW", c.hrr_kw),
+          options.duration_s, scenario.room().cell_size_m(), r->wall_s);
+      PrintTable(*r, reference);
+    }
+  }
+  outcome.scores = MedianScores(runs);
+  return outcome;
+}
+
 void PrintScores(const CaseOutcome& outcome, int seeds, std::vector<std::string>* csv_rows) {
   std::cout << absl::StreamFormat("  %-46s %-15s %-23s  %-14s %-13s\n", "score",
                                   seeds > 1 ? "ours (median)" : "ours", "range over seeds", "fds",
@@ -462,20 +506,28 @@ void PrintScores(const CaseOutcome& outcome, int seeds, std::vector<std::string>
 // One line per case, then the pass counts per split and metric.
 void PrintSummary(const std::vector<CaseOutcome>& outcomes) {
   std::cout << "\n== summary (medians over the seeds; error as the target states it)\n";
-  std::cout << absl::StreamFormat("  %-12s %-5s %9s %9s %9s %9s %9s %9s %8s %8s\n", "case", "split",
+  std::cout << absl::StreamFormat("  %-22s %-5s %9s %9s %9s %9s %9s %9s %8s %8s\n", "case", "split",
                                   "layer%H", "vis1_err", "vis2_err", "soot_err", "rise_err",
                                   "speed", "conv2h%", "convh/2%");
   for (const CaseOutcome& o : outcomes) {
     if (o.skipped != nullptr) {
-      std::cout << absl::StreamFormat("  %-12s %-5s skipped: %s\n", o.name, o.split, o.skipped);
+      std::cout << absl::StreamFormat("  %-22s %-5s skipped: %s\n", o.name, o.split, o.skipped);
       continue;
     }
-    std::cout << absl::StreamFormat("  %-12s %-5s", o.name, o.split);
-    for (const Score& s : o.scores) {
-      std::cout << absl::StreamFormat(" %8s%s",
-                                      Fmt(s.metric.rfind("speed", 0) == 0 ? s.error : 100.0 * s.error,
-                                          "%.1f"),
-                                      s.pass ? " " : "*");
+    std::cout << absl::StreamFormat("  %-22s %-5s", o.name, o.split);
+    for (const char* prefix : {"layer height", "time vis. at 1.8 m < 10 m for 10 s at loc1",
+                               "time vis. at 1.8 m < 10 m for 10 s at loc2", "soot at 1.8 m",
+                               "upper layer rise", "speed"}) {
+      const auto s = std::find_if(o.scores.begin(), o.scores.end(), [&](const Score& x) {
+        return absl::StartsWith(x.metric, prefix);
+      });
+      if (s == o.scores.end()) {
+        std::cout << absl::StreamFormat(" %8s ", "-");
+        continue;
+      }
+      const bool speed = absl::StartsWith(s->metric, "speed");
+      std::cout << absl::StreamFormat(" %8s%s", Fmt(speed ? s->error : 100.0 * s->error, "%.1f"),
+                                      s->pass ? " " : "*");
     }
     const auto conv = [](double pct) {
       return std::isnan(pct) ? std::string("-") : absl::StrFormat("%.1f", pct);
@@ -544,6 +596,19 @@ int main(int argc, char** argv) {
     }
     if (outcome->skipped == nullptr) PrintScores(*outcome, seeds, &csv_rows);
     outcomes.push_back(*std::move(outcome));
+  }
+  const std::string names = absl::GetFlag(FLAGS_cases);
+  if (absl::GetFlag(FLAGS_nfpa92) && absl::GetFlag(FLAGS_split) != "train" &&
+      (names.empty() || absl::StrContains(names, "nfpa92"))) {
+    for (const smoke::bench::Nfpa92Case& c : smoke::bench::Nfpa92Family()) {
+      absl::StatusOr<CaseOutcome> outcome = RunNfpa92Case(c, overrides, *backend, seeds);
+      if (!outcome.ok()) {
+        std::cerr << "bench_fidelity: " << outcome.status().message() << "\n";
+        return 1;
+      }
+      PrintScores(*outcome, seeds, &csv_rows);
+      outcomes.push_back(*std::move(outcome));
+    }
   }
   PrintSummary(outcomes);
   if (const std::string path = absl::GetFlag(FLAGS_csv); !path.empty()) {

@@ -4,6 +4,7 @@
 add_library(smoke_physics STATIC
   fire_spec.cc
   hrr_curve.cc
+  nfpa92_filling.cc
   plume.cc
   smoke_source.cc
   tenability.cc
