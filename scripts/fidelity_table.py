@@ -18,6 +18,7 @@ COLUMNS = [
     ("at loc2", "vis. < 10 m, loc2"),
     ("soot at 1.8 m", "soot at 1.8 m, end"),
     ("upper layer rise", "upper-layer rise"),
+    ("temperature inversion", "inversion (cells)"),
     ("speed", "speed (x real time)"),
 ]
 
@@ -26,7 +27,7 @@ def cell(row):
     """One score as the table shows it: the error in % (the speed as is), and a mark if failed."""
     metric = row["metric"]
     error = float(row["error"])
-    if metric.startswith("speed"):
+    if metric.startswith("speed") or metric.startswith("temperature inversion"):
         text = "%.0f" % error
     else:
         text = "%.0f %%" % (100.0 * error) if not metric.startswith("layer") else "%.1f" % (100.0 * error)
@@ -51,17 +52,19 @@ def table(rows):
         lines.append("| %s | %s | %s |" % (name, split, " | ".join(
             cell(scores[p]) if p in scores else "-" for p, _ in COLUMNS)))
     for split in ("train", "test"):
-        chosen = [r for r in rows if r["split"] == split and not r["metric"].startswith("speed")]
+        chosen = [r for r in rows if r["split"] == split and not r["metric"].startswith("speed")
+                  and not r["metric"].startswith("temperature inversion")]
         passed = sum(r["pass"] == "1" for r in chosen)
         n_cases = len({r["case"] for r in chosen})
         lines.append("")
         lines.append("%s: %d cases, %d of %d accuracy scores pass." % (split, n_cases, passed, len(chosen)))
     seeds = {r["seeds"] for r in rows}
     lines.append("")
-    lines.append("Errors against FDS as each target states it (layer RMSE in %% of the room "
-                 "height, target 10; visibility times 15 %%; soot 25 %%; rise 20 %%); speed on one "
-                 "thread (target 100x up to 100 m3, 20x up to 1000 m3); medians over %s seeds; "
-                 "✗ fails." % "/".join(sorted(seeds)))
+    lines.append("Errors against FDS (nfpa92-*: the NFPA 92 correlation) as each target states "
+                 "it (layer RMSE in %% of the room height, target 10; visibility times 15 %%; soot "
+                 "25 %%; rise 20 %%); the deepest temperature inversion in the layer from 30 s on, "
+                 "in cell layers (target 1); speed on one thread (target 100x up to 100 m3, 20x up "
+                 "to 1000 m3); medians over %s seeds; ✗ fails." % "/".join(sorted(seeds)))
     return "\n".join(lines)
 
 

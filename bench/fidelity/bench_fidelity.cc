@@ -141,6 +141,9 @@ std::vector<Score> Scores(const FidelityResult& r) {
   const double rise_err = std::abs(r.ours_rise_k - r.fds_rise_k) / r.fds_rise_k;
   scores.push_back({"upper layer rise: mean from 30 s (K)", r.ours_rise_k, r.fds_rise_k, rise_err,
                     "within 20 %", rise_err <= 0.20});
+  scores.push_back({"temperature inversion in the layer (cells)",
+                    static_cast<double>(r.inversion_cells), 0.0,
+                    static_cast<double>(r.inversion_cells), "<= 1 cell", r.inversion_cells <= 1});
   // The targets: >= 100x real time up to 100 m3, >= 20x up to 1000 m3.
   const double target = r.room_volume_m3 <= 100.0 ? 100.0 : 20.0;
   scores.push_back({"speed (simulated s per wall s)", r.speed, 0.0, r.speed,
@@ -506,9 +509,9 @@ void PrintScores(const CaseOutcome& outcome, int seeds, std::vector<std::string>
 // One line per case, then the pass counts per split and metric.
 void PrintSummary(const std::vector<CaseOutcome>& outcomes) {
   std::cout << "\n== summary (medians over the seeds; error as the target states it)\n";
-  std::cout << absl::StreamFormat("  %-22s %-5s %9s %9s %9s %9s %9s %9s %8s %8s\n", "case", "split",
-                                  "layer%H", "vis1_err", "vis2_err", "soot_err", "rise_err",
-                                  "speed", "conv2h%", "convh/2%");
+  std::cout << absl::StreamFormat("  %-22s %-5s %9s %9s %9s %9s %9s %9s %9s %8s %8s\n", "case",
+                                  "split", "layer%H", "vis1_err", "vis2_err", "soot_err",
+                                  "rise_err", "invert", "speed", "conv2h%", "convh/2%");
   for (const CaseOutcome& o : outcomes) {
     if (o.skipped != nullptr) {
       std::cout << absl::StreamFormat("  %-22s %-5s skipped: %s\n", o.name, o.split, o.skipped);
@@ -517,7 +520,7 @@ void PrintSummary(const std::vector<CaseOutcome>& outcomes) {
     std::cout << absl::StreamFormat("  %-22s %-5s", o.name, o.split);
     for (const char* prefix : {"layer height", "time vis. at 1.8 m < 10 m for 10 s at loc1",
                                "time vis. at 1.8 m < 10 m for 10 s at loc2", "soot at 1.8 m",
-                               "upper layer rise", "speed"}) {
+                               "upper layer rise", "temperature inversion", "speed"}) {
       const auto s = std::find_if(o.scores.begin(), o.scores.end(), [&](const Score& x) {
         return absl::StartsWith(x.metric, prefix);
       });
@@ -525,7 +528,8 @@ void PrintSummary(const std::vector<CaseOutcome>& outcomes) {
         std::cout << absl::StreamFormat(" %8s ", "-");
         continue;
       }
-      const bool speed = absl::StartsWith(s->metric, "speed");
+      const bool speed = absl::StartsWith(s->metric, "speed") ||
+                         absl::StartsWith(s->metric, "temperature inversion");
       std::cout << absl::StreamFormat(" %8s%s", Fmt(speed ? s->error : 100.0 * s->error, "%.1f"),
                                       s->pass ? " " : "*");
     }
@@ -535,7 +539,8 @@ void PrintSummary(const std::vector<CaseOutcome>& outcomes) {
     std::cout << absl::StreamFormat(" %8s %8s\n", conv(o.convergence_pct[0]),
                                     conv(o.convergence_pct[1]));
   }
-  std::cout << "  (* = fails its target; errors in %, speed in simulated s per wall s)\n";
+  std::cout << "  (* = fails its target; errors in %, inversion in cells, speed in simulated s "
+               "per wall s)\n";
   for (const char* split : {"train", "test"}) {
     int cases = 0, passed = 0, total = 0;
     for (const CaseOutcome& o : outcomes) {

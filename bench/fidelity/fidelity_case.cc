@@ -23,6 +23,21 @@ double VisibilityTime(const std::vector<FidelitySample>& samples, int probe) {
   return s.FirstBelowFor(kVisibilityLimitM, kVisibilityHoldS);
 }
 
+// The deepest temperature inversion in the layer (cell layers above `interface_m`): the largest
+// m such that a cell layer is more than kInversionK warmer than the one m layers above it.
+int InversionCells(const std::vector<sim::ProfileLayer>& profile, double interface_m) {
+  int deepest = 0;
+  for (size_t j = 0; j < profile.size(); ++j) {
+    if (profile[j].y_m < interface_m) continue;
+    for (size_t k = j + 1; k < profile.size(); ++k) {
+      if (profile[j].temperature_c > profile[k].temperature_c + kInversionK) {
+        deepest = std::max(deepest, static_cast<int>(k - j));
+      }
+    }
+  }
+  return deepest;
+}
+
 int64_t FreeCells(const sim::CellMap& cells) {
   int64_t free = 0;
   for (uint32_t n : cells.FreeCellsPerLayer()) free += n;
@@ -83,6 +98,7 @@ absl::StatusOr<FidelityResult> RunFidelityCase(const smoke::v1::Scenario& scenar
     }
     s.soot_in_room_kg = seen->soot.in_room_kg;
     s.particles = seen->counters.alive;
+    s.inversion_cells = InversionCells(seen->profile, seen->layer_height_m);
     result.samples.push_back(s);
     if (t + 0.5 * options.sample_every_s > options.duration_s) break;
   }
@@ -115,6 +131,13 @@ absl::StatusOr<FidelityResult> RunFidelityCase(const smoke::v1::Scenario& scenar
     ++rise_n;
   }
   result.ours_rise_k = rise_n > 0 ? ours_rise / rise_n : 0.0;
+  int deeper = 0;
+  for (const FidelitySample& s : result.samples) {
+    if (s.t_s < kTemperatureFromS) continue;
+    result.inversion_cells = std::max(result.inversion_cells, s.inversion_cells);
+    deeper += s.inversion_cells > 1 ? 1 : 0;
+  }
+  result.inversion_share = rise_n > 0 ? static_cast<double>(deeper) / rise_n : 0.0;
   result.fds_rise_k = rise_n > 0 ? fds_rise / rise_n : 0.0;
   const FidelitySample& last = result.samples.back();
   result.ours_end_soot_kg_m3 = 0.5 * (last.soot_head_kg_m3[0] + last.soot_head_kg_m3[1]);

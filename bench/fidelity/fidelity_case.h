@@ -16,6 +16,9 @@
 //   * upper-layer temperature rise: the mean over t >= 30 s of the upper temperature less
 //     ambient (ours: RoomObserver's two-zone upper temperature; FDS: UPPER TEMPERATURE, mean of
 //     its columns) [within 20 %];
+//   * temperature inversion: the deepest inversion in the layer (above the soot-50 % interface)
+//     from kTemperatureFromS on, in cell layers: the largest m such that some cell layer is
+//     more than kInversionK warmer than the one m layers above it [<= 1 cell];
 //   * speed: simulated seconds per wall second of stepping and observing [>= 100 up to 100 m3,
 //     >= 20 up to 1000 m3], with cell-steps and particle-steps per wall second.
 #ifndef SMOKE_BENCH_FIDELITY_FIDELITY_CASE_H_
@@ -35,6 +38,7 @@ inline constexpr double kVisibilityHoldS = 10.0;
 // The upper-temperature rise is averaged from this time on (before it there is hardly a layer).
 inline constexpr double kTemperatureFromS = 30.0;
 inline constexpr double kAmbientC = 20.0;
+inline constexpr double kInversionK = 1.0;
 
 struct FidelityOptions {
   double duration_s = 180.0;
@@ -51,6 +55,7 @@ struct FidelitySample {
   double soot_head_kg_m3[2] = {0.0, 0.0};
   double soot_in_room_kg = 0.0;
   int64_t particles = 0;
+  int inversion_cells = 0;  // the deepest inversion in the layer at this instant
 };
 
 struct FidelityResult {
@@ -63,6 +68,8 @@ struct FidelityResult {
   double ours_end_soot_kg_m3 = 0.0;
   double fds_end_soot_kg_m3 = 0.0;
   double ours_rise_k = 0.0;  // mean upper-layer temperature rise, t >= kTemperatureFromS
+  int inversion_cells = 0;   // the deepest inversion in the layer, t >= kTemperatureFromS
+  double inversion_share = 0.0;  // of those samples, the share with one deeper than a cell
   double fds_rise_k = 0.0;
   double room_volume_m3 = 0.0;
   double wall_s = 0.0;

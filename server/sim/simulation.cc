@@ -204,10 +204,6 @@ double Simulation::DriveFires() {
   const double t_mid = time_s() + 0.5 * params_.dt_s;
   const double h = cells_->cell_size_m();
   const double particles_per_m3 = params_.target_particles_per_cell / (h * h * h);
-  // The plume rises through the layer it feeds (it is hotter than the layer) and spreads under
-  // the ceiling, so its smoke joins the layer between the interface and the ceiling (PlumeBirths).
-  const double ceiling_m = h * cells_->ny();
-  const double layer_bottom_m = std::floor(std::min(interface_m_, ceiling_m - h) / h) * h;
   double convective_kw = 0.0;
   for (FireState& fire : fires_) {
     if (!fire.spec.has_value()) continue;
@@ -234,7 +230,7 @@ double Simulation::DriveFires() {
       p.temperature_rise_k = vent.temperature_rise_k;
     }
     fire.rate_per_s = fire.production.volume_flow_m3_per_s * particles_per_m3;
-    emitter_->SetSource(f, fire.rate_per_s, fire.hrr_kw > 0.0, PlumeBirths(fire, layer_bottom_m));
+    emitter_->SetSource(f, fire.rate_per_s, fire.hrr_kw > 0.0, PlumeBirths(fire));
     soot_kg += fire.production.soot_kg_per_s * params_.dt_s;
   }
   SetCeilingJets();
@@ -280,18 +276,21 @@ bool Simulation::PlumeReachesCeiling(const FireState& fire) const {
   return true;
 }
 
-BirthSpread Simulation::PlumeBirths(const FireState& fire, double layer_bottom_m) const {
+BirthSpread Simulation::PlumeBirths(const FireState& fire) const {
   const double h = cells_->cell_size_m();
   const double ceiling_m = h * cells_->ny();
   const double burner_cell_m = std::floor(fire.base_y_m / h) * h;
-  const double bottom_m = std::max(burner_cell_m, layer_bottom_m);
+  const double bottom_m = std::max(burner_cell_m, ceiling_m - h);
   // Under an obstacle (a table over a fire) the smoke is born on the burner and finds its own
   // way round; so it is in the paper's model.
   if (!fire.plume_reaches_ceiling || !params_.fire_flows) return {};
   BirthSpread spread;
-  // Births over the layer: from the interface's cell layer to the lower half of the top one
-  // (only the top layer before any layer has formed). Born below it, hot particles had to climb
-  // through the layer and packed it from below; born on the burner, smoke pooled round the fire.
+  // Births in the top cell layer (its lower half): the plume rises through the layer it feeds
+  // (it is hotter than the layer) and spreads under the ceiling, and the gas it delivers there
+  // displaces the layer downwards, which the compression flow carries out at once. (Before the
+  // compression flow the births were spread from the interface up, since born at the top they
+  // packed the ceiling rows; spread so, the hottest gas sat at the bottom of the layer.) Born on
+  // the burner, smoke pooled round the fire.
   spread.column_base_m = bottom_m - burner_cell_m;
   spread.column_m = std::max(0.0, ceiling_m - h - bottom_m);
   // The column below the interface holds the smoke in transit, which the plume carries up at

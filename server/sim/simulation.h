@@ -189,10 +189,9 @@ class Simulation {
   absl::StatusOr<FireState*> FindPhysical(absl::string_view fire, absl::string_view control);
   // Sets every physical fire's emission for the step that starts now; returns the soot made.
   double DriveFires();
-  // Where a plume-driven fire's births go (Emitter::SetSource): the layer from the interface's
-  // cell layer up to the ceiling, and the plume's share in the column below it; on the burner
-  // when a solid cell stands over it.
-  BirthSpread PlumeBirths(const FireState& fire, double layer_bottom_m) const;
+  // Where a plume-driven fire's births go (Emitter::SetSource): the top cell layer, and the
+  // plume's share in the column below it; on the burner when a solid cell stands over it.
+  BirthSpread PlumeBirths(const FireState& fire) const;
   // The steady throughput of the layer through the open side-wall openings at the current
   // interface, heated by `convective_kw` (physics::LayerVentThroughput).
   physics::VentThroughput VentThroughput(double convective_kw) const;
