@@ -11,7 +11,7 @@
 //   * temperature rise of a cell = sum over its particles of (birth rise * warmth) / max(count,
 //     rho0): a particle carries its share of the plume's heat, and a cell with fewer than rho0
 //     particles is partly clear ambient air. The model's heat h drives buoyancy *relative to the
-//     surroundings*, which fades as a particle mixes into the layer (heat_decay_s, ~20 s); the
+//     surroundings*, which fades as a particle mixes into the layer (heat_decay_s, 400 s); the
 //     layer's own temperature fades only as it loses heat to the walls, with the time constant
 //     of a well-mixed gas volume behind its bounding surface,
 //       tau_wall = rho_a cp (V / A) / kWallHeatTransferWPerM2K   (V, A: the room's volume and
