@@ -163,7 +163,7 @@ void CellMap::SetNeutralPlane(size_t index, double neutral_plane_m) {
 }
 
 void CellMap::SetVentFlux(double flux_m3_per_s) {
-  if (outflow_.empty() || !has_side_wall_opening_) return;
+  if (!has_side_wall_opening_) return;  // (a room with one has outflow_ laid out)
   const double flux = flux_m3_per_s > 0.0 ? flux_m3_per_s : 0.0;  // NaN too
   if (flux == vent_flux_m3_per_s_ && (flux == 0.0 || !vent_potential_stale_)) return;
   vent_flux_m3_per_s_ = flux;

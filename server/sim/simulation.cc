@@ -291,9 +291,8 @@ BirthSpread Simulation::PlumeBirths(const FireState& fire) const {
   // compression flow the births were spread from the interface up, since born at the top they
   // packed the ceiling rows; spread so, the hottest gas sat at the bottom of the layer.) Born on
   // the burner, smoke pooled round the fire.
-  spread.column_base_m = bottom_m - burner_cell_m;
-  spread.column_m = std::max(0.0, ceiling_m - h - bottom_m);
-  // The column below the interface holds the smoke in transit, which the plume carries up at
+  spread.column_base_m = bottom_m - burner_cell_m;  // column_m stays 0: the top cell layer only
+  // The column below it holds the smoke in transit, which the plume carries up at
   // its centreline velocity u0 (several m/s) while the model's particles rise at about the
   // speed scale: a particle born there stays u0 / u times longer than the gas it stands for,
   // so the column gets that much smaller a share of the births (0.16 for 100 kW under a 3 m
