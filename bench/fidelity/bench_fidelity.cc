@@ -372,14 +372,11 @@ absl::StatusOr<CaseOutcome> RunCase(const MatrixCase& c, const smoke::v1::SimSet
     outcome.skipped = "no scenario yet";
     return outcome;
   }
-  absl::StatusOr<FdsReference> fds = FdsReference::Load(c.reference_dir);
-  if (!fds.ok()) {
-    outcome.skipped = "reference not in the single-space layout";
-    std::cerr << "bench_fidelity: " << c.name << ": " << fds.status().message() << "\n";
-    return outcome;
-  }
   absl::StatusOr<smoke::v1::Scenario> scenario = smoke::scenario::LoadScenarioFile(c.scenario_path);
   if (!scenario.ok()) return scenario.status();
+  absl::StatusOr<FdsReference> fds =
+      FdsReference::Load(c.reference_dir, smoke::bench::ScoredDevices(*scenario));
+  if (!fds.ok()) return fds.status();
   scenario->mutable_settings()->MergeFrom(overrides);
   scenario->mutable_settings()->set_backend(backend);
   if (const double h = absl::GetFlag(FLAGS_cell_size_m); h > 0.0) {

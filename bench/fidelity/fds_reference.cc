@@ -1,10 +1,12 @@
 #include "bench/fidelity/fds_reference.h"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <utility>
 
+#include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
@@ -113,15 +115,87 @@ absl::StatusOr<Series> SeriesOf(const NumericCsv& csv, const std::string& path,
 
 }  // namespace
 
-absl::StatusOr<FdsReference> FdsReference::Load(const std::string& case_dir) {
+namespace {
+
+struct Want {
+  const char* file;
+  std::vector<std::string> columns;
+  Series* out;
+  bool optional = false;  // absent: the series stays empty
+};
+
+absl::Status ReadWants(const std::string& case_dir, const std::vector<Want>& wants) {
+  for (const Want& want : wants) {
+    const std::string path = absl::StrCat(case_dir, "/", want.file);
+    absl::StatusOr<NumericCsv> csv = NumericCsv::Read(path);
+    if (!csv.ok()) return csv.status();
+    if (want.optional && !csv->Column(want.columns.front()).ok()) continue;
+    absl::StatusOr<Series> s = SeriesOf(*csv, path, want.columns);
+    if (!s.ok()) return s.status();
+    *want.out = *std::move(s);
+  }
+  return absl::OkStatus();
+}
+
+// The spaces layout (see the header).
+absl::Status LoadSpaces(const std::string& case_dir, const std::vector<std::string>& devices,
+                        FdsReference* ref) {
+  if (devices.size() != 2) return absl::InvalidArgumentError("two devices are needed");
+  const std::string layer_path = case_dir + "/spaces_layer.csv";
+  absl::StatusOr<NumericCsv> layer = NumericCsv::Read(layer_path);
+  if (!layer.ok()) return layer.status();
+  constexpr absl::string_view kSoot50 = "_z_soot50_m";
+  for (const std::string& column : layer->columns) {
+    if (!absl::EndsWith(column, kSoot50)) continue;
+    SpaceSeries space;
+    space.name = column.substr(0, column.size() - kSoot50.size());
+    absl::StatusOr<Series> s = SeriesOf(*layer, layer_path, {column});
+    if (!s.ok()) return s.status();
+    space.soot50_m = *std::move(s);
+    ref->spaces.push_back(std::move(space));
+  }
+  if (ref->spaces.empty()) {
+    return absl::DataLossError(absl::StrCat(layer_path, ": no <space>_z_soot50_m column"));
+  }
+  ref->soot50_m = ref->spaces.front().soot50_m;
+  absl::StatusOr<NumericCsv> flows = NumericCsv::Read(case_dir + "/flows.csv");
+  if (!flows.ok()) return flows.status();
+  std::vector<std::string> soot_columns;
+  for (const std::string& column : flows->columns) {
+    if (absl::StartsWith(column, "sootmass_") && absl::EndsWith(column, "_kg")) {
+      soot_columns.push_back(column);
+    }
+  }
+  if (!soot_columns.empty()) {
+    absl::StatusOr<Series> s = SeriesOf(*flows, case_dir + "/flows.csv", soot_columns);
+    if (!s.ok()) return s.status();
+    ref->soot_in_room_kg = *std::move(s);
+    // SeriesOf averages; the room's soot is the sum.
+    for (double& v : ref->soot_in_room_kg.value) v *= static_cast<double>(soot_columns.size());
+  }
+  return ReadWants(
+      case_dir,
+      {{"spaces_layer.csv", {absl::StrCat("z_int_", devices[0], "_m")}, &ref->zint_locmean_m},
+       {"spaces_layer.csv", {absl::StrCat("T_upper_", devices[0], "_C")}, &ref->upper_c},
+       {"visibility.csv", {absl::StrCat("visibility_", devices[0], "_m")}, &ref->visibility_m[0]},
+       {"visibility.csv", {absl::StrCat("visibility_", devices[1], "_m")}, &ref->visibility_m[1]},
+       {"visibility.csv", {absl::StrCat("soot_head_", devices[0], "_kg_m3")},
+        &ref->soot_head_kg_m3[0]},
+       {"visibility.csv", {absl::StrCat("soot_head_", devices[1], "_kg_m3")},
+        &ref->soot_head_kg_m3[1]}});
+}
+
+}  // namespace
+
+absl::StatusOr<FdsReference> FdsReference::Load(const std::string& case_dir,
+                                                const std::vector<std::string>& devices) {
   FdsReference ref;
   ref.name = case_dir;
-  struct Want {
-    const char* file;
-    std::vector<std::string> columns;
-    Series* out;
-    bool optional = false;  // absent: the series stays empty
-  };
+  if (!std::filesystem::exists(case_dir + "/layer_height.csv") &&
+      std::filesystem::exists(case_dir + "/spaces_layer.csv")) {
+    if (absl::Status st = LoadSpaces(case_dir, devices, &ref); !st.ok()) return st;
+    return ref;
+  }
   const std::vector<Want> wants = {
       {"layer_height.csv", {"z_soot50_mean_profile_m"}, &ref.soot50_m},
       {"layer_height.csv", {"z_int_locmean_m"}, &ref.zint_locmean_m},
@@ -134,15 +208,7 @@ absl::StatusOr<FdsReference> FdsReference::Load(const std::string& case_dir) {
       {"visibility.csv", {"soot_head_loc2_kg_m3"}, &ref.soot_head_kg_m3[1]},
       {"room_totals.csv", {"soot_mass_in_room_kg"}, &ref.soot_in_room_kg},
   };
-  for (const Want& want : wants) {
-    const std::string path = absl::StrCat(case_dir, "/", want.file);
-    absl::StatusOr<NumericCsv> csv = NumericCsv::Read(path);
-    if (!csv.ok()) return csv.status();
-    if (want.optional && !csv->Column(want.columns.front()).ok()) continue;
-    absl::StatusOr<Series> s = SeriesOf(*csv, path, want.columns);
-    if (!s.ok()) return s.status();
-    *want.out = *std::move(s);
-  }
+  if (absl::Status st = ReadWants(case_dir, wants); !st.ok()) return st;
   return ref;
 }
 

@@ -30,17 +30,34 @@ struct Series {
   double FirstBelowFor(double threshold, double hold_s) const;
 };
 
+// One space of a building case (the spaces layout): its soot-50 % interface.
+struct SpaceSeries {
+  std::string name;  // the column prefix of spaces_layer.csv: <name>_z_soot50_m
+  Series soot50_m;
+};
+
+// Two layouts, as the case folders hold them. Single space: layer_height.csv,
+// layer_temperature.csv, visibility.csv, room_totals.csv, the devices loc1 and loc2. Spaces (a
+// building, when the folder has spaces_layer.csv and no layer_height.csv): spaces_layer.csv
+// gives each space's <space>_z_soot50_m, and for the first device z_int_<dev>_m and
+// T_upper_<dev>_C; visibility.csv gives visibility_<dev>_m and soot_head_<dev>_kg_m3 for the
+// two devices asked for; soot_in_room_kg is the sum of flows.csv's sootmass_*_kg.
 struct FdsReference {
   std::string name;
-  Series soot50_m;        // layer_height.csv z_soot50_mean_profile_m
-  Series zint_locmean_m;  // layer_height.csv z_int_locmean_m (FDS LAYER HEIGHT, mean of 3)
+  std::vector<SpaceSeries> spaces;  // the spaces layout only (else empty)
+  Series soot50_m;        // layer_height.csv z_soot50_mean_profile_m (spaces: the first's)
+  Series zint_locmean_m;  // layer_height.csv z_int_locmean_m (FDS LAYER HEIGHT, mean of 3;
+                          // spaces: at the first device)
   Series zint_mean_t_m;   // layer_height.csv z_int_of_mean_T_profile_m (empty where absent)
-  Series upper_c;         // layer_temperature.csv, mean of T_upper_loc1..3_C
+  Series upper_c;         // layer_temperature.csv, mean of T_upper_loc1..3_C (spaces: at the
+                          // first device)
   Series visibility_m[2];  // visibility.csv visibility_loc1_m, visibility_loc2_m
   Series soot_head_kg_m3[2];  // visibility.csv soot_head_loc1_kg_m3, soot_head_loc2_kg_m3
   Series soot_in_room_kg;  // room_totals.csv soot_mass_in_room_kg
 
-  static absl::StatusOr<FdsReference> Load(const std::string& case_dir);
+  // `devices`: the two visibility devices (single space: loc1 and loc2 whatever is asked).
+  static absl::StatusOr<FdsReference> Load(
+      const std::string& case_dir, const std::vector<std::string>& devices = {"loc1", "loc2"});
 };
 
 // A numeric CSV file: a header line of column names, then rows of numbers.

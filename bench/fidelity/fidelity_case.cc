@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <memory>
 
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
 #include "server/backends/backend_factory.h"
 #include "server/scenario/scenario_validator.h"
 #include "server/sim/room_observer.h"
@@ -38,26 +40,29 @@ int InversionCells(const std::vector<sim::ProfileLayer>& profile, double interfa
   return deepest;
 }
 
-int64_t FreeCells(const sim::CellMap& cells) {
-  int64_t free = 0;
-  for (uint32_t n : cells.FreeCellsPerLayer()) free += n;
-  return free;
-}
-
 }  // namespace
+
+std::vector<std::string> ScoredDevices(const smoke::v1::Scenario& scenario) {
+  std::vector<std::string> devices;
+  for (const smoke::v1::Probe& probe : scenario.probes()) {
+    if (devices.size() < 2 && absl::StartsWith(probe.name(), kProbePrefix)) {
+      devices.push_back(probe.name().substr(kProbePrefix.size()));
+    }
+  }
+  return devices;
+}
 
 absl::StatusOr<FidelityResult> RunFidelityCase(const smoke::v1::Scenario& scenario,
                                                const FdsReference& fds,
                                                const FidelityOptions& options) {
   if (absl::Status st = scenario::ValidateScenario(scenario); !st.ok()) return st;
   int probe_index[2] = {-1, -1};
-  for (int p = 0; p < scenario.probes_size(); ++p) {
-    if (scenario.probes(p).name() == "head_loc1") probe_index[0] = p;
-    if (scenario.probes(p).name() == "head_loc2") probe_index[1] = p;
+  for (int p = 0, found = 0; p < scenario.probes_size() && found < 2; ++p) {
+    if (absl::StartsWith(scenario.probes(p).name(), kProbePrefix)) probe_index[found++] = p;
   }
   if (probe_index[0] < 0 || probe_index[1] < 0) {
     return absl::FailedPreconditionError(
-        "the scenario needs probes named head_loc1 and head_loc2 (the FDS visibility devices)");
+        "the scenario needs two probes named head_<device> (the FDS visibility devices)");
   }
   sim::SolverOptions solver_options(options.threads);
   solver_options.factory = backends::AnySolverFactory();
@@ -65,6 +70,25 @@ absl::StatusOr<FidelityResult> RunFidelityCase(const smoke::v1::Scenario& scenar
       sim::Simulation::Create(scenario, solver_options);
   if (!sim.ok()) return sim.status();
   sim::RoomObserver observer(scenario.probes(), (*sim)->cells());
+  // A building: each FDS space against our space of that name; the temperatures are read in
+  // the space of the first scored probe.
+  const sim::CellMap& cells = (*sim)->cells();
+  std::vector<int> space_of_reference;
+  for (const SpaceSeries& space : fds.spaces) {
+    int found = -1;
+    for (size_t s = 0; s < cells.spaces().size(); ++s) {
+      if (cells.spaces()[s].name == space.name) found = static_cast<int>(s);
+    }
+    if (found < 0) {
+      return absl::FailedPreconditionError(absl::StrCat(
+          "the FDS case has a space \"", space.name, "\" that the scenario lacks"));
+    }
+    space_of_reference.push_back(found);
+  }
+  const smoke::v1::Vec3& first_probe = scenario.probes(probe_index[0]).position_m();
+  const int probe_space = std::max(0, cells.SpaceAt(static_cast<float>(first_probe.x()),
+                                                    static_cast<float>(first_probe.y()),
+                                                    static_cast<float>(first_probe.z())));
 
   FidelityResult result;
   result.backend = (*sim)->solver().name().data();
@@ -73,7 +97,7 @@ absl::StatusOr<FidelityResult> RunFidelityCase(const smoke::v1::Scenario& scenar
   const size_t z = static_cast<size_t>((*sim)->cells().nz());
   result.room_volume_m3 = result.room_height_m * static_cast<double>(x * z) *
                           std::pow(static_cast<double>((*sim)->cells().cell_size_m()), 2.0);
-  const int64_t free_cells = FreeCells((*sim)->cells());
+  const int64_t free_cells = cells.FreeCells();
   double particle_steps = 0.0;
   const auto start = std::chrono::steady_clock::now();
   for (double t = 0.0;; t += options.sample_every_s) {
@@ -88,9 +112,16 @@ absl::StatusOr<FidelityResult> RunFidelityCase(const smoke::v1::Scenario& scenar
     if (!seen.ok()) return seen.status();
     FidelitySample s;
     s.t_s = seen->time_s;
-    s.layer_m = seen->layer_height_m;
-    s.thermal_m = seen->layer_height_thermal_m;
-    s.upper_c = seen->upper_temperature_c;
+    const bool building = !fds.spaces.empty();
+    const sim::SpaceObservation* zone =
+        building ? &seen->spaces[static_cast<size_t>(probe_space)] : nullptr;
+    s.layer_m = building ? seen->spaces[static_cast<size_t>(space_of_reference[0])].layer_height_m
+                         : seen->layer_height_m;
+    s.thermal_m = building ? zone->layer_height_thermal_m : seen->layer_height_thermal_m;
+    s.upper_c = building ? zone->upper_temperature_c : seen->upper_temperature_c;
+    for (const int space : space_of_reference) {
+      s.space_layer_m.push_back(seen->spaces[static_cast<size_t>(space)].layer_height_m);
+    }
     for (int i = 0; i < 2; ++i) {
       const sim::ProbeObservation& probe = seen->probes[static_cast<size_t>(probe_index[i])];
       s.visibility_m[i] = probe.visibility_m;
@@ -98,7 +129,8 @@ absl::StatusOr<FidelityResult> RunFidelityCase(const smoke::v1::Scenario& scenar
     }
     s.soot_in_room_kg = seen->soot.in_room_kg;
     s.particles = seen->counters.alive;
-    s.inversion_cells = InversionCells(seen->profile, seen->layer_height_m);
+    s.inversion_cells = building ? InversionCells(zone->profile, zone->layer_height_m)
+                                 : InversionCells(seen->profile, seen->layer_height_m);
     result.samples.push_back(s);
     if (t + 0.5 * options.sample_every_s > options.duration_s) break;
   }
@@ -112,7 +144,14 @@ absl::StatusOr<FidelityResult> RunFidelityCase(const smoke::v1::Scenario& scenar
   int n = 0;
   for (const FidelitySample& s : result.samples) {
     if (s.t_s < 1.0) continue;
-    layer_sq += std::pow(s.layer_m - fds.soot50_m.At(s.t_s), 2.0);
+    if (fds.spaces.empty()) {
+      layer_sq += std::pow(s.layer_m - fds.soot50_m.At(s.t_s), 2.0);
+    } else {  // the RMS over the spaces
+      for (size_t k = 0; k < fds.spaces.size(); ++k) {
+        layer_sq += std::pow(s.space_layer_m[k] - fds.spaces[k].soot50_m.At(s.t_s), 2.0) /
+                    static_cast<double>(fds.spaces.size());
+      }
+    }
     thermal_sq += std::pow(s.thermal_m - fds.zint_locmean_m.At(s.t_s), 2.0);
     ++n;
   }

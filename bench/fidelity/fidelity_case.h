@@ -4,12 +4,17 @@
 //   absl::StatusOr<FidelityResult> r = RunFidelityCase(scenario, fds, {.duration_s = 180});
 //   r->layer_rmse_m ...
 //
-// The scenario's probes named head_loc1 and head_loc2 stand for the FDS visibility devices
-// (visibility.csv loc1, loc2); each is read as sim::RoomObserver reads probes.
+// The scenario's first two probes named head_<device> stand for the FDS visibility devices
+// (visibility.csv loc1, loc2 of a single space; <device> of a building); each is read as
+// sim::RoomObserver reads probes. In a building case (FdsReference::spaces) the layer score is
+// the RMS over the FDS spaces of our space of the same name against theirs, and the
+// temperatures (upper rise, inversion, thermal interface) are read in the space of the first
+// scored probe, against FDS at its device.
 //
 // Scores (the targets in brackets):
 //   * layer_rmse_m: RMSE of our layer_height_m against FDS z_soot50_mean_profile_m, over the
-//     samples from the first second to the end [<= 10 % of the room height];
+//     samples from the first second to the end (a building: over its spaces too) [<= 10 % of
+//     the room height];
 //   * vis10_s[i]: the first time visibility at probe i falls below 10 m and stays below for
 //     10 s (Series::FirstBelowFor), ours and FDS's [within 15 %];
 //   * end soot at 1.8 m: the mean of the two probes at the end [within 25 %];
@@ -24,7 +29,10 @@
 #ifndef SMOKE_BENCH_FIDELITY_FIDELITY_CASE_H_
 #define SMOKE_BENCH_FIDELITY_FIDELITY_CASE_H_
 
+#include <string>
 #include <vector>
+
+#include "absl/strings/string_view.h"
 
 #include "absl/status/statusor.h"
 #include "bench/fidelity/fds_reference.h"
@@ -39,6 +47,11 @@ inline constexpr double kVisibilityHoldS = 10.0;
 inline constexpr double kTemperatureFromS = 30.0;
 inline constexpr double kAmbientC = 20.0;
 inline constexpr double kInversionK = 1.0;
+
+// The scored probes' name prefix, and the FDS devices they stand for (the rest of the name), in
+// scenario order; at most two.
+inline constexpr absl::string_view kProbePrefix = "head_";
+std::vector<std::string> ScoredDevices(const smoke::v1::Scenario& scenario);
 
 struct FidelityOptions {
   double duration_s = 180.0;
@@ -56,6 +69,7 @@ struct FidelitySample {
   double soot_in_room_kg = 0.0;
   int64_t particles = 0;
   int inversion_cells = 0;  // the deepest inversion in the layer at this instant
+  std::vector<double> space_layer_m;  // a building: per FDS space (FdsReference::spaces)
 };
 
 struct FidelityResult {

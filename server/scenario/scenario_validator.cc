@@ -111,25 +111,77 @@ absl::Status CheckRoomGrid(const smoke::v1::Room& room) {
   return absl::OkStatus();
 }
 
+// A box in the room frame: finite, min < max, inside the room.
+absl::Status CheckBox(const std::string& path, const smoke::v1::Box& box,
+                      const smoke::v1::Room& room) {
+  if (absl::Status st = CheckFinite(path + ".min_m", box.min_m()); !st.ok()) return st;
+  if (absl::Status st = CheckFinite(path + ".max_m", box.max_m()); !st.ok()) return st;
+  for (int axis = 0; axis < 3; ++axis) {
+    const char* a = kAxisNames[axis];
+    const double lo = Component(box.min_m(), axis);
+    const double hi = Component(box.max_m(), axis);
+    const double size = Component(room.size_m(), axis);
+    if (!(lo < hi)) {
+      return Invalid(path, ": min_m.", a, " must be < max_m.", a, ", got ", lo, " >= ", hi);
+    }
+    if (lo < 0.0) {
+      return Invalid(path, ".min_m.", a, ": must be >= 0 (inside the room), got ", lo);
+    }
+    if (hi > size) {
+      return Invalid(path, ".max_m.", a, ": must be <= ", size, " (inside the room), got ", hi);
+    }
+  }
+  return absl::OkStatus();
+}
+
 absl::Status CheckObstacles(const smoke::v1::Room& room) {
   for (int o = 0; o < room.obstacles_size(); ++o) {
-    const smoke::v1::Box& box = room.obstacles(o);
-    const std::string path = Indexed("room.obstacles", o);
-    if (absl::Status st = CheckFinite(path + ".min_m", box.min_m()); !st.ok()) return st;
-    if (absl::Status st = CheckFinite(path + ".max_m", box.max_m()); !st.ok()) return st;
+    if (absl::Status st = CheckBox(Indexed("room.obstacles", o), room.obstacles(o), room);
+        !st.ok()) {
+      return st;
+    }
+  }
+  return absl::OkStatus();
+}
+
+// Whether some cell centre (c + 0.5) h, c in [0, n), lies in [lo, hi]: CellMap's rule.
+bool CoversCentre(double lo, double hi, double h, double n);
+
+// A name that starts CSV columns: 1-64 characters from [A-Za-z0-9_-].
+absl::Status CheckColumnName(const std::string& path, const std::string& name) {
+  if (name.empty() || name.size() > 64) {
+    return Invalid(path, ": must be 1-64 characters, got ", name.size());
+  }
+  for (const char c : name) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '_' || c == '-';
+    if (!ok) return Invalid(path, ": only [A-Za-z0-9_-] may name a space (it names CSV columns)");
+  }
+  return absl::OkStatus();
+}
+
+absl::Status CheckSpaces(const smoke::v1::Room& room) {
+  if (room.spaces_size() > CellMap::kMaxSpaces) {
+    return Invalid("room.spaces: at most ", CellMap::kMaxSpaces, " spaces, got ",
+                   room.spaces_size());
+  }
+  absl::flat_hash_map<absl::string_view, int> first_with_name;
+  const double h = room.cell_size_m();
+  for (int s = 0; s < room.spaces_size(); ++s) {
+    const smoke::v1::Space& space = room.spaces(s);
+    const std::string path = Indexed("room.spaces", s);
+    if (absl::Status st = CheckColumnName(path + ".name", space.name()); !st.ok()) return st;
+    if (auto [it, inserted] = first_with_name.emplace(space.name(), s); !inserted) {
+      return Invalid(path, ".name: duplicate name \"", space.name(), "\" (also room.spaces[",
+                     it->second, "])");
+    }
+    if (absl::Status st = CheckBox(path + ".box_m", space.box_m(), room); !st.ok()) return st;
     for (int axis = 0; axis < 3; ++axis) {
-      const char* a = kAxisNames[axis];
-      const double lo = Component(box.min_m(), axis);
-      const double hi = Component(box.max_m(), axis);
-      const double size = Component(room.size_m(), axis);
-      if (!(lo < hi)) {
-        return Invalid(path, ": min_m.", a, " must be < max_m.", a, ", got ", lo, " >= ", hi);
-      }
-      if (lo < 0.0) {
-        return Invalid(path, ".min_m.", a, ": must be >= 0 (inside the room), got ", lo);
-      }
-      if (hi > size) {
-        return Invalid(path, ".max_m.", a, ": must be <= ", size, " (inside the room), got ", hi);
+      const double lo = Component(space.box_m().min_m(), axis);
+      const double hi = Component(space.box_m().max_m(), axis);
+      if (!CoversCentre(lo, hi, h, CellMap::CellsAlong(Component(room.size_m(), axis), h))) {
+        return Invalid(path, ".box_m: covers no cell centre along ", kAxisNames[axis], " ([", lo,
+                       ", ", hi, "] m; centres lie at (i + 0.5) * ", h, " m)");
       }
     }
   }
@@ -161,7 +213,6 @@ bool AxesOf(smoke::v1::Wall wall, WallAxes* axes) {
   }
 }
 
-// Whether some cell centre (c + 0.5) h, c in [0, n), lies in [lo, hi]: CellMap's rule.
 bool CoversCentre(double lo, double hi, double h, double n) {
   const double first = std::max(0.0, std::floor(lo / h - 0.5) - 1.0);
   // The first centre >= lo is within a few cells of `first`, whatever the rounding.
@@ -189,8 +240,20 @@ absl::Status CheckOpenings(const smoke::v1::Room& room) {
     if (!smoke::v1::OpeningKind_IsValid(op.kind())) {
       return Invalid(path, ".kind: unknown OpeningKind ", op.kind());
     }
+    if (op.wall() == smoke::v1::WALL_UNSPECIFIED && op.has_box_m()) {
+      // Internal: its cells and the spaces it joins are CellMap::Build's to check.
+      if (room.spaces().empty()) {
+        return Invalid(path, ".box_m: an internal opening needs room.spaces to join");
+      }
+      if (absl::Status st = CheckBox(path + ".box_m", op.box_m(), room); !st.ok()) return st;
+      continue;
+    }
+    if (op.has_box_m()) {
+      return Invalid(path, ".box_m: only for an internal opening (leave wall unset)");
+    }
     if (op.wall() == smoke::v1::WALL_UNSPECIFIED) {
-      return Invalid(path, ".wall: must be set (WALL_X_MIN ... WALL_CEILING)");
+      return Invalid(path, ".wall: must be set (WALL_X_MIN ... WALL_CEILING), or box_m for an "
+                     "internal opening");
     }
     WallAxes axes{};
     if (!AxesOf(op.wall(), &axes)) return Invalid(path, ".wall: unknown Wall ", op.wall());
@@ -233,7 +296,18 @@ absl::Status CheckOpenings(const smoke::v1::Room& room) {
   return absl::OkStatus();
 }
 
-// A fire or probe position: finite, inside the grid's interior, in a free cell.
+// Every opening to the outside has a free cell of a space behind it (solids do not block it).
+absl::Status CheckOpeningsReachAir(const CellMap& map) {
+  for (size_t o = 0; o < map.openings().size(); ++o) {
+    const CellMap::OpeningGeometry& g = map.openings()[o];
+    if (g.internal || g.space_a >= 0) continue;
+    return Invalid("room.openings[", o, "]: solids fill every cell behind it (walls between "
+                   "spaces or obstacles), so no smoke can reach it");
+  }
+  return absl::OkStatus();
+}
+
+// A fire or probe position: finite, inside the grid's interior, in a free cell of a space.
 absl::Status CheckPointInFreeCell(const std::string& path, const Vec3& p, const CellMap& map) {
   if (absl::Status st = CheckFinite(path, p); !st.ok()) return st;
   const int n[3] = {map.nx(), map.ny(), map.nz()};
@@ -250,13 +324,15 @@ absl::Status CheckPointInFreeCell(const std::string& path, const Vec3& p, const 
   const auto z = static_cast<float>(p.z());
   switch (map.TypeAt(x, y, z)) {
     case CellType::kFree:
-      return absl::OkStatus();
+      if (map.SpaceAt(x, y, z) >= 0) return absl::OkStatus();
+      return Invalid(path, ": in an internal opening (a cell of no space)");
     case CellType::kSolid: {
       // Single-precision rounding can carry a point a hair inside the far wall into it.
       const smoke::sim::CellCoord c = map.CellOf(x, y, z);
       if (c.i < 0 || c.j < 0 || c.k < 0 || c.i >= n[0] || c.j >= n[1] || c.k >= n[2]) {
         return Invalid(path, ": in the wall (solid cell)");
       }
+      if (map.SpaceAt(x, y, z) < 0) return Invalid(path, ": in a wall between spaces (solid cell)");
       return Invalid(path, ": inside obstacle (solid cell)");
     }
     case CellType::kOpen:
@@ -418,11 +494,13 @@ absl::Status ValidateScenario(const smoke::v1::Scenario& scenario) {
   const smoke::v1::Room& room = scenario.room();
   if (absl::Status st = CheckRoomGrid(room); !st.ok()) return st;
   if (absl::Status st = CheckObstacles(room); !st.ok()) return st;
+  if (absl::Status st = CheckSpaces(room); !st.ok()) return st;
   if (absl::Status st = CheckOpenings(room); !st.ok()) return st;
   // The checks above cover CellMap::Build's own; should it still refuse, its message already
   // carries a "room." field path.
   absl::StatusOr<CellMap> map = CellMap::Build(room);
   if (!map.ok()) return map.status();
+  if (absl::Status st = CheckOpeningsReachAir(*map); !st.ok()) return st;
 
   const absl::StatusOr<smoke::sim::ModelParams> params =
       smoke::sim::ModelParams::FromSettings(scenario.settings());

@@ -2,7 +2,8 @@
 // came from a `.textproto` file or an RPC. After ValidateScenario returns OK:
 //   * smoke::sim::CellMap::Build(scenario.room()) and
 //     smoke::sim::ModelParams::FromSettings(scenario.settings()) succeed;
-//   * every fire and probe sits in a free cell of that map;
+//   * every fire and probe sits in a free cell of a space of that map, and every opening to the
+//     outside has a free cell of a space behind it;
 //   * every event names an existing fire or opening, and events are in time order.
 //
 //   if (absl::Status st = smoke::scenario::ValidateScenario(scenario); !st.ok()) {
@@ -12,7 +13,8 @@
 // Errors: InvalidArgument whose message starts with the path of the offending field, written as
 // in text format with repeated fields indexed from 0 ("room.openings[2].u_max_m: ..."), then the
 // rule and the value found. Only the FIRST problem is returned. Checks run in the order of the
-// Scenario fields: room (size, cell size, grid limit, obstacles, openings), settings, fires,
+// Scenario fields: room (size, cell size, grid limit, obstacles, spaces, openings, then the
+// openings against the cell map), settings, fires,
 // events, probes; within a repeated field, in element order. A room whose grid would exceed
 // CellMap::kMaxInteriorCells is rejected (InvalidArgument, not ResourceExhausted: it is the
 // scenario that is wrong, and nothing is allocated before the check).

@@ -43,89 +43,230 @@ absl::StatusOr<CellMap> CellMap::Build(const smoke::v1::Room& room) {
   map.cell_size_m_ = static_cast<float>(h);
   map.inv_cell_size_ = static_cast<float>(1.0 / h);
   map.types_.assign(static_cast<size_t>(map.padded_cells()), CellType::kSolid);
-  for (int k = 0; k < map.nz_; ++k) {
-    for (int j = 0; j < map.ny_; ++j) {
-      for (int i = 0; i < map.nx_; ++i) map.types_[map.Index(i, j, k)] = CellType::kFree;
-    }
-  }
-
-  // Obstacles: every interior cell whose centre lies inside the box.
-  auto centre = [h](int c) { return (c + 0.5) * h; };
-  for (const smoke::v1::Box& box : room.obstacles()) {
-    for (int k = 0; k < map.nz_; ++k) {
-      if (centre(k) < box.min_m().z() || centre(k) > box.max_m().z()) continue;
-      for (int j = 0; j < map.ny_; ++j) {
-        if (centre(j) < box.min_m().y() || centre(j) > box.max_m().y()) continue;
-        for (int i = 0; i < map.nx_; ++i) {
-          if (centre(i) < box.min_m().x() || centre(i) > box.max_m().x()) continue;
-          map.types_[map.Index(i, j, k)] = CellType::kSolid;
-        }
-      }
-    }
-  }
-
-  // Openings: the wall cells (every halo layer) whose centre lies inside the rectangle.
+  map.space_of_.assign(static_cast<size_t>(map.padded_cells()), int8_t{-1});
+  if (absl::Status st = map.MarkSpaces(room); !st.ok()) return st;
+  map.MarkObstacles(room);
   for (int o = 0; o < room.openings_size(); ++o) {
     const smoke::v1::Opening& op = room.openings(o);
-    OpeningCells cells_of;
-    cells_of.name = op.name();
-    cells_of.open = op.open();
-    // The wall's normal axis and the interior coordinate of its first halo layer, its outward
-    // direction, and which interior axes carry u and v.
-    int normal_axis = 0, first = 0, outward = 0, u_axis = 0, v_axis = 1;
-    const int n[3] = {map.nx_, map.ny_, map.nz_};
-    switch (op.wall()) {
-      case smoke::v1::WALL_X_MIN: normal_axis = 0; first = -1; outward = -1; u_axis = 2; v_axis = 1; break;
-      case smoke::v1::WALL_X_MAX: normal_axis = 0; first = n[0]; outward = 1; u_axis = 2; v_axis = 1; break;
-      case smoke::v1::WALL_Z_MIN: normal_axis = 2; first = -1; outward = -1; u_axis = 0; v_axis = 1; break;
-      case smoke::v1::WALL_Z_MAX: normal_axis = 2; first = n[2]; outward = 1; u_axis = 0; v_axis = 1; break;
-      case smoke::v1::WALL_FLOOR: normal_axis = 1; first = -1; outward = -1; u_axis = 0; v_axis = 2; break;
-      case smoke::v1::WALL_CEILING: normal_axis = 1; first = n[1]; outward = 1; u_axis = 0; v_axis = 2; break;
-      default:
-        return absl::InvalidArgumentError(
-            absl::StrCat("room.openings[", o, "].wall: must name a wall"));
-    }
-    for (int v = 0; v < n[v_axis]; ++v) {
-      if (centre(v) < op.v_min_m() || centre(v) > op.v_max_m()) continue;
-      for (int u = 0; u < n[u_axis]; ++u) {
-        if (centre(u) < op.u_min_m() || centre(u) > op.u_max_m()) continue;
-        for (int layer = 0; layer < kHalo; ++layer) {
-          int c[3];
-          c[normal_axis] = first + outward * layer;
-          c[u_axis] = u;
-          c[v_axis] = v;
-          cells_of.wall_cells.push_back(map.Index(c[0], c[1], c[2]));
-          cells_of.wall_cell_y.push_back(c[1]);
+    const bool internal = op.wall() == smoke::v1::WALL_UNSPECIFIED && op.has_box_m();
+    absl::Status st = internal ? map.AddInternalOpening(op, o) : map.AddWallOpening(op, o);
+    if (!st.ok()) return st;
+  }
+  return map;
+}
+
+namespace {
+
+// The interior cells [first, last) along one axis whose centre (c + 0.5) h lies in [lo, hi].
+std::pair<int, int> CentresIn(double lo, double hi, double h, int n) {
+  // A clamped estimate first (in double: lo and hi may be anything), then the rule itself.
+  const auto near = [n](double c) {
+    return c >= 0.0 ? static_cast<int>(std::min(c, static_cast<double>(n))) : 0;  // NaN: 0
+  };
+  int begin = near(std::ceil(lo / h - 0.5));
+  int last = std::max(begin, near(std::floor(hi / h - 0.5) + 1.0));
+  while (begin > 0 && (begin - 0.5) * h >= lo) --begin;
+  while (begin < n && (begin + 0.5) * h < lo) ++begin;
+  last = std::max(last, begin);
+  while (last < n && (last + 0.5) * h <= hi) ++last;
+  while (last > begin && (last - 0.5) * h > hi) --last;
+  return {begin, last};
+}
+
+}  // namespace
+
+absl::Status CellMap::MarkSpaces(const smoke::v1::Room& room) {
+  const double h = cell_size_m_;
+  if (room.spaces_size() > kMaxSpaces) {
+    return absl::InvalidArgumentError(absl::StrCat("room.spaces: at most ", kMaxSpaces,
+                                                   " spaces, got ", room.spaces_size()));
+  }
+  if (room.spaces().empty()) {
+    spaces_.push_back({room.name().empty() ? "room" : room.name(), 0, ny_});
+    for (int k = 0; k < nz_; ++k) {
+      for (int j = 0; j < ny_; ++j) {
+        for (int i = 0; i < nx_; ++i) {
+          types_[static_cast<size_t>(Index(i, j, k))] = CellType::kFree;
+          space_of_[static_cast<size_t>(Index(i, j, k))] = 0;
         }
       }
     }
-    if (cells_of.wall_cells.empty()) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "room.openings[", o, "]: the rectangle covers no cell centre of its wall"));
-    }
-    cells_of.side_wall = v_axis == 1;
-    if (cells_of.side_wall) {
-      map.EnableFlow();
-      map.has_side_wall_opening_ = true;
-    }
-    OpeningGeometry geometry;
-    geometry.name = op.name();
-    geometry.side_wall = v_axis == 1;
-    geometry.open = op.open();
-    if (geometry.side_wall) {
-      const auto [lo, hi] = std::minmax_element(cells_of.wall_cell_y.begin(), cells_of.wall_cell_y.end());
-      geometry.sill_m = *lo * static_cast<double>(map.cell_size_m_);
-      geometry.head_m = (*hi + 1) * static_cast<double>(map.cell_size_m_);
-      const auto rows = static_cast<size_t>(*hi - *lo + 1);
-      // wall_cells holds the opening's cells in every halo layer.
-      geometry.width_m = static_cast<double>(cells_of.wall_cells.size() / (rows * kHalo)) *
-                         static_cast<double>(map.cell_size_m_);
-    }
-    map.ApplyOpening(cells_of);
-    map.openings_.push_back(std::move(cells_of));
-    map.geometry_.push_back(std::move(geometry));
+    return absl::OkStatus();
   }
-  return map;
+  for (int s = 0; s < room.spaces_size(); ++s) {
+    const smoke::v1::Box& box = room.spaces(s).box_m();
+    const auto [i0, i1] = CentresIn(box.min_m().x(), box.max_m().x(), h, nx_);
+    const auto [j0, j1] = CentresIn(box.min_m().y(), box.max_m().y(), h, ny_);
+    const auto [k0, k1] = CentresIn(box.min_m().z(), box.max_m().z(), h, nz_);
+    if (i0 == i1 || j0 == j1 || k0 == k1) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("room.spaces[", s, "].box_m: covers no cell centre"));
+    }
+    spaces_.push_back({room.spaces(s).name(), j0, j1});
+    for (int k = k0; k < k1; ++k) {
+      for (int j = j0; j < j1; ++j) {
+        for (int i = i0; i < i1; ++i) {
+          const auto at = static_cast<size_t>(Index(i, j, k));
+          if (space_of_[at] >= 0) continue;  // an earlier space's
+          space_of_[at] = static_cast<int8_t>(s);
+          types_[at] = CellType::kFree;
+        }
+      }
+    }
+  }
+  return absl::OkStatus();
+}
+
+void CellMap::MarkObstacles(const smoke::v1::Room& room) {
+  // Every interior cell whose centre lies inside the box.
+  const double h = cell_size_m_;
+  for (const smoke::v1::Box& box : room.obstacles()) {
+    const auto [i0, i1] = CentresIn(box.min_m().x(), box.max_m().x(), h, nx_);
+    const auto [j0, j1] = CentresIn(box.min_m().y(), box.max_m().y(), h, ny_);
+    const auto [k0, k1] = CentresIn(box.min_m().z(), box.max_m().z(), h, nz_);
+    for (int k = k0; k < k1; ++k) {
+      for (int j = j0; j < j1; ++j) {
+        for (int i = i0; i < i1; ++i) types_[static_cast<size_t>(Index(i, j, k))] = CellType::kSolid;
+      }
+    }
+  }
+}
+
+absl::Status CellMap::AddWallOpening(const smoke::v1::Opening& op, int o) {
+  // The wall cells (every halo layer) whose centre lies inside the rectangle.
+  const double h = cell_size_m_;
+  OpeningCells cells_of;
+  cells_of.name = op.name();
+  cells_of.open = op.open();
+  // The wall's normal axis and the interior coordinate of its first halo layer, its outward
+  // direction, and which interior axes carry u and v.
+  int normal_axis = 0, first = 0, outward = 0, u_axis = 0, v_axis = 1;
+  const int n[3] = {nx_, ny_, nz_};
+  switch (op.wall()) {
+    case smoke::v1::WALL_X_MIN: normal_axis = 0; first = -1; outward = -1; u_axis = 2; v_axis = 1; break;
+    case smoke::v1::WALL_X_MAX: normal_axis = 0; first = n[0]; outward = 1; u_axis = 2; v_axis = 1; break;
+    case smoke::v1::WALL_Z_MIN: normal_axis = 2; first = -1; outward = -1; u_axis = 0; v_axis = 1; break;
+    case smoke::v1::WALL_Z_MAX: normal_axis = 2; first = n[2]; outward = 1; u_axis = 0; v_axis = 1; break;
+    case smoke::v1::WALL_FLOOR: normal_axis = 1; first = -1; outward = -1; u_axis = 0; v_axis = 2; break;
+    case smoke::v1::WALL_CEILING: normal_axis = 1; first = n[1]; outward = 1; u_axis = 0; v_axis = 2; break;
+    default:
+      return absl::InvalidArgumentError(
+          absl::StrCat("room.openings[", o, "].wall: must name a wall"));
+  }
+  std::vector<int> behind(spaces_.size(), 0);  // free cells of each space behind it
+  const auto [v0, v1] = CentresIn(op.v_min_m(), op.v_max_m(), h, n[v_axis]);
+  const auto [u0, u1] = CentresIn(op.u_min_m(), op.u_max_m(), h, n[u_axis]);
+  for (int v = v0; v < v1; ++v) {
+    for (int u = u0; u < u1; ++u) {
+      int c[3];
+      c[u_axis] = u;
+      c[v_axis] = v;
+      c[normal_axis] = first - outward;  // the interior cell behind the wall cell
+      const auto inside = static_cast<size_t>(Index(c[0], c[1], c[2]));
+      if (types_[inside] == CellType::kFree && space_of_[inside] >= 0) ++behind[space_of_[inside]];
+      for (int layer = 0; layer < kHalo; ++layer) {
+        c[normal_axis] = first + outward * layer;
+        cells_of.wall_cells.push_back(Index(c[0], c[1], c[2]));
+        cells_of.wall_cell_y.push_back(c[1]);
+      }
+    }
+  }
+  if (cells_of.wall_cells.empty()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "room.openings[", o, "]: the rectangle covers no cell centre of its wall"));
+  }
+  cells_of.side_wall = v_axis == 1;
+  if (cells_of.side_wall) {
+    EnableFlow();
+    has_side_wall_opening_ = true;
+  }
+  OpeningGeometry geometry;
+  geometry.name = op.name();
+  geometry.side_wall = v_axis == 1;
+  geometry.open = op.open();
+  const auto most = std::max_element(behind.begin(), behind.end());
+  geometry.space_a = most != behind.end() && *most > 0 ? static_cast<int>(most - behind.begin()) : -1;
+  if (geometry.side_wall) {
+    const auto [lo, hi] = std::minmax_element(cells_of.wall_cell_y.begin(), cells_of.wall_cell_y.end());
+    geometry.sill_m = *lo * h;
+    geometry.head_m = (*hi + 1) * h;
+    const auto rows = static_cast<size_t>(*hi - *lo + 1);
+    // wall_cells holds the opening's cells in every halo layer.
+    geometry.width_m = static_cast<double>(cells_of.wall_cells.size() / (rows * kHalo)) * h;
+  }
+  ApplyOpening(cells_of);
+  openings_.push_back(std::move(cells_of));
+  geometry_.push_back(std::move(geometry));
+  return absl::OkStatus();
+}
+
+absl::Status CellMap::AddInternalOpening(const smoke::v1::Opening& op, int o) {
+  const double h = cell_size_m_;
+  const smoke::v1::Box& box = op.box_m();
+  OpeningCells cells_of;
+  cells_of.name = op.name();
+  cells_of.open = op.open();
+  cells_of.internal = true;
+  const auto [i0, i1] = CentresIn(box.min_m().x(), box.max_m().x(), h, nx_);
+  const auto [j0, j1] = CentresIn(box.min_m().y(), box.max_m().y(), h, ny_);
+  const auto [k0, k1] = CentresIn(box.min_m().z(), box.max_m().z(), h, nz_);
+  std::vector<int> faces(spaces_.size(), 0);  // cell faces each space shares with it
+  const int64_t offsets[6] = {1, -1, stride_y(), -stride_y(), stride_z(), -stride_z()};
+  for (int k = k0; k < k1; ++k) {
+    for (int j = j0; j < j1; ++j) {
+      for (int i = i0; i < i1; ++i) {
+        const int64_t at = Index(i, j, k);
+        if (space_of_[static_cast<size_t>(at)] >= 0) continue;  // air already, not inner wall
+        cells_of.wall_cells.push_back(at);
+        cells_of.wall_cell_y.push_back(j);
+        for (int64_t off : offsets) {
+          const int s = space_of_[static_cast<size_t>(at + off)];
+          if (s >= 0 && types_[static_cast<size_t>(at + off)] == CellType::kFree) ++faces[s];
+        }
+      }
+    }
+  }
+  const std::string path = absl::StrCat("room.openings[", o, "].box_m");
+  if (cells_of.wall_cells.empty()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        path, ": holds no inner-wall cell (a cell whose centre lies in the box and in no space)"));
+  }
+  OpeningGeometry geometry;
+  geometry.name = op.name();
+  geometry.internal = true;
+  geometry.open = op.open();
+  for (int pick = 0; pick < 2; ++pick) {
+    const auto most = std::max_element(faces.begin(), faces.end());
+    if (*most == 0) break;
+    (pick == 0 ? geometry.space_a : geometry.space_b) = static_cast<int>(most - faces.begin());
+    *most = 0;
+  }
+  if (geometry.space_b < 0) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        path, ": its inner-wall cells touch ", geometry.space_a < 0 ? "no space" : "only one space",
+        "; an internal opening joins two"));
+  }
+  const auto [lo, hi] = std::minmax_element(cells_of.wall_cell_y.begin(), cells_of.wall_cell_y.end());
+  geometry.sill_m = *lo * h;
+  geometry.head_m = (*hi + 1) * h;
+  // Along the wall: the longer of its two horizontal extents (the other is the wall's depth).
+  int extent[2][2] = {{nx_, -1}, {nz_, -1}};  // min, max of i and of k
+  for (const int64_t at : cells_of.wall_cells) {
+    const CellCoord c = CoordOf(at);
+    extent[0][0] = std::min(extent[0][0], c.i);
+    extent[0][1] = std::max(extent[0][1], c.i);
+    extent[1][0] = std::min(extent[1][0], c.k);
+    extent[1][1] = std::max(extent[1][1], c.k);
+  }
+  geometry.width_m =
+      std::max(extent[0][1] - extent[0][0], extent[1][1] - extent[1][0]) * h + h;
+  inner_opening_cells_.insert(inner_opening_cells_.end(), cells_of.wall_cells.begin(),
+                              cells_of.wall_cells.end());
+  std::sort(inner_opening_cells_.begin(), inner_opening_cells_.end());
+  ApplyOpening(cells_of);
+  openings_.push_back(std::move(cells_of));
+  geometry_.push_back(std::move(geometry));
+  return absl::OkStatus();
 }
 
 void CellMap::ApplyOpening(const OpeningCells& opening) {
@@ -133,11 +274,12 @@ void CellMap::ApplyOpening(const OpeningCells& opening) {
   for (size_t c = 0; c < opening.wall_cells.size(); ++c) {
     const bool out = opening.open && opening.wall_cell_y[c] >= opening.inflow_below_j;
     CellType& type = types_[static_cast<size_t>(opening.wall_cells[c])];
-    const CellType want = out ? CellType::kOpen : CellType::kSolid;
+    const CellType passes = opening.internal ? CellType::kFree : CellType::kOpen;
+    const CellType want = out ? passes : CellType::kSolid;
     changed = changed || type != want;
     type = want;
   }
-  if (changed && opening.side_wall) {
+  if (changed && (opening.side_wall || opening.internal)) {
     // The next SetVentFlux solves the flow for the new openings; until then there is none.
     vent_potential_stale_ = true;
     std::fill(vent_flow_.begin(), vent_flow_.end(), 0.0f);
@@ -198,6 +340,16 @@ void CellMap::SetVentFlux(double flux_m3_per_s) {
     }
   }
   ComposeFlow();
+}
+
+void CellMap::SetVentSourceSpaces(const std::vector<bool>& sources) {
+  // One space, or every space a source: the same as no choice.
+  const bool all = std::all_of(sources.begin(), sources.end(), [](bool v) { return v; });
+  std::vector<bool> want =
+      all || spaces_.size() < 2 || sources.size() != spaces_.size() ? std::vector<bool>{} : sources;
+  if (want == vent_sources_) return;
+  vent_sources_ = std::move(want);
+  vent_potential_stale_ = true;
 }
 
 void CellMap::EnableFlow() {
@@ -274,18 +426,29 @@ void CellMap::SolveVentPotential() {
     }
   }
   if (cells.empty()) return;
+  // The source lies in the cells of the source spaces (every connected cell when none of them
+  // is connected).
+  const auto is_source = [&](int64_t at) {
+    const int s = space_of_[static_cast<size_t>(at)];
+    return vent_sources_.empty() || (s >= 0 && vent_sources_[static_cast<size_t>(s)]);
+  };
+  const auto sources = static_cast<size_t>(std::count_if(cells.begin(), cells.end(), is_source));
+  const bool everywhere = sources == 0;
   // Flux conservation per cell: the flux (psi_c - psi_nb) h out through each open face equals
-  // the cell's share of the unit source, 1 / cells: A psi = b with (A psi)_c = sum over its
-  // free and sink neighbours of (psi_c - psi_nb), b = 1 / (cells h). A is symmetric positive
-  // definite (the sink pins psi), so conjugate gradients converge.
-  const double b = 1.0 / (static_cast<double>(cells.size()) * static_cast<double>(cell_size_m_));
+  // the cell's share of the unit source, 1 / sources in a source cell, 0 elsewhere: A psi = b
+  // with (A psi)_c = sum over its free and sink neighbours of (psi_c - psi_nb),
+  // b = 1 / (sources h). A is symmetric positive definite (the sink pins psi), so conjugate
+  // gradients converge.
+  const double b = 1.0 / (static_cast<double>(everywhere ? cells.size() : sources) *
+                          static_cast<double>(cell_size_m_));
   for (int64_t at : cells) psi[static_cast<size_t>(at)] = 0.0;
   std::vector<double> r(n, 0.0), p(n, 0.0), ap(n, 0.0);
   double rr = 0.0;
   for (int64_t at : cells) {
-    r[static_cast<size_t>(at)] = b;
-    p[static_cast<size_t>(at)] = b;
-    rr += b * b;
+    const double share = everywhere || is_source(at) ? b : 0.0;
+    r[static_cast<size_t>(at)] = share;
+    p[static_cast<size_t>(at)] = share;
+    rr += share * share;
   }
   const double tolerance = rr * 1e-16;
   for (int it = 0; it < kVentSolveMaxIterations && rr > tolerance; ++it) {
@@ -334,14 +497,18 @@ void CellMap::SetCeilingJets(const std::vector<CeilingJetSource>& sources,
   const double cap = std::max(0.0, max_speed_m_per_s);
   for (const CeilingJetSource& source : sources) {
     const double thickness_m = physics::kCeilingJetThicknessOfHeight * source.height_m;
-    for (int j = ny_ - 1; j >= 0; --j) {
-      const double depth_m = (ny_ - j - 0.5) * h;  // of the cell centre below the ceiling
+    const int top = spaces_[static_cast<size_t>(source.space)].j_max;
+    for (int j = top - 1; j >= 0; --j) {
+      const double depth_m = (top - j - 0.5) * h;  // of the cell centre below the ceiling
       const double profile = 1.0 - depth_m / thickness_m;
       if (!(profile > 0.0)) break;
       for (int k = 0; k < nz_; ++k) {
         for (int i = 0; i < nx_; ++i) {
           const int64_t index = Index(i, j, k);
-          if (types_[static_cast<size_t>(index)] != CellType::kFree) continue;
+          if (types_[static_cast<size_t>(index)] != CellType::kFree ||
+              space_of_[static_cast<size_t>(index)] != source.space) {
+            continue;
+          }
           const double dx = (i + 0.5) * h - source.x_m;
           const double dz = (k + 0.5) * h - source.z_m;
           const double r = std::hypot(dx, dz);
@@ -364,6 +531,12 @@ CellCoord CellMap::CoordOf(int64_t index) const {
   const int64_t j = rest / stride_y();
   const int64_t i = rest - j * stride_y();
   return {static_cast<int>(i) - kHalo, static_cast<int>(j) - kHalo, static_cast<int>(k) - kHalo};
+}
+
+int64_t CellMap::FreeCells() const {
+  int64_t free = 0;
+  for (const uint32_t n : FreeCellsPerLayer()) free += n;
+  return free;
 }
 
 std::vector<uint32_t> CellMap::FreeCellsPerLayer() const {

@@ -1,5 +1,11 @@
 // CellMap: the room discretised into cubic cells, each solid (wall, obstacle), open (an open
-// opening to the outside) or free (air the smoke may occupy).
+// opening to the outside) or free (air the smoke may occupy), and the spaces of a building.
+//
+// Spaces (Room.spaces in scenario.proto). Every cell whose centre lies in a space's box belongs
+// to that space (the first listed where boxes overlap) and is free unless an obstacle covers it;
+// the cells of no space are solid (the inner walls), except the cells of an internal opening,
+// which are free while it is open and belong to no space. A room without spaces is one space
+// that holds every interior cell.
 //
 // Layout. The interior of an nx x ny x nz room is surrounded by a halo of kHalo cells on every
 // side, so that any sample up to kHalo cells away from a free cell reads a valid cell without a
@@ -15,6 +21,7 @@
 #define SMOKE_SERVER_SIM_CELL_MAP_H_
 
 #include <cmath>
+#include <algorithm>
 #include <cstdint>
 #include <limits>
 #include <string>
@@ -45,9 +52,13 @@ class CellMap {
   static constexpr int64_t kMaxInteriorCells = int64_t{8} << 20;  // 8,388,608
 
   // Discretises `room`. Fails with InvalidArgument (field path in the message) when the room's
-  // sizes are not finite and positive, the grid exceeds kMaxInteriorCells, or an opening does not
-  // cover a cell centre on its wall. Other room checks live in the scenario validator.
+  // sizes are not finite and positive, the grid exceeds kMaxInteriorCells, there are more than
+  // kMaxSpaces spaces or one covers no cell centre, an opening does not cover a cell centre on
+  // its wall, or an internal opening holds no inner-wall cell or joins fewer than two spaces.
+  // Other room checks live in the scenario validator.
   static absl::StatusOr<CellMap> Build(const smoke::v1::Room& room);
+
+  static constexpr int kMaxSpaces = 64;
 
   // Cells along an extent: floor(extent / cell), at least 1, where an extent within 0.001 of a
   // cell of a whole number of cells rounds to it (4.0 m / 0.125 m is 32 cells despite rounding).
@@ -99,6 +110,27 @@ class CellMap {
   // The free cells of each horizontal cell layer, by padded y (the halo's layers hold none).
   std::vector<uint32_t> FreeCellsPerLayer() const;
 
+  // A space: its name and the cell layers its cells span, [j_min, j_max) in interior y.
+  struct Space {
+    std::string name;
+    int j_min = 0;
+    int j_max = 0;
+  };
+  const std::vector<Space>& spaces() const { return spaces_; }
+  // The space of a padded cell (free or obstacle), -1 for the cells of no space (walls, the
+  // halo, the cells of an internal opening).
+  int SpaceOf(int64_t index) const { return space_of_[static_cast<size_t>(index)]; }
+  // The space of a position (SpaceOf of its cell).
+  int SpaceAt(float x_m, float y_m, float z_m) const { return SpaceOf(IndexOf(x_m, y_m, z_m)); }
+  // Whether a particle may be in the cell: a free cell, or a cell of an internal opening (a
+  // door that closed on the smoke in it; the particles there move out as from any cell).
+  bool MayHoldParticle(int64_t index) const {
+    return Type(index) == CellType::kFree ||
+           std::binary_search(inner_opening_cells_.begin(), inner_opening_cells_.end(), index);
+  }
+  // The free cells of the room (every space).
+  int64_t FreeCells() const;
+
   // Opens or closes the named opening. NotFound for an unknown name. Bumps version().
   absl::Status SetOpening(absl::string_view name, bool open);
   // Whether the named opening is open; NotFound for an unknown name.
@@ -113,10 +145,16 @@ class CellMap {
   struct OpeningGeometry {
     std::string name;
     bool side_wall = false;  // in a wall whose v axis is the height
+    bool internal = false;   // between two spaces (a box in an inner wall)
     bool open = false;
-    double sill_m = 0.0;     // bottom and top of its cells (side walls)
+    // The spaces it joins: for an opening to the outside, the space behind it (-1 when solids
+    // fill every cell behind it) and -1; for an internal one, the two spaces that adjoin the
+    // most of its cells' faces.
+    int space_a = -1;
+    int space_b = -1;
+    double sill_m = 0.0;     // bottom and top of its cells (side walls, internal)
     double head_m = 0.0;
-    double width_m = 0.0;    // its cells' extent along the wall (side walls)
+    double width_m = 0.0;    // its cells' extent along the wall (side walls, internal)
   };
   const std::vector<OpeningGeometry>& openings() const { return geometry_; }
   void SetNeutralPlane(size_t index, double neutral_plane_m);
@@ -136,6 +174,13 @@ class CellMap {
   // by the flux; a change of the field bumps version(). A change of the open cells clears the
   // field until the next call. Without an open side-wall cell, or at flux 0, the field is zero.
   void SetVentFlux(double flux_m3_per_s);
+  // In a building the source lies where the smoke comes from: in the cells of the spaces marked
+  // here (one flag per space; the spaces with a burning fire), the other connected cells only
+  // pass the flow on, so a fire room's layer drains through its door and along a corridor at
+  // the whole flux. Every space (the default, and a one-space room) or none connected to a sink:
+  // every connected cell is a uniform share, as above. A change marks the potential stale (the
+  // next non-zero SetVentFlux solves it again).
+  void SetVentSourceSpaces(const std::vector<bool>& sources);
   double vent_flux_m3_per_s() const { return vent_flux_m3_per_s_; }
   static constexpr int kVentSolveMaxIterations = 2000;
   // Caps the vent flow's speed (m/s per axis) from the next SetVentFlux on. NaN or negative: 0.
@@ -173,7 +218,8 @@ class CellMap {
   // jet's thickness d = physics::kCeilingJetThicknessOfHeight x H below the ceiling carry the
   // velocity U(r) (1 - depth / d) radially outward from each source's axis (a linear profile
   // across the jet; summed over the sources), capped at `max_speed_m_per_s` per axis. Every
-  // solver adds (v dt) / max(1, count / rho0) x heat to the moves of the particles there: the jet
+  // solver adds (v dt) / max(1, count / rho0) x heat to the moves of the particles there (in
+  // the source's space only, under its ceiling: the walls round the space stop the jet): the jet
   // carries a volume flux (the particles of a packed cell each move less) of fresh plume gas (a
   // particle that has cooled no longer belongs to it).
   struct CeilingJetSource {
@@ -181,6 +227,7 @@ class CellMap {
     double z_m = 0.0;
     double hrr_kw = 0.0;
     double height_m = 0.0;  // ceiling above the fuel
+    int space = 0;  // the jet runs under this space's ceiling, in its cells only
     friend bool operator==(const CeilingJetSource&, const CeilingJetSource&) = default;
   };
   // Makes room for the field (all zero). Call before a solver is built, so that it can lay out
@@ -208,9 +255,16 @@ class CellMap {
     int inflow_below_j = -1;          // cells with y index below this act as wall while open
     double neutral_plane_m = -std::numeric_limits<double>::infinity();
     bool side_wall = false;
+    bool internal = false;  // its cells are inner-wall cells: free while open, else solid
   };
 
   CellMap() = default;
+  // Build's parts: the spaces' cells (or the one implicit space), the obstacles, an opening to
+  // the outside (its wall cells in every halo layer) and an internal one.
+  absl::Status MarkSpaces(const smoke::v1::Room& room);
+  void MarkObstacles(const smoke::v1::Room& room);
+  absl::Status AddWallOpening(const smoke::v1::Opening& op, int index);
+  absl::Status AddInternalOpening(const smoke::v1::Opening& op, int index);
   // Sets the opening's cell types; marks the vent flow's potential stale and clears the field
   // when a type changed.
   void ApplyOpening(const OpeningCells& opening);
@@ -227,6 +281,9 @@ class CellMap {
   float cell_size_m_ = 0.0f;
   float inv_cell_size_ = 0.0f;
   std::vector<CellType> types_;
+  std::vector<int8_t> space_of_;  // per padded cell: its space, -1 for none
+  std::vector<Space> spaces_;
+  std::vector<int64_t> inner_opening_cells_;  // the internal openings' cells, sorted
   std::vector<float> outflow_;  // 3 per padded cell when has_outflow(): the composed flow
   std::vector<float> vent_flow_;         // its parts, as outflow_
   std::vector<float> compression_flow_;  // empty unless EnableCompressionFlow
@@ -234,6 +291,7 @@ class CellMap {
   uint64_t flow_version_ = 0;
   double outflow_cap_m_per_s_ = std::numeric_limits<double>::infinity();
   std::vector<double> vent_potential_;  // unit-flux psi per padded cell (empty: none)
+  std::vector<bool> vent_sources_;      // per space (empty: every space)
   bool vent_potential_stale_ = true;
   double vent_flux_m3_per_s_ = 0.0;
   std::vector<float> jet_;      // 2 per padded cell when has_ceiling_jet()

@@ -39,8 +39,8 @@ void Emitter::Plan(uint64_t step, double dt_s, int64_t room_left, EmissionPlan* 
     burst.x_m = src.x_m;
     burst.z_m = src.z_m;
     burst.half_side_m = src.half_side_m;
-    // The bottom of the cell layer the burner stands on.
-    const float burner_cell_m = std::floor(src.y_m / h) * h;
+    // The bottom of the cell layer the burner stands on (CellMap's rule, as the Simulation's).
+    const float burner_cell_m = static_cast<float>(cells_.AxisCell(src.y_m, cells_.ny())) * h;
     const BirthSpread& spread = src.spread;
     // The plume column's share, as the difference of floor(fraction * serial) at both ends of
     // this step's serials: exact over time without a carry to keep, never more than n.

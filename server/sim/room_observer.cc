@@ -11,8 +11,6 @@
 namespace smoke::sim {
 namespace {
 
-constexpr double kKelvinOffset = 273.15;
-
 // Index of interior cell (i, j, k) in Solver::ReadDensity's order: x fastest, then y, then z.
 size_t InteriorIndex(const CellMap& cells, int i, int j, int k) {
   return (static_cast<size_t>(k) * static_cast<size_t>(cells.ny()) + static_cast<size_t>(j)) *
@@ -30,10 +28,13 @@ RoomObserver::RoomObserver(const google::protobuf::RepeatedPtrField<smoke::v1::P
     // Cell-layer centres are at (j + 1/2) h; clamped to the room's rows.
     const double row = std::clamp(p.position_m().y() / h - 0.5, 0.0, cells.ny() - 1.0);
     const int below = static_cast<int>(std::floor(row));
+    const auto x = static_cast<float>(p.position_m().x());
+    const auto y = static_cast<float>(p.position_m().y());
+    const auto z = static_cast<float>(p.position_m().z());
     probes_.push_back(Probe{
         p.name(),
-        cells.CellOf(static_cast<float>(p.position_m().x()), static_cast<float>(p.position_m().y()),
-                     static_cast<float>(p.position_m().z())),
+        cells.CellOf(x, y, z),
+        cells.SpaceAt(x, y, z),
         below,
         std::min(below + 1, cells.ny() - 1),
         row - below,
@@ -45,13 +46,65 @@ RoomObserver::RoomObserver(const google::protobuf::RepeatedPtrField<smoke::v1::P
   }
 }
 
-double RoomObserver::WallCoolingTimeS(const CellMap& cells) {
+double RoomObserver::WallCoolingTimeS(const CellMap& cells, int space) {
+  // V: the space's cells; A: the faces between them and the cells of no space (walls, the
+  // halo), so that a box room's surface is 2 (xy + yz + xz).
   const double h = cells.cell_size_m();
-  const double x = cells.nx() * h, y = cells.ny() * h, z = cells.nz() * h;
-  const double volume_over_area = x * y * z / (2.0 * (x * y + y * z + x * z));
+  const int64_t offsets[6] = {1, -1, cells.stride_y(), -cells.stride_y(), cells.stride_z(),
+                              -cells.stride_z()};
+  int64_t volume_cells = 0, faces = 0;
+  for (int k = 0; k < cells.nz(); ++k) {
+    for (int j = 0; j < cells.ny(); ++j) {
+      for (int i = 0; i < cells.nx(); ++i) {
+        const int64_t at = cells.Index(i, j, k);
+        if (cells.SpaceOf(at) != space) continue;
+        ++volume_cells;
+        for (const int64_t off : offsets) faces += cells.SpaceOf(at + off) < 0 ? 1 : 0;
+      }
+    }
+  }
+  if (faces == 0) return 0.0;
+  const double volume_over_area = static_cast<double>(volume_cells) * h / static_cast<double>(faces);
   // rho_a cp of ambient air (1.2 kg/m^3, 1005 J/(kg K)).
   return 1.2 * 1005.0 * volume_over_area / kWallHeatTransferWPerM2K;
 }
+
+namespace {
+
+// Horizontal sums over the free cells of each cell layer of one space (-1: every free cell).
+struct LayerSums {
+  int j_min = 0;
+  std::vector<double> count, rise;
+  std::vector<int64_t> free_cells;
+};
+
+// The layer interfaces and temperatures of a profile read over `sums`, its layers from
+// sums.j_min up; heights in the room frame.
+void ReadZones(const LayerSums& sums, double h, double soot_per_count, SpaceObservation* out) {
+  const size_t n = sums.count.size();
+  std::vector<double> temperature_k(n), soot_profile(n);
+  out->profile.resize(n);
+  out->soot_kg = 0.0;
+  for (size_t j = 0; j < n; ++j) {
+    const double cells_in_layer = static_cast<double>(std::max<int64_t>(sums.free_cells[j], 1));
+    ProfileLayer& layer = out->profile[j];
+    layer.y_m = (static_cast<double>(sums.j_min + static_cast<int>(j)) + 0.5) * h;
+    layer.particles_per_cell = sums.count[j] / cells_in_layer;
+    layer.soot_kg_m3 = layer.particles_per_cell * soot_per_count;
+    layer.temperature_c = kAmbientTemperatureC + sums.rise[j] / cells_in_layer;
+    soot_profile[j] = layer.soot_kg_m3;
+    temperature_k[j] = layer.temperature_c + 273.15;
+    out->soot_kg += sums.count[j] * soot_per_count * h * h * h;
+  }
+  const double floor_m = sums.j_min * h;
+  out->layer_height_m = floor_m + FractionOfMaxHeight(soot_profile, h, 0.5, kLayerMinSootKgM3);
+  const physics::TwoZone zones = physics::JanssensTranTwoZone(temperature_k, h);
+  out->layer_height_thermal_m = floor_m + zones.interface_m;
+  out->upper_temperature_c = zones.upper_k - 273.15;
+  out->lower_temperature_c = zones.lower_k - 273.15;
+}
+
+}  // namespace
 
 absl::StatusOr<RoomObservation> RoomObserver::Observe(const Simulation& sim) {
   const Solver& solver = sim.solver();
@@ -67,12 +120,19 @@ absl::StatusOr<RoomObservation> RoomObserver::Observe(const Simulation& sim) {
   // Heat per interior cell: sum of (birth rise * warmth) over its particles.
   heat_sum_.assign(counts_.size(), 0.0f);
   const BirthLedger& births = sim.births();
-  const float warmth_exponent =
-      static_cast<float>(sim.params().heat_decay_s / WallCoolingTimeS(cells_));
+  if (warmth_exponents_.empty()) {
+    for (size_t s = 0; s < cells_.spaces().size(); ++s) {
+      const double tau_s = WallCoolingTimeS(cells_, static_cast<int>(s));
+      warmth_exponents_.push_back(tau_s > 0.0 ? static_cast<float>(sim.params().heat_decay_s / tau_s)
+                                              : 1.0f);
+    }
+  }
   for (size_t p = 0; p < particles_.size(); ++p) {
     const CellCoord c = cells_.CellOf(particles_.x[p], particles_.y[p], particles_.z[p]);
     if (c.i < 0 || c.j < 0 || c.k < 0 || c.i >= nx || c.j >= ny || c.k >= nz) continue;
-    const float warmth = std::pow(particles_.heat[p], warmth_exponent);
+    // A particle in an internal opening's cell cools as the first space's gas does.
+    const int space = std::max(0, cells_.SpaceOf(cells_.Index(c)));
+    const float warmth = std::pow(particles_.heat[p], warmth_exponents_[static_cast<size_t>(space)]);
     heat_sum_[InteriorIndex(cells_, c.i, c.j, c.k)] +=
         births.Lookup(particles_.id[p], next_serial) * warmth;
   }
@@ -87,39 +147,49 @@ absl::StatusOr<RoomObservation> RoomObserver::Observe(const Simulation& sim) {
   out.soot = sim.soot();
   out.fires = sim.fires();
 
-  // Horizontal means over the free cells of each layer.
-  std::vector<double> count_mean(static_cast<size_t>(ny), 0.0);
-  std::vector<double> rise_mean(static_cast<size_t>(ny), 0.0);
-  std::vector<int64_t> free_cells(static_cast<size_t>(ny), 0);
+  // Horizontal sums over the free cells of each layer: of the room, and of each space.
+  const size_t space_count = cells_.spaces().size();
+  std::vector<LayerSums> sums(space_count + 1);  // the spaces, then the whole room
+  for (size_t s = 0; s <= space_count; ++s) {
+    const int j_min = s < space_count ? cells_.spaces()[s].j_min : 0;
+    const int j_max = s < space_count ? cells_.spaces()[s].j_max : ny;
+    const auto layers = static_cast<size_t>(j_max - j_min);
+    sums[s] = {j_min, std::vector<double>(layers, 0.0), std::vector<double>(layers, 0.0),
+               std::vector<int64_t>(layers, 0)};
+  }
   size_t n = 0;
   for (int k = 0; k < nz; ++k) {
     for (int j = 0; j < ny; ++j) {
       for (int i = 0; i < nx; ++i, ++n) {
-        if (cells_.Type(cells_.Index(i, j, k)) != CellType::kFree) continue;
-        count_mean[static_cast<size_t>(j)] += counts_[n];
-        rise_mean[static_cast<size_t>(j)] += cell_rise_k(n);
-        ++free_cells[static_cast<size_t>(j)];
+        const int64_t at = cells_.Index(i, j, k);
+        if (cells_.Type(at) != CellType::kFree) continue;
+        const double rise = cell_rise_k(n);
+        const int space = cells_.SpaceOf(at);
+        for (const size_t s : {static_cast<size_t>(space), space_count}) {
+          if (s > space_count) continue;  // an internal opening's cell: no space
+          LayerSums& sum = sums[s];
+          const auto layer = static_cast<size_t>(j - sum.j_min);
+          sum.count[layer] += counts_[n];
+          sum.rise[layer] += rise;
+          ++sum.free_cells[layer];
+          if (space_count == 1) break;  // the one space is the room
+        }
       }
     }
   }
-  std::vector<double> temperature_k(static_cast<size_t>(ny));
-  std::vector<double> soot_profile(static_cast<size_t>(ny));
-  out.profile.resize(static_cast<size_t>(ny));
-  for (size_t j = 0; j < static_cast<size_t>(ny); ++j) {
-    const double cells_in_layer = static_cast<double>(std::max<int64_t>(free_cells[j], 1));
-    ProfileLayer& layer = out.profile[j];
-    layer.y_m = (static_cast<double>(j) + 0.5) * h;
-    layer.particles_per_cell = count_mean[j] / cells_in_layer;
-    layer.soot_kg_m3 = layer.particles_per_cell * soot_per_count;
-    layer.temperature_c = kAmbientTemperatureC + rise_mean[j] / cells_in_layer;
-    soot_profile[j] = layer.soot_kg_m3;
-    temperature_k[j] = layer.temperature_c + kKelvinOffset;
+  SpaceObservation room;
+  ReadZones(sums[space_count > 1 ? space_count : 0], h, soot_per_count, &room);
+  out.layer_height_m = room.layer_height_m;
+  out.layer_height_thermal_m = room.layer_height_thermal_m;
+  out.upper_temperature_c = room.upper_temperature_c;
+  out.lower_temperature_c = room.lower_temperature_c;
+  out.profile = std::move(room.profile);
+  for (size_t s = 0; s < space_count; ++s) {
+    SpaceObservation space;
+    space.name = cells_.spaces()[s].name;
+    ReadZones(sums[s], h, soot_per_count, &space);
+    out.spaces.push_back(std::move(space));
   }
-  out.layer_height_m = FractionOfMaxHeight(soot_profile, h, 0.5, kLayerMinSootKgM3);
-  const physics::TwoZone zones = physics::JanssensTranTwoZone(temperature_k, h);
-  out.layer_height_thermal_m = zones.interface_m;
-  out.upper_temperature_c = zones.upper_k - kKelvinOffset;
-  out.lower_temperature_c = zones.lower_k - kKelvinOffset;
 
   for (Probe& probe : probes_) {
     // Mean count and temperature rise over the free cells of the 3x3 block round the probe's
@@ -133,7 +203,8 @@ absl::StatusOr<RoomObservation> RoomObserver::Observe(const Simulation& sim) {
           const int i = probe.cell.i + di;
           const int k = probe.cell.k + dk;
           if (i < 0 || k < 0 || i >= nx || k >= nz) continue;
-          if (cells_.Type(cells_.Index(i, j, k)) != CellType::kFree) continue;
+          const int64_t at = cells_.Index(i, j, k);
+          if (cells_.Type(at) != CellType::kFree || cells_.SpaceOf(at) != probe.space) continue;
           const size_t m = InteriorIndex(cells_, i, j, k);
           count_sum += counts_[m];
           rise_sum += cell_rise_k(m);

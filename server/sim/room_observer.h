@@ -17,14 +17,17 @@
 //       tau_wall = rho_a cp (V / A) / kWallHeatTransferWPerM2K   (V, A: the room's volume and
 //       surface; 72 s for the 4 x 3 x 4 m FDS room),
 //     so warmth = h^(heat_decay_s / tau_wall): the same exponential with the slower constant;
-//   * profiles are horizontal means over the free cells of each cell layer;
+//   * profiles are horizontal means over the free cells of each cell layer: of the whole room
+//     (RoomObservation's own fields; in a one-space room the same as its space's) and of each
+//     space of a building (RoomObservation::spaces, over that space's cells and layers); a
+//     particle cools with the tau_wall of the space it is in, V and A being that space's;
 //   * layer_height_m: the soot profile scanned down from the ceiling, where it first falls below
 //     half its maximum (linear between cell centres); the room height until the densest layer
 //     holds kLayerMinSootKgM3; 0 once even the lowest layer is above half;
 //   * layer_height_thermal_m / upper / lower temperature: Janssens-Tran (physics/two_zone.h) on
 //     the mean temperature profile;
 //   * a probe reads, in each of the two cell layers whose centres bracket its height, the mean
-//     over the free cells of the 3x3 block round its column, and interpolates linearly between
+//     over the free cells of its own space in the 3x3 block round its column, and interpolates linearly between
 //     the two in height: the horizontal block damps the Poisson noise of single cells (~50 % at
 //     rho0 = 4, ~12 % over the 18 cells), the interpolation keeps the reading at the probe's
 //     height (a 3-cell tall block would read the smoke a cell above it: 0.25 m early on a
@@ -74,6 +77,17 @@ struct ProbeObservation {
   std::optional<double> detector_activated_s;  // first observation at or over the threshold
 };
 
+// One space of a building (CellMap::spaces()), read as the room is (heights in the room frame).
+struct SpaceObservation {
+  std::string name;
+  double layer_height_m = 0.0;
+  double layer_height_thermal_m = 0.0;
+  double upper_temperature_c = kAmbientTemperatureC;
+  double lower_temperature_c = kAmbientTemperatureC;
+  double soot_kg = 0.0;  // in the space's free cells
+  std::vector<ProfileLayer> profile;  // its cell layers, bottom first
+};
+
 struct RoomObservation {
   double time_s = 0.0;
   SimCounters counters;
@@ -83,6 +97,7 @@ struct RoomObservation {
   double upper_temperature_c = kAmbientTemperatureC;
   double lower_temperature_c = kAmbientTemperatureC;
   std::vector<ProfileLayer> profile;  // bottom first
+  std::vector<SpaceObservation> spaces;  // CellMap::spaces() order
   std::vector<ProbeObservation> probes;  // scenario order
   std::vector<FireReading> fires;
 };
@@ -92,8 +107,9 @@ class RoomObserver {
   // Combined convective and radiative heat transfer from a smoke layer to cold walls, W/(m^2 K)
   // (SFPE Handbook: 5-10 convective plus about 5 radiative at 50-150 C).
   static constexpr double kWallHeatTransferWPerM2K = 10.0;
-  // tau_wall above for the room of `cells`, seconds.
-  static double WallCoolingTimeS(const CellMap& cells);
+  // tau_wall above for a space of `cells` (V: its cells; A: the faces they share with the
+  // cells of no space), seconds; 0 for a space with no such face.
+  static double WallCoolingTimeS(const CellMap& cells, int space = 0);
 
   // `probes` (validated: inside the room, in free cells) are copied; `cells` is borrowed.
   RoomObserver(const google::protobuf::RepeatedPtrField<smoke::v1::Probe>& probes,
@@ -112,6 +128,7 @@ class RoomObserver {
   struct Probe {
     std::string name;
     CellCoord cell;
+    int space = 0;  // the probe's block reads the cells of its own space only
     // The two cell layers whose centres bracket the probe's height (equal at the floor and
     // ceiling rows) and the weight of the upper one.
     int layer_below = 0;
@@ -126,6 +143,7 @@ class RoomObserver {
   std::vector<uint32_t> counts_;  // scratch
   ParticleSet particles_;         // scratch
   std::vector<float> heat_sum_;   // scratch: per interior cell, sum of birth rise * heat
+  std::vector<float> warmth_exponents_;  // per space: heat_decay_s / tau_wall (first Observe)
 };
 
 }  // namespace smoke::sim

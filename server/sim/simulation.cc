@@ -58,7 +58,12 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(
   sim->params_ = *params;
   sim->cells_ = std::make_unique<CellMap>(*std::move(cells));
   sim->FitDensityToBudget();
-  for (FireState& fire : sim->fires_) fire.plume_reaches_ceiling = sim->PlumeReachesCeiling(fire);
+  for (FireState& fire : sim->fires_) {
+    fire.space = std::max(0, sim->cells_->SpaceAt(static_cast<float>(fire.x_m),
+                                                  static_cast<float>(fire.base_y_m),
+                                                  static_cast<float>(fire.z_m)));
+    fire.plume_reaches_ceiling = sim->PlumeReachesCeiling(fire);
+  }
   // A door's outflow gets the step budget the model and the ceiling jet's cell leave.
   const double h = sim->cells_->cell_size_m();
   sim->cells_->SetOutflowSpeedCap(std::max(0.0, SpareStepCells(sim->params_, h) - 1.0) * h /
@@ -83,7 +88,10 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(
   sim->events_.assign(scenario.events().begin(), scenario.events().end());
   sim->interface_every_steps_ = std::max<uint64_t>(
       1, static_cast<uint64_t>(std::llround(kInterfaceEvery_s / sim->params_.dt_s)));
-  sim->interface_m_ = scenario.room().size_m().y();
+  sim->interfaces_m_.clear();
+  for (size_t s = 0; s < sim->cells_->spaces().size(); ++s) {
+    sim->interfaces_m_.push_back(sim->CeilingM(static_cast<int>(s)));
+  }
   sim->neutral_planes_m_.assign(sim->cells_->openings().size(),
                                 -std::numeric_limits<double>::infinity());
   sim->prune_every_steps_ = std::max<uint64_t>(
@@ -204,26 +212,32 @@ double Simulation::DriveFires() {
   const double t_mid = time_s() + 0.5 * params_.dt_s;
   const double h = cells_->cell_size_m();
   const double particles_per_m3 = params_.target_particles_per_cell / (h * h * h);
-  double convective_kw = 0.0;
+  std::vector<double> convective_kw(interfaces_m_.size(), 0.0);  // per space
   for (FireState& fire : fires_) {
     if (!fire.spec.has_value()) continue;
     fire.hrr_kw = fire.curve.has_value() ? fire.curve->HrrKw(t_mid - fire.origin_s) : 0.0;
-    fire.production = physics::PlumeSmokeProduction(fire.hrr_kw, fire.spec->fuel,
-                                                    interface_m_ - fire.base_y_m);
-    convective_kw += fire.production.convective_kw;
+    fire.production = physics::PlumeSmokeProduction(
+        fire.hrr_kw, fire.spec->fuel, interfaces_m_[static_cast<size_t>(fire.space)] - fire.base_y_m);
+    convective_kw[static_cast<size_t>(fire.space)] += fire.production.convective_kw;
   }
-  // A layer that reaches an open door or window passes what the vent flow draws out of it; what
-  // the plumes do not deliver is air mixed in across the interface, so the smoke the fires
-  // produce is at least that throughput, shared by their convective heat
-  // (physics::LayerVentThroughput).
-  const physics::VentThroughput vent =
-      params_.fire_flows ? VentThroughput(convective_kw) : physics::VentThroughput{};
+  // A layer that reaches an open door or window to the outside passes what the vent flow draws
+  // out of it; what the plumes do not deliver is air mixed in across the interface, so the smoke
+  // the fires of that space produce is at least that throughput, shared by their convective
+  // heat (physics::LayerVentThroughput).
+  std::vector<physics::VentThroughput> vents(interfaces_m_.size());
+  for (size_t s = 0; s < vents.size(); ++s) {
+    if (params_.fire_flows && convective_kw[s] > 0.0) {
+      vents[s] = VentThroughput(static_cast<int>(s), convective_kw[s]);
+    }
+  }
   double soot_kg = 0.0;
   for (size_t f = 0; f < fires_.size(); ++f) {
     FireState& fire = fires_[f];
     if (!fire.spec.has_value()) continue;
     physics::SmokeProduction& p = fire.production;
-    const double share = p.convective_kw > 0.0 ? p.convective_kw / convective_kw : 0.0;
+    const auto space = static_cast<size_t>(fire.space);
+    const physics::VentThroughput& vent = vents[space];
+    const double share = p.convective_kw > 0.0 ? p.convective_kw / convective_kw[space] : 0.0;
     if (share * vent.volume_flow_m3_per_s > p.volume_flow_m3_per_s) {
       p.mass_flow_kg_per_s = share * vent.mass_flow_kg_per_s;
       p.volume_flow_m3_per_s = share * vent.volume_flow_m3_per_s;
@@ -237,13 +251,26 @@ double Simulation::DriveFires() {
   return soot_kg;
 }
 
-physics::VentThroughput Simulation::VentThroughput(double convective_kw) const {
+physics::VentThroughput Simulation::VentThroughput(int space, double convective_kw) const {
   std::vector<physics::VentOpening> vents;
   for (const CellMap::OpeningGeometry& g : cells_->openings()) {
-    if (g.side_wall && g.open) vents.push_back({g.sill_m, g.head_m, g.width_m});
+    const bool of_space = g.space_a == space || (g.internal && g.space_b == space);
+    if ((g.side_wall || g.internal) && g.open && of_space) {
+      vents.push_back({g.sill_m, g.head_m, g.width_m});
+    }
   }
-  return physics::LayerVentThroughput(vents, convective_kw, interface_m_,
+  return physics::LayerVentThroughput(vents, convective_kw,
+                                      interfaces_m_[static_cast<size_t>(space)],
                                       physics::kMaxSmokeTemperatureRiseK);
+}
+
+double Simulation::BurnerCellM(const FireState& fire) const {
+  const int j = cells_->AxisCell(static_cast<float>(fire.base_y_m), cells_->ny());
+  return static_cast<double>(cells_->cell_size_m()) * j;
+}
+
+double Simulation::CeilingM(int space) const {
+  return cells_->cell_size_m() * cells_->spaces()[static_cast<size_t>(space)].j_max;
 }
 
 void Simulation::SetCeilingJets() {
@@ -256,7 +283,8 @@ void Simulation::SetCeilingJets() {
     // Q^(1/3), in steps of 1.5 %), so that a growing fire rebuilds it every few percent rather
     // than every step; a function of the HRR alone, so that a restored room sets the same field.
     const double q_kw = std::exp2(std::round(std::log2(fire.hrr_kw) * 16.0) / 16.0);
-    jet_sources_.push_back({fire.x_m, fire.z_m, q_kw, h * cells_->ny() - fire.base_y_m});
+    jet_sources_.push_back({fire.x_m, fire.z_m, q_kw, CeilingM(fire.space) - fire.base_y_m,
+                            fire.space});
   }
   // At most a cell per step (the model cannot carry smoke further in one step), and no more
   // than the step budget leaves.
@@ -266,8 +294,8 @@ void Simulation::SetCeilingJets() {
 
 bool Simulation::PlumeReachesCeiling(const FireState& fire) const {
   const double h = cells_->cell_size_m();
-  const double ceiling_m = h * cells_->ny();
-  for (double y = std::floor(fire.base_y_m / h) * h + 0.5 * h; y < ceiling_m; y += h) {
+  const double ceiling_m = CeilingM(fire.space);
+  for (double y = BurnerCellM(fire) + 0.5 * h; y < ceiling_m; y += h) {
     if (cells_->TypeAt(static_cast<float>(fire.x_m), static_cast<float>(y),
                        static_cast<float>(fire.z_m)) != CellType::kFree) {
       return false;
@@ -278,8 +306,8 @@ bool Simulation::PlumeReachesCeiling(const FireState& fire) const {
 
 BirthSpread Simulation::PlumeBirths(const FireState& fire) const {
   const double h = cells_->cell_size_m();
-  const double ceiling_m = h * cells_->ny();
-  const double burner_cell_m = std::floor(fire.base_y_m / h) * h;
+  const double ceiling_m = CeilingM(fire.space);
+  const double burner_cell_m = BurnerCellM(fire);
   const double bottom_m = std::max(burner_cell_m, ceiling_m - h);
   // Under an obstacle (a table over a fire) the smoke is born on the burner and finds its own
   // way round; so it is in the paper's model.
@@ -305,8 +333,7 @@ BirthSpread Simulation::PlumeBirths(const FireState& fire) const {
 
 void Simulation::FitDensityToBudget() {
   scenario_rho0_ = params_.target_particles_per_cell;
-  int64_t free_cells = 0;
-  for (uint32_t n : cells_->FreeCellsPerLayer()) free_cells += n;
+  const int64_t free_cells = cells_->FreeCells();
   if (free_cells == 0) return;
   const double fit = static_cast<double>(params_.particle_budget) / static_cast<double>(free_cells);
   if (fit >= params_.target_particles_per_cell) return;
@@ -336,18 +363,28 @@ void Simulation::ApplyCompressionFlow() {
 }
 
 absl::Status Simulation::RefreshInterface() {
-  const double room_m = cells_->cell_size_m() * cells_->ny();
   const int64_t alive = solver_->alive();
   if (alive == 0) {
-    interface_m_ = room_m;
+    for (size_t s = 0; s < interfaces_m_.size(); ++s) interfaces_m_[s] = CeilingM(static_cast<int>(s));
     UpdateCompressionFlow(false);
     return absl::OkStatus();
   }
   if (absl::Status st = solver_->ReadDensity(&counts_); !st.ok()) return st;
   UpdateCompressionFlow(true);
+  // The spaces a fire burns in (the others' interfaces feed no plume).
+  std::vector<bool> with_fire(interfaces_m_.size(), false);
+  for (const FireState& fire : fires_) with_fire[static_cast<size_t>(fire.space)] = true;
+  for (size_t s = 0; s < interfaces_m_.size(); ++s) {
+    if (with_fire[s]) interfaces_m_[s] = SpaceInterfaceM(static_cast<int>(s));
+  }
+  SetNeutralPlanes();
+  return absl::OkStatus();
+}
+
+double Simulation::SpaceInterfaceM(int space) const {
   // The smoke's own extent: a cell with rho0 particles is full of smoke, so the region the
   // plume has filled ends where the cells fall below half full.
-  const std::vector<double> profile = VerticalProfile(*cells_, counts_);
+  const std::vector<double> profile = VerticalProfile(*cells_, counts_, space);
   const double threshold = kLayerThresholdOfTarget * params_.target_particles_per_cell;
   // Only a layer that hangs from the ceiling (its top row, or the row under a thin ceiling row,
   // at the threshold) is an interface. LayerHeight alone would take smoke pooled round a burner
@@ -356,9 +393,9 @@ absl::Status Simulation::RefreshInterface() {
   const size_t n = profile.size();
   const bool hanging =
       n > 0 && (profile[n - 1] >= threshold || (n > 1 && profile[n - 2] >= threshold));
-  interface_m_ = hanging ? LayerHeight(profile, cells_->cell_size_m(), threshold) : room_m;
-  SetNeutralPlanes();
-  return absl::OkStatus();
+  const double floor_m = cells_->cell_size_m() * cells_->spaces()[static_cast<size_t>(space)].j_min;
+  return hanging ? floor_m + LayerHeight(profile, cells_->cell_size_m(), threshold)
+                 : CeilingM(space);
 }
 
 absl::Status Simulation::PruneBirths() {
@@ -392,14 +429,30 @@ void Simulation::SetNeutralPlanes() {
     neutral_planes_m_[o] = std::min(plane, g.head_m - h);
     cells_->SetNeutralPlane(o, neutral_planes_m_[o]);
   }
+  SetVentFlow();
+}
+
+void Simulation::SetVentFlow() {
+  std::vector<bool> sources(cells_->spaces().size(), false);
+  for (const FireState& fire : fires_) {
+    if (fire.production.convective_kw > 0.0) sources[static_cast<size_t>(fire.space)] = true;
+  }
+  cells_->SetVentSourceSpaces(sources);
   cells_->SetVentFlux(VentFluxM3PerS());
 }
 
 double Simulation::VentFluxM3PerS() const {
   if (!params_.fire_flows) return 0.0;
-  double convective_kw = 0.0;
-  for (const FireState& fire : fires_) convective_kw += fire.production.convective_kw;
-  const double flux = VentThroughput(convective_kw).volume_flow_m3_per_s;
+  std::vector<double> convective_kw(interfaces_m_.size(), 0.0);
+  for (const FireState& fire : fires_) {
+    convective_kw[static_cast<size_t>(fire.space)] += fire.production.convective_kw;
+  }
+  double flux = 0.0;
+  for (size_t s = 0; s < convective_kw.size(); ++s) {
+    if (convective_kw[s] > 0.0) {
+      flux += VentThroughput(static_cast<int>(s), convective_kw[s]).volume_flow_m3_per_s;
+    }
+  }
   if (!(flux > 0.0)) return 0.0;
   // In steps of 1/16 octave (4.4 %), so that the field is rescaled every few percent of a
   // changing fire rather than at every re-read; a function of the saved state alone, so that a

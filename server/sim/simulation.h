@@ -28,6 +28,15 @@
 // deliver is air mixed in across the interface), and the room drains towards the openings'
 // open parts as a potential flow carrying that flux (CellMap::SetVentFlux).
 //
+// A building (several spaces, CellMap) keeps an interface per space, read from that space's
+// own cells; a fire's plume entrains up to its space's interface, its births and ceiling jet
+// lie under its space's ceiling, and its vent throughput is that of its space's openings: those
+// to the outside and the internal ones, through which its layer spills into the next space as
+// through a door to the outside. The vent flow (one potential flow over every free cell
+// connected to an opening to the outside) carries that flux; a building with no opening to the
+// outside has none, and smoke crosses its internal openings by the model's own spreading and
+// the compression flow alone.
+//
 // Soot: the room's soot is one well-mixed pool shared equally by its particles (the plume
 // stirs the layer it rises into, as a two-zone model assumes), so a cell holds
 // count * soot_per_particle_kg() of it. The bookkeeping is exact: soot produced = soot in the
@@ -124,9 +133,12 @@ class Simulation {
   const SootBudget& soot() const { return soot_; }
   // The soot each living particle carries (kg); 0 with no particles.
   double soot_per_particle_kg() const;
-  // The interface the plumes currently entrain up to (m above the floor), as of the last
-  // re-read; the room height before there is a layer.
-  double interface_height_m() const { return interface_m_; }
+  // The interface the plumes of a space's fires currently entrain up to (m above the room's
+  // floor, y), as of the last re-read; the space's ceiling before there is a layer there, and in
+  // a space without a fire.
+  double interface_height_m(int space = 0) const {
+    return interfaces_m_[static_cast<size_t>(space)];
+  }
   // Temperature rise (K) each particle was born with, in quarter kelvins, by id (see
   // birth_ledger.h). Entries older than the oldest particle alive are dropped every
   // kLedgerPruneEvery_s once there are more than kLedgerPruneEntries.
@@ -169,6 +181,7 @@ class Simulation {
     std::string name;
     double base_y_m = 0.0;
     double x_m = 0.0, z_m = 0.0;  // burner centre
+    int space = 0;                 // the space it burns in (CellMap::spaces())
     std::optional<physics::FireSpec> spec;
     // The curve in force, in its own time (t - origin_s); nullopt until first ignited.
     std::optional<physics::HrrCurve> curve;
@@ -192,11 +205,19 @@ class Simulation {
   // Where a plume-driven fire's births go (Emitter::SetSource): the top cell layer, and the
   // plume's share in the column below it; on the burner when a solid cell stands over it.
   BirthSpread PlumeBirths(const FireState& fire) const;
-  // The steady throughput of the layer through the open side-wall openings at the current
-  // interface, heated by `convective_kw` (physics::LayerVentThroughput).
-  physics::VentThroughput VentThroughput(double convective_kw) const;
-  // What the vent flow drains (CellMap::SetVentFlux): the throughput for the fires' last
-  // convective heat, in steps of 1/16 octave.
+  // The steady throughput of a space's layer through its open side-wall openings to the outside
+  // and its open internal openings at its current interface, heated by `convective_kw`
+  // (physics::LayerVentThroughput).
+  physics::VentThroughput VentThroughput(int space, double convective_kw) const;
+  // The height of a space's ceiling (its top cell layer's top, m).
+  double CeilingM(int space) const;
+  // The bottom of the burner's cell layer (m), as the emitter places births from it.
+  double BurnerCellM(const FireState& fire) const;
+  // The model's interface in a space from counts_ (the density just re-read): see
+  // RefreshInterface.
+  double SpaceInterfaceM(int space) const;
+  // What the vent flow drains (CellMap::SetVentFlux): the throughputs of the spaces for their
+  // fires' last convective heat, summed, in steps of 1/16 octave.
   double VentFluxM3PerS() const;
   // Whether every cell from the burner up to the ceiling above the burner's centre is free, so
   // that the plume reaches the ceiling there (FireState::plume_reaches_ceiling caches it).
@@ -212,6 +233,9 @@ class Simulation {
   void FitDensityToBudget();
   // Sets the cell map's compression flow from compression_'s potential.
   void ApplyCompressionFlow();
+  // Sets the vent flow from the fires' last production: its source spaces (those with a fire
+  // giving off heat) and its flux (VentFluxM3PerS).
+  void SetVentFlow();
   // Splits every open side-wall opening into outflow above its neutral plane and inflow below.
   void SetNeutralPlanes();
   // Drops the birth-ledger entries older than the oldest particle alive.
@@ -227,7 +251,7 @@ class Simulation {
   uint64_t step_ = 0;
   uint64_t interface_every_steps_ = 1;
   uint64_t prune_every_steps_ = 1;
-  double interface_m_ = 0.0;
+  std::vector<double> interfaces_m_;  // per space (CellMap::spaces())
   SootBudget soot_;
   BirthLedger ledger_;
   EmissionPlan births_;  // the step's plan, reused

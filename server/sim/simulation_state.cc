@@ -42,7 +42,7 @@ absl::StatusOr<SimulationState> Simulation::SaveState() const {
   SimulationState state;
   state.step = step_;
   state.next_event = next_event_;
-  state.interface_m = interface_m_;
+  state.interfaces_m = interfaces_m_;
   state.soot = soot_;
   state.births = ledger_.entry_list();
   state.emitter = emitter_->state();
@@ -88,11 +88,20 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Restore(
                                                    " is past the scenario's ",
                                                    sim->events_.size(), " events"));
   }
-  const double room_m = sim->cells_->cell_size_m() * sim->cells_->ny();
-  if (absl::Status st = CheckFinite("interface_m", state.interface_m, true); !st.ok()) return st;
-  if (state.interface_m > room_m + 1e-6) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "interface_m: ", state.interface_m, " is above the room's ", room_m, " m"));
+  if (state.interfaces_m.size() != sim->interfaces_m_.size()) {
+    return absl::InvalidArgumentError(absl::StrCat("interfaces_m: ", state.interfaces_m.size(),
+                                                   " saved for ", sim->interfaces_m_.size(),
+                                                   " spaces in the scenario"));
+  }
+  for (size_t s = 0; s < state.interfaces_m.size(); ++s) {
+    const std::string field = absl::StrCat("interfaces_m[", s, "]");
+    if (absl::Status st = CheckFinite(field, state.interfaces_m[s], true); !st.ok()) return st;
+    const double ceiling_m = sim->CeilingM(static_cast<int>(s));
+    if (state.interfaces_m[s] > ceiling_m + 1e-6) {
+      return absl::InvalidArgumentError(absl::StrCat(field, ": ", state.interfaces_m[s],
+                                                     " is above the space's ceiling at ",
+                                                     ceiling_m, " m"));
+    }
   }
   for (const auto& [name, value] : {std::pair{"soot.produced_kg", state.soot.produced_kg},
                                     std::pair{"soot.in_room_kg", state.soot.in_room_kg},
@@ -209,10 +218,10 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Restore(
   }
   sim->step_ = state.step;
   sim->next_event_ = state.next_event;
-  sim->interface_m_ = state.interface_m;
+  sim->interfaces_m_ = state.interfaces_m;
   sim->soot_ = state.soot;
   // The vent flow from the fires' last heat and the interface, as the saved room last set it.
-  sim->cells_->SetVentFlux(sim->VentFluxM3PerS());
+  sim->SetVentFlow();
   // The compression flow from its saved potential.
   if (!state.compression_potential.empty()) {
     if (sim->compression_ == nullptr ||
@@ -270,7 +279,10 @@ void StateToProto(const SimulationState& state, smoke::v1::SavedSimulation* out)
   out->Clear();
   out->set_step(state.step);
   out->set_next_event(state.next_event);
-  out->set_interface_m(state.interface_m);
+  if (!state.interfaces_m.empty()) out->set_interface_m(state.interfaces_m.front());
+  if (state.interfaces_m.size() > 1) {
+    out->mutable_space_interface_m()->Add(state.interfaces_m.begin(), state.interfaces_m.end());
+  }
   out->set_soot_produced_kg(state.soot.produced_kg);
   out->set_soot_in_room_kg(state.soot.in_room_kg);
   out->set_soot_exited_kg(state.soot.exited_kg);
@@ -349,7 +361,12 @@ absl::StatusOr<SimulationState> StateFromProto(const smoke::v1::SavedSimulation&
   SimulationState state;
   state.step = proto.step();
   state.next_event = static_cast<size_t>(proto.next_event());
-  state.interface_m = proto.interface_m();
+  // One space: interface_m alone (as every save before spaces); several: all of them.
+  if (proto.space_interface_m_size() > 0) {
+    state.interfaces_m.assign(proto.space_interface_m().begin(), proto.space_interface_m().end());
+  } else {
+    state.interfaces_m = {proto.interface_m()};
+  }
   state.soot = {proto.soot_produced_kg(), proto.soot_in_room_kg(), proto.soot_exited_kg()};
   state.births.reserve(static_cast<size_t>(births));
   for (int b = 0; b < births; ++b) {

@@ -58,7 +58,7 @@ struct OpeningSnapshot {
 struct SimulationState {
   uint64_t step = 0;
   size_t next_event = 0;
-  double interface_m = 0.0;
+  std::vector<double> interfaces_m;  // per space (Simulation::interface_height_m)
   SootBudget soot;
   std::vector<BirthLedger::Entry> births;
   Emitter::State emitter;

@@ -34,7 +34,7 @@ absl::Status CheckParticles(const CellMap& cells, const ParticleSet& particles) 
     return absl::InvalidArgumentError("particles: x, y, z, heat and id differ in length");
   }
   for (size_t i = 0; i < n; ++i) {
-    if (cells.TypeAt(particles.x[i], particles.y[i], particles.z[i]) != CellType::kFree) {
+    if (!cells.MayHoldParticle(cells.IndexOf(particles.x[i], particles.y[i], particles.z[i]))) {
       return absl::InvalidArgumentError(absl::StrCat(
           "particles[", i, "]: (", particles.x[i], ", ", particles.y[i], ", ", particles.z[i],
           ") m is not in a free cell"));

@@ -104,7 +104,8 @@ absl::StatusOr<std::unique_ptr<Solver>> CreateSolver(smoke::v1::Backend backend,
                                                      const ModelParams& params,
                                                      const SolverOptions& options = {});
 
-// Checks a particle set's shape and that every particle is in a free cell; shared by the
+// Checks a particle set's shape and that every particle is where one may be (a free cell or a
+// closed internal opening's, CellMap::MayHoldParticle); shared by the
 // backends' SetParticles.
 absl::Status CheckParticles(const CellMap& cells, const ParticleSet& particles);
 

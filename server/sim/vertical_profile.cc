@@ -5,15 +5,25 @@
 namespace smoke::sim {
 
 std::vector<double> VerticalProfile(const CellMap& cells, const std::vector<uint32_t>& counts) {
-  std::vector<double> sum(static_cast<size_t>(cells.ny()), 0.0);
-  std::vector<int64_t> free_cells(static_cast<size_t>(cells.ny()), 0);
-  size_t n = 0;
+  return VerticalProfile(cells, counts, -1);
+}
+
+std::vector<double> VerticalProfile(const CellMap& cells, const std::vector<uint32_t>& counts,
+                                    int space) {
+  const int j_min = space < 0 ? 0 : cells.spaces()[static_cast<size_t>(space)].j_min;
+  const int j_max = space < 0 ? cells.ny() : cells.spaces()[static_cast<size_t>(space)].j_max;
+  std::vector<double> sum(static_cast<size_t>(j_max - j_min), 0.0);
+  std::vector<int64_t> free_cells(sum.size(), 0);
   for (int k = 0; k < cells.nz(); ++k) {
-    for (int j = 0; j < cells.ny(); ++j) {
+    for (int j = j_min; j < j_max; ++j) {
+      size_t n = static_cast<size_t>(cells.nx()) * (static_cast<size_t>(j) +
+                                                    static_cast<size_t>(cells.ny()) * k);
       for (int i = 0; i < cells.nx(); ++i, ++n) {
-        if (cells.Type(cells.Index(i, j, k)) != CellType::kFree) continue;
-        sum[static_cast<size_t>(j)] += counts[n];
-        ++free_cells[static_cast<size_t>(j)];
+        const int64_t at = cells.Index(i, j, k);
+        if (cells.Type(at) != CellType::kFree) continue;
+        if (space >= 0 && cells.SpaceOf(at) != space) continue;
+        sum[static_cast<size_t>(j - j_min)] += counts[n];
+        ++free_cells[static_cast<size_t>(j - j_min)];
       }
     }
   }

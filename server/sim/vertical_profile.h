@@ -28,6 +28,10 @@ inline constexpr double kLayerThresholdOfTarget = 0.5;
 
 // `counts` as Solver::ReadDensity returns them. One value per y layer.
 std::vector<double> VerticalProfile(const CellMap& cells, const std::vector<uint32_t>& counts);
+// The profile of one space (CellMap::spaces()): over its free cells, one value per cell layer it
+// spans, from its lowest (CellMap::Space::j_min) up; `space` -1 is the whole room, as above.
+std::vector<double> VerticalProfile(const CellMap& cells, const std::vector<uint32_t>& counts,
+                                    int space);
 
 // Height in metres (0 .. room height) where `profile` falls below `threshold`; see above.
 double LayerHeight(const std::vector<double>& profile, double cell_size_m, double threshold);

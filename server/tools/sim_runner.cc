@@ -85,12 +85,22 @@ absl::StatusOr<SimRunner> SimRunner::Create(const SimRunOptions& options) {
       layer_columns.push_back(absl::StrCat(probe.name(), column));
     }
   }
+  // A building: a column set per space.
+  const std::vector<sim::CellMap::Space>& spaces = (*sim)->cells().spaces();
+  if (spaces.size() > 1) {
+    for (const sim::CellMap::Space& space : spaces) {
+      for (const char* column : {"_layer_height_m", "_layer_height_thermal_m",
+                                 "_upper_temperature_c", "_lower_temperature_c", "_soot_kg"}) {
+        layer_columns.push_back(absl::StrCat(space.name, column));
+      }
+    }
+  }
   absl::StatusOr<report::CsvWriter> layer_csv =
       report::CsvWriter::Open((out / "layer.csv").string(), layer_columns);
   if (!layer_csv.ok()) return layer_csv.status();
   absl::StatusOr<report::CsvWriter> profile_csv = report::CsvWriter::Open(
       (out / "profile.csv").string(),
-      {"time_s", "y_m", "particles_per_cell", "soot_kg_m3", "temperature_c"});
+      {"time_s", "y_m", "particles_per_cell", "soot_kg_m3", "temperature_c", "space"});
   if (!profile_csv.ok()) return profile_csv.status();
 
   auto observer = std::make_unique<sim::RoomObserver>(scenario->probes(), (*sim)->cells());
@@ -138,26 +148,52 @@ absl::Status SimRunner::TakeSample() {
     row.push_back(absl::StrFormat("%.2f", probe.temperature_c));
     row.push_back(probe.detector_activated ? "1" : "0");
   }
+  if (seen->spaces.size() > 1) {
+    for (const sim::SpaceObservation& space : seen->spaces) {
+      row.push_back(absl::StrFormat("%.4f", space.layer_height_m));
+      row.push_back(absl::StrFormat("%.4f", space.layer_height_thermal_m));
+      row.push_back(absl::StrFormat("%.2f", space.upper_temperature_c));
+      row.push_back(absl::StrFormat("%.2f", space.lower_temperature_c));
+      row.push_back(absl::StrFormat("%.6g", space.soot_kg));
+    }
+  }
   if (absl::Status s = layer_csv_.WriteRow(row); !s.ok()) return s;
+  for (sim::SpaceObservation& space : seen->spaces) {
+    for (const sim::ProfileLayer& layer : space.profile) {
+      if (absl::Status s = profile_csv_.WriteRow(
+              {time, absl::StrFormat("%.4f", layer.y_m),
+               absl::StrFormat("%.4f", layer.particles_per_cell),
+               absl::StrFormat("%.6g", layer.soot_kg_m3),
+               absl::StrFormat("%.2f", layer.temperature_c), space.name});
+          !s.ok()) {
+        return s;
+      }
+    }
+    space.profile.clear();  // kept only in the series
+  }
   std::vector<double> profile;
   profile.reserve(seen->profile.size());
-  for (const sim::ProfileLayer& layer : seen->profile) {
-    if (absl::Status s = profile_csv_.WriteRow(
-            {time, absl::StrFormat("%.4f", layer.y_m),
-             absl::StrFormat("%.4f", layer.particles_per_cell),
-             absl::StrFormat("%.6g", layer.soot_kg_m3),
-             absl::StrFormat("%.2f", layer.temperature_c)});
-        !s.ok()) {
-      return s;
-    }
-    profile.push_back(layer.particles_per_cell);
-  }
+  for (const sim::ProfileLayer& layer : seen->profile) profile.push_back(layer.particles_per_cell);
   series_.times_s.push_back(seen->time_s);
   series_.profiles.push_back(std::move(profile));
   series_.layer_height_m.push_back(seen->layer_height_m);
   seen->profile.clear();
   samples_.push_back(*std::move(seen));
   return absl::OkStatus();
+}
+
+void SimRunner::WriteSpaceTable(std::ostream& table) const {
+  table << absl::StreamFormat("%8s %-16s %9s %9s %8s %8s %10s\n", "time_s", "space", "layer_m",
+                              "thermal_m", "upper_c", "lower_c", "soot_g");
+  for (size_t i = 0; i < samples_.size(); ++i) {
+    if (i % 10 != 0 && i + 1 != samples_.size()) continue;
+    for (const sim::SpaceObservation& space : samples_[i].spaces) {
+      table << absl::StreamFormat("%8.1f %-16s %9.3f %9.3f %8.1f %8.1f %10.3f\n",
+                                  samples_[i].time_s, space.name, space.layer_height_m,
+                                  space.layer_height_thermal_m, space.upper_temperature_c,
+                                  space.lower_temperature_c, 1000.0 * space.soot_kg);
+    }
+  }
 }
 
 absl::Status SimRunner::Run(std::ostream& table, std::ostream& progress) {
@@ -231,6 +267,7 @@ absl::Status SimRunner::Run(std::ostream& table, std::ostream& progress) {
     }
     table << "\n";
   }
+  if (samples_.front().spaces.size() > 1) WriteSpaceTable(table);
   for (const sim::ProbeObservation& probe : samples_.back().probes) {
     if (probe.detector_activated_s.has_value()) {
       table << absl::StreamFormat("detector at %s activated at %.1f s\n", probe.name,

@@ -69,7 +69,7 @@ class SimRunner {
 
   // Runs to duration_s, writing the samples as it goes; a progress line goes to `progress` about
   // every 10 % of the run or every 5 s of wall time; at the end the layer table (every 10th
-  // sample and the last) and a summary line go to `table`. Errors: a solver failure, or a write
+  // sample and the last), for a building a table per space, and a summary line go to `table`. Errors: a solver failure, or a write
   // failure of an output file (with its path). Call once.
   absl::Status Run(std::ostream& table, std::ostream& progress);
 
@@ -87,6 +87,8 @@ class SimRunner {
   // The step indices at which samples are taken, increasing, first 0, last the final step.
   std::vector<uint64_t> SampleSteps() const;
   absl::Status TakeSample();
+  // A building's per-space table: every 10th sample and the last, a row per space.
+  void WriteSpaceTable(std::ostream& table) const;
 
   SimRunOptions options_;
   std::unique_ptr<sim::Simulation> sim_;

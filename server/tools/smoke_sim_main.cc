@@ -52,15 +52,19 @@ Outputs, in DIR:
                lower_temperature_c (Janssens-Tran two-zone reduction of the temperature
                profile, as FDS's LAYER HEIGHT), soot_in_room_kg, soot_exited_kg, then
                <fire>_hrr_kw per fire and <probe>_soot_kg_m3, _visibility_m,
-               _optical_density_per_m, _temperature_c, _detector per probe (docs/physics.md).
-  profile.csv  time_s,y_m,particles_per_cell,soot_kg_m3,temperature_c: one row per cell layer
-               per sample; y_m is the layer's cell-centre height, the rest its means over the
-               free cells.
+               _optical_density_per_m, _temperature_c, _detector per probe (docs/physics.md);
+               a building (room.spaces) adds <space>_layer_height_m, _layer_height_thermal_m,
+               _upper_temperature_c, _lower_temperature_c, _soot_kg per space, each read
+               over that space's cells alone (the room-wide columns then span every space).
+  profile.csv  time_s,y_m,particles_per_cell,soot_kg_m3,temperature_c,space: one row per cell
+               layer of each space per sample; y_m is the layer's cell-centre height, the rest
+               its means over the space's free cells.
   profile.png  heat map of profile.csv: x = time (s, one column per sample, tick labels in
                seconds), y = height (m, floor at the bottom, ceiling at the top), colour =
                particles per cell (viridis, dark = 0, yellow = the run's maximum; colour bar
                at the right). The white line is layer_height_m.
-Progress goes to stderr; the layer table (every 10th sample and the last) and a summary (wall
+Progress goes to stderr; the layer table (every 10th sample and the last), for a building
+one per space, and a summary (wall
 time, simulated seconds per wall second, particle-steps per second) go to stdout.
 
 Exit status: 0 success; 2 a missing or invalid flag value, a scenario that does not load or

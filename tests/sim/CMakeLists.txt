@@ -2,6 +2,7 @@ smoke_add_test(sim_test
   SOURCES
     backend_parity_test.cc
     birth_ledger_test.cc
+    building_test.cc
     cell_map_test.cc
     compression_flow_test.cc
     emitter_test.cc

@@ -66,7 +66,7 @@ TEST_F(SimRunnerTest, WritesLayerAndProfileTablesAndAPlot) {
   EXPECT_NE(layer.back().find(",1000,"), std::string::npos) << layer.back();  // 500/s for 2 s
 
   const std::vector<std::string> profile = Lines(options.out_dir + "/profile.csv");
-  EXPECT_EQ(profile[0], "time_s,y_m,particles_per_cell,soot_kg_m3,temperature_c");
+  EXPECT_EQ(profile[0], "time_s,y_m,particles_per_cell,soot_kg_m3,temperature_c,space");
   EXPECT_EQ(profile.size(), 1u + 5u * 10u);  // ten cell layers per sample
   EXPECT_TRUE(std::filesystem::exists(options.out_dir + "/profile.png"));
   EXPECT_NE(table.str().find("layer_m"), std::string::npos) << table.str();
@@ -146,6 +146,50 @@ TEST_F(SimRunnerTest, BadInputsFailBeforeAnythingRuns) {
   ::unsetenv("SMOKE_GPU_DEVICE");
   EXPECT_THAT(ParseBackend("cuda"), StatusIs(absl::StatusCode::kInvalidArgument, "cuda"));
   EXPECT_THAT(ParseBackend("reference"), ::testing::Not(StatusIs(absl::StatusCode::kInvalidArgument, "")));
+}
+
+TEST_F(SimRunnerTest, ABuildingGetsAColumnSetProfileRowsAndATablePerSpace) {
+  const std::string path = (dir_ / "building.textproto").string();
+  std::ofstream(path) << R"pb(
+    name: "two-rooms"
+    room {
+      size_m { x: 2.1 y: 1.0 z: 1.0 }
+      cell_size_m: 0.1
+      spaces { name: "fire_room" box_m { min_m {} max_m { x: 1.0 y: 1.0 z: 1.0 } } }
+      spaces { name: "hall" box_m { min_m { x: 1.1 } max_m { x: 2.1 y: 1.0 z: 1.0 } } }
+      openings {
+        name: "door"
+        kind: OPENING_KIND_DOOR
+        box_m { min_m { x: 1.0 z: 0.3 } max_m { x: 1.1 y: 0.8 z: 0.7 } }
+        open: true
+      }
+    }
+    settings { backend: BACKEND_CPU }
+    fires { name: "pan" position_m { x: 0.5 y: 0.0 z: 0.5 } area_m2: 0.04
+            hrr { steady { hrr_kw: 10 ramp_s: 0.5 } } ignited: true }
+  )pb";
+  SimRunOptions options;
+  options.scenario_path = path;
+  options.duration_s = 2.0;
+  options.out_dir = (dir_ / "building").string();
+  options.sample_every_s = 1.0;
+  SMOKE_ASSERT_OK_AND_ASSIGN(SimRunner runner, SimRunner::Create(options));
+  std::ostringstream table, progress;
+  ASSERT_THAT(runner.Run(table, progress), IsOk());
+  const std::vector<std::string> layer = Lines(options.out_dir + "/layer.csv");
+  ASSERT_EQ(layer.size(), 1u + 3u);
+  EXPECT_NE(layer[0].find(",pan_hrr_kw,fire_room_layer_height_m,fire_room_layer_height_thermal_m,"
+                          "fire_room_upper_temperature_c,fire_room_lower_temperature_c,"
+                          "fire_room_soot_kg,hall_layer_height_m,"),
+            std::string::npos)
+      << layer[0];
+  EXPECT_NE(layer[0].find(",hall_soot_kg"), std::string::npos) << layer[0];
+  const std::vector<std::string> profile = Lines(options.out_dir + "/profile.csv");
+  ASSERT_EQ(profile.size(), 1u + 3u * 2u * 10u);  // ten cell layers per space and sample
+  EXPECT_EQ(profile[1].substr(profile[1].rfind(',')), ",fire_room");
+  EXPECT_EQ(profile.back().substr(profile.back().rfind(',')), ",hall");
+  EXPECT_NE(table.str().find("space"), std::string::npos) << table.str();
+  EXPECT_NE(table.str().find(" hall "), std::string::npos) << table.str();
 }
 
 }  // namespace
