@@ -7,6 +7,7 @@ add_library(smoke_service STATIC
   metrics_http_server.cc
   request_validation.cc
   room.cc
+  room_geometry.cc
   room_registry.cc
   room_scheduler.cc
   room_simulation.cc

@@ -231,6 +231,7 @@ absl::Status Room::FillStatusLocked(smoke::v1::RoomStatus* out) const {
   if (absl::Status s = sim_->FillMetrics(&metrics); !s.ok()) return s;
   *out->mutable_particles() = metrics.particles();
   out->set_layer_height_m(metrics.layer_height_m());
+  *out->mutable_spaces() = metrics.spaces();
   *out->mutable_probes() = metrics.probes();
   *out->mutable_fires() = metrics.fires();
   for (const smoke::v1::Opening& opening : sim_->scenario().room().openings()) {
@@ -275,6 +276,7 @@ absl::StatusOr<smoke::v1::RoomInfo> Room::Info() const {
     info.add_openings(opening.name());
   }
   for (const smoke::v1::Probe& probe : scenario.probes()) info.add_probes(probe.name());
+  *info.mutable_geometry() = sim_->geometry();
   if (absl::Status s = FillStatusLocked(info.mutable_status()); !s.ok()) return s;
   return info;
 }

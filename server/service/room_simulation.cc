@@ -2,6 +2,8 @@
 // everything the rooms read from or do to a simulation is here.
 #include "server/service/room_simulation.h"
 
+#include "server/service/room_geometry.h"
+
 #include <deque>
 #include <functional>
 #include <thread>
@@ -175,6 +177,7 @@ absl::Status RoomSimulation::Build(const smoke::v1::SavedSimulation* saved) {
     observer_.reset();
     sim_ = *std::move(sim);
     observer_ = std::move(observer);
+    geometry_ = DescribeGeometry(scenario_, sim_->cells());
     return absl::OkStatus();
   });
   if (sim_ != nullptr) gpu_ = sim_->solver().name() == "gpu";
@@ -281,6 +284,15 @@ absl::Status RoomSimulation::FillMetrics(smoke::v1::FrameMetrics* out) {
     out->set_layer_height_m(sim::LayerHeight(
         profile, sim_->cells().cell_size_m(),
         sim::kLayerThresholdOfTarget * sim_->params().target_particles_per_cell));
+  }
+  for (const sim::SpaceObservation& space : seen->spaces) {
+    smoke::v1::SpaceReading* reading = out->add_spaces();
+    reading->set_name(space.name);
+    reading->set_layer_height_m(space.layer_height_m);
+    reading->set_layer_height_thermal_m(space.layer_height_thermal_m);
+    reading->set_upper_temperature_c(space.upper_temperature_c);
+    reading->set_lower_temperature_c(space.lower_temperature_c);
+    reading->set_soot_kg(space.soot_kg);
   }
   for (const sim::ProbeObservation& probe : seen->probes) {
     smoke::v1::ProbeReading* reading = out->add_probes();

@@ -35,6 +35,7 @@
 #include "server/sim/simulation_state.h"
 #include "smoke/v1/frame.pb.h"
 #include "smoke/v1/scenario.pb.h"
+#include "smoke/v1/service.pb.h"
 #include "smoke/v1/state.pb.h"
 
 namespace smoke::sim {
@@ -96,6 +97,8 @@ class RoomSimulation {
   bool particle_budget_short() const;
   absl::string_view backend_name() const;
   const smoke::v1::Scenario& scenario() const { return scenario_; }
+  // What a client draws (room_geometry.h); fixed for the room's lifetime.
+  const smoke::v1::RoomGeometry& geometry() const { return geometry_; }
   // The room interior, the particle codec's quantisation bounds.
   codec::AxisBox bounds() const;
 
@@ -137,6 +140,7 @@ class RoomSimulation {
   RoomSimulationOptions options_;
   std::unique_ptr<sim::Simulation> sim_;
   std::unique_ptr<sim::RoomObserver> observer_;  // over sim_'s cells
+  smoke::v1::RoomGeometry geometry_;  // set with sim_
   bool gpu_ = false;  // the solver may be a GPU one: solver calls go to the GPU thread
 };
 

@@ -194,6 +194,16 @@ absl::Status CellMap::AddWallOpening(const smoke::v1::Opening& op, int o) {
     // wall_cells holds the opening's cells in every halo layer.
     geometry.width_m = static_cast<double>(cells_of.wall_cells.size() / (rows * kHalo)) * h;
   }
+  geometry.first_cell = CoordOf(cells_of.wall_cells.front());
+  geometry.last_cell = geometry.first_cell;
+  for (size_t c = 0; c < cells_of.wall_cells.size(); c += cells_of.internal ? 1 : kHalo) {
+    const CellCoord at = CoordOf(cells_of.wall_cells[c]);  // (walls: layer 0 of each cell)
+    geometry.first_cell = {std::min(geometry.first_cell.i, at.i),
+                           std::min(geometry.first_cell.j, at.j),
+                           std::min(geometry.first_cell.k, at.k)};
+    geometry.last_cell = {std::max(geometry.last_cell.i, at.i), std::max(geometry.last_cell.j, at.j),
+                          std::max(geometry.last_cell.k, at.k)};
+  }
   ApplyOpening(cells_of);
   openings_.push_back(std::move(cells_of));
   geometry_.push_back(std::move(geometry));
@@ -263,6 +273,16 @@ absl::Status CellMap::AddInternalOpening(const smoke::v1::Opening& op, int o) {
   inner_opening_cells_.insert(inner_opening_cells_.end(), cells_of.wall_cells.begin(),
                               cells_of.wall_cells.end());
   std::sort(inner_opening_cells_.begin(), inner_opening_cells_.end());
+  geometry.first_cell = CoordOf(cells_of.wall_cells.front());
+  geometry.last_cell = geometry.first_cell;
+  for (size_t c = 0; c < cells_of.wall_cells.size(); c += cells_of.internal ? 1 : kHalo) {
+    const CellCoord at = CoordOf(cells_of.wall_cells[c]);  // (walls: layer 0 of each cell)
+    geometry.first_cell = {std::min(geometry.first_cell.i, at.i),
+                           std::min(geometry.first_cell.j, at.j),
+                           std::min(geometry.first_cell.k, at.k)};
+    geometry.last_cell = {std::max(geometry.last_cell.i, at.i), std::max(geometry.last_cell.j, at.j),
+                          std::max(geometry.last_cell.k, at.k)};
+  }
   ApplyOpening(cells_of);
   openings_.push_back(std::move(cells_of));
   geometry_.push_back(std::move(geometry));

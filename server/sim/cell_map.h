@@ -152,6 +152,10 @@ class CellMap {
     // most of its cells' faces.
     int space_a = -1;
     int space_b = -1;
+    // The bounding box of the cells it opens (interior coordinates, inclusive; for an opening
+    // to the outside, its cells in the first wall layer).
+    CellCoord first_cell;
+    CellCoord last_cell;
     double sill_m = 0.0;     // bottom and top of its cells (side walls, internal)
     double head_m = 0.0;
     double width_m = 0.0;    // its cells' extent along the wall (side walls, internal)

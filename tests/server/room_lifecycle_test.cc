@@ -47,6 +47,68 @@ TEST(RoomLifecycleTest, CreateGetListDelete) {
   EXPECT_EQ(list.rooms_size(), 1);
 }
 
+TEST(RoomLifecycleTest, ABuildingReturnsItsGeometryAndReadingsPerSpace) {
+  TestServer server;
+  auto stub = server.Stub();
+  smoke::v1::Scenario scenario = SmallScenario();
+  // Two spaces on the 8 x 8 x 8 grid of 0.25 m cells: x 0-1 and 1.25-2, the cell column
+  // between them wall, an internal door through it.
+  smoke::v1::Room* room = scenario.mutable_room();
+  const auto add_space = [room](const char* name, double x0, double x1) {
+    smoke::v1::Space* space = room->add_spaces();
+    space->set_name(name);
+    space->mutable_box_m()->mutable_min_m()->set_x(x0);
+    space->mutable_box_m()->mutable_max_m()->set_x(x1);
+    space->mutable_box_m()->mutable_max_m()->set_y(2.0);
+    space->mutable_box_m()->mutable_max_m()->set_z(2.0);
+  };
+  add_space("west", 0.0, 1.0);
+  add_space("east", 1.25, 2.0);
+  smoke::v1::Opening* door = room->add_openings();
+  door->set_name("inner");
+  door->set_kind(smoke::v1::OPENING_KIND_DOOR);
+  door->set_open(true);
+  door->mutable_box_m()->mutable_min_m()->set_x(1.0);
+  door->mutable_box_m()->mutable_min_m()->set_z(0.5);
+  door->mutable_box_m()->mutable_max_m()->set_x(1.25);
+  door->mutable_box_m()->mutable_max_m()->set_y(1.5);
+  door->mutable_box_m()->mutable_max_m()->set_z(1.0);
+  for (smoke::v1::Fire& fire : *scenario.mutable_fires()) fire.mutable_position_m()->set_x(0.5);
+  for (smoke::v1::Probe& probe : *scenario.mutable_probes()) probe.mutable_position_m()->set_x(1.6);
+  const smoke::v1::RoomInfo info = CreateRoom(*stub, "b", scenario);
+  const smoke::v1::RoomGeometry& g = info.geometry();
+  ASSERT_EQ(g.spaces_size(), 2);
+  EXPECT_EQ(g.spaces(1).name(), "east");
+  EXPECT_DOUBLE_EQ(g.spaces(1).box_m().min_m().x(), 1.25);
+  ASSERT_EQ(g.openings_size(), 2);
+  const smoke::v1::RoomGeometry::Opening& inner = g.openings(1);
+  EXPECT_TRUE(inner.internal());
+  EXPECT_EQ(inner.space_a() + inner.space_b(), "westeast");
+  EXPECT_DOUBLE_EQ(inner.box_m().min_m().x(), 1.0);
+  EXPECT_DOUBLE_EQ(inner.box_m().max_m().x(), 1.25);
+  EXPECT_DOUBLE_EQ(inner.box_m().max_m().y(), 1.5);
+  EXPECT_DOUBLE_EQ(inner.box_m().min_m().z(), 0.5);
+  EXPECT_DOUBLE_EQ(inner.box_m().max_m().z(), 1.0);
+  EXPECT_FALSE(g.openings(0).internal());
+  EXPECT_EQ(g.openings(0).space_a(), "east");
+  EXPECT_EQ(g.openings(0).space_b(), "");
+  EXPECT_DOUBLE_EQ(g.openings(0).box_m().min_m().x(), 2.0);  // the wall layer outside x = 2
+  EXPECT_EQ(g.fires_size(), scenario.fires_size());
+  EXPECT_EQ(g.probes_size(), scenario.probes_size());
+  ASSERT_EQ(info.status().spaces_size(), 2);
+  EXPECT_EQ(info.status().spaces(0).name(), "west");
+}
+
+TEST(RoomLifecycleTest, AOneSpaceRoomIsOneSpaceNamedAfterIt) {
+  TestServer server;
+  auto stub = server.Stub();
+  const smoke::v1::RoomInfo info = CreateRoom(*stub, "r", SmallScenario());
+  ASSERT_EQ(info.geometry().spaces_size(), 1);
+  EXPECT_DOUBLE_EQ(info.geometry().spaces(0).box_m().max_m().x(), info.nx() * info.cell_size_m());
+  ASSERT_EQ(info.status().spaces_size(), 1);
+  EXPECT_EQ(info.status().spaces(0).name(), info.geometry().spaces(0).name());
+}
+
 TEST(RoomLifecycleTest, CreateFromRoomAlone) {
   TestServer server;
   auto stub = server.Stub();
