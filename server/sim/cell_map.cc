@@ -330,7 +330,6 @@ void CellMap::SetVentFlux(double flux_m3_per_s) {
   if (flux == vent_flux_m3_per_s_ && (flux == 0.0 || !vent_potential_stale_)) return;
   vent_flux_m3_per_s_ = flux;
   std::fill(vent_flow_.begin(), vent_flow_.end(), 0.0f);
-  ++version_;
   if (flux != 0.0 && vent_potential_stale_) SolveVentPotential();  // a stale one waits for a flux
   if (flux == 0.0 || vent_potential_.empty()) {
     ComposeFlow();
@@ -399,10 +398,14 @@ void CellMap::ComposeFlow() {
     }
     return;
   }
-  const double cap = outflow_cap_m_per_s_;
+  // In float: the sum of two floats rounds the same in either precision, and the loop then
+  // vectorises (it runs over every padded cell at each density re-read).
+  const auto cap = static_cast<float>(std::min(outflow_cap_m_per_s_, 1e30));
+  const float* vent = vent_flow_.data();
+  const float* compression = compression_flow_.data();
+  float* out = outflow_.data();
   for (size_t c = 0; c < outflow_.size(); ++c) {
-    const double v = static_cast<double>(vent_flow_[c]) + static_cast<double>(compression_flow_[c]);
-    outflow_[c] = static_cast<float>(std::clamp(v, -cap, cap));
+    out[c] = std::clamp(vent[c] + compression[c], -cap, cap);
   }
   ++flow_version_;
 }
@@ -542,7 +545,7 @@ void CellMap::SetCeilingJets(const std::vector<CeilingJetSource>& sources,
       }
     }
   }
-  ++version_;
+  ++flow_version_;  // no cell changed type
 }
 
 CellCoord CellMap::CoordOf(int64_t index) const {

@@ -175,7 +175,7 @@ class CellMap {
   // SetOutflowSpeedCap's speed; every solver adds v dt to the moves of the particles there
   // (OutflowVelocity). The potential for a unit flux is solved (conjugate gradients, at most
   // kVentSolveMaxIterations) at the first non-zero flux after the open cells changed, and scaled
-  // by the flux; a change of the field bumps version(). A change of the open cells clears the
+  // by the flux; a change of the field bumps flow_version() (no cell changes type). A change of the open cells clears the
   // field until the next call. Without an open side-wall cell, or at flux 0, the field is zero.
   void SetVentFlux(double flux_m3_per_s);
   // In a building the source lies where the smoke comes from: in the cells of the spaces marked
@@ -210,8 +210,9 @@ class CellMap {
   const float* OutflowVelocity(int64_t index) const {
     return outflow_.data() + 3 * static_cast<size_t>(index);
   }
-  // Incremented whenever OutflowVelocity changes (with or without a change of cell type), so
-  // that a solver that copies the field (the GPU's) knows when to copy it again.
+  // Incremented whenever OutflowVelocity or CeilingJetVelocity changes (with or without a change
+  // of cell type), so that a solver that copies the fields (the GPU's) knows when to copy them
+  // again; version() alone would make the CPU solver rebuild its grid for a flow change.
   uint64_t flow_version() const { return flow_version_; }
 
   // The ceiling jet: a plume that reaches the ceiling turns there into a radial jet that runs at
@@ -238,7 +239,7 @@ class CellMap {
   // its buffers for it; a map without it ignores SetCeilingJets.
   void EnableCeilingJets();
   bool has_ceiling_jet() const { return !jet_.empty(); }
-  // Sets the field from `sources`. Bumps version() when it changes (the same sources again
+  // Sets the field from `sources`. Bumps flow_version() when it changes (the same sources again
   // change nothing).
   void SetCeilingJets(const std::vector<CeilingJetSource>& sources, double max_speed_m_per_s);
   // The jet velocity of a padded cell, m/s along x and z (two floats); 0 outside the jet. Only

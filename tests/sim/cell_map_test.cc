@@ -125,10 +125,10 @@ TEST(CellMapTest, VentFlowCarriesTheSourceToTheOpeningAsAPotentialFlow) {
   SMOKE_ASSERT_OK_AND_ASSIGN(CellMap map, CellMap::Build(room));
   ASSERT_TRUE(map.has_outflow());
   EXPECT_EQ(map.OutflowVelocity(map.Index(7, 2, 2))[0], 0.0f) << "no flow before a flux is set";
-  const uint64_t version = map.version();
+  const uint64_t version = map.flow_version();
   const double q = 0.3;  // m^3/s through the 1 m^2 wall
   map.SetVentFlux(q);
-  EXPECT_GT(map.version(), version);
+  EXPECT_GT(map.flow_version(), version);
   EXPECT_DOUBLE_EQ(map.vent_flux_m3_per_s(), q);
   for (int i = 0; i < 8; ++i) {
     for (int j = 0; j < 4; ++j) {
@@ -141,9 +141,9 @@ TEST(CellMapTest, VentFlowCarriesTheSourceToTheOpeningAsAPotentialFlow) {
     }
   }
   // The field scales with the flux; the same flux again changes nothing.
-  const uint64_t set = map.version();
+  const uint64_t set = map.flow_version();
   map.SetVentFlux(q);
-  EXPECT_EQ(map.version(), set);
+  EXPECT_EQ(map.flow_version(), set);
   map.SetVentFlux(2.0 * q);
   EXPECT_NEAR(map.OutflowVelocity(map.Index(7, 2, 2))[0], 2.0 * q * 7.5 / 8.0, 1e-5);
   // Closing the wall stops the flow at once; a NaN or negative flux is none.
@@ -221,9 +221,9 @@ TEST(CellMapTest, CeilingJetRunsRadiallyOutwardUnderTheCeilingOnly) {
   EXPECT_FALSE(map.has_ceiling_jet());
   map.EnableCeilingJets();
   ASSERT_TRUE(map.has_ceiling_jet());
-  const uint64_t before = map.version();
+  const uint64_t before = map.flow_version();
   map.SetCeilingJets({{2.0, 2.0, 100.0, 3.0}}, 10.0);
-  EXPECT_GT(map.version(), before);
+  EXPECT_GT(map.flow_version(), before);
   // The top row (centre 0.125 m below the ceiling, inside the 0.3 m jet): 1 - 0.125 / 0.3 of
   // Alpert's speed, pointing away from the axis. Cell (12, 11, 8): centre (3.125, 2.875, 2.125).
   const float* v = map.CeilingJetVelocity(map.Index(12, 11, 8));
@@ -240,11 +240,11 @@ TEST(CellMapTest, CeilingJetRunsRadiallyOutwardUnderTheCeilingOnly) {
   EXPECT_EQ(below[0], 0.0f);
   EXPECT_EQ(below[1], 0.0f);
   // The same sources again change nothing; a capped field never exceeds its cap.
-  const uint64_t set = map.version();
+  const uint64_t set = map.flow_version();
   map.SetCeilingJets({{2.0, 2.0, 100.0, 3.0}}, 10.0);
-  EXPECT_EQ(map.version(), set);
+  EXPECT_EQ(map.flow_version(), set);
   map.SetCeilingJets({{2.0, 2.0, 100.0, 3.0}}, 0.2);
-  EXPECT_GT(map.version(), set);
+  EXPECT_GT(map.flow_version(), set);
   for (int k = 0; k < map.nz(); ++k) {
     for (int i = 0; i < map.nx(); ++i) {
       const float* c = map.CeilingJetVelocity(map.Index(i, 11, k));
