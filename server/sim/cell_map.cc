@@ -78,8 +78,8 @@ std::pair<int, int> CentresIn(double lo, double hi, double h, int n) {
 absl::Status CellMap::MarkSpaces(const smoke::v1::Room& room) {
   const double h = cell_size_m_;
   if (room.spaces_size() > kMaxSpaces) {
-    return absl::InvalidArgumentError(absl::StrCat("room.spaces: at most ", kMaxSpaces,
-                                                   " spaces, got ", room.spaces_size()));
+    return absl::InvalidArgumentError(
+        absl::StrCat("room.spaces: at most ", kMaxSpaces, " spaces, got ", room.spaces_size()));
   }
   if (room.spaces().empty()) {
     spaces_.push_back({room.name().empty() ? "room" : room.name(), 0, ny_});
@@ -126,7 +126,8 @@ void CellMap::MarkObstacles(const smoke::v1::Room& room) {
     const auto [k0, k1] = CentresIn(box.min_m().z(), box.max_m().z(), h, nz_);
     for (int k = k0; k < k1; ++k) {
       for (int j = j0; j < j1; ++j) {
-        for (int i = i0; i < i1; ++i) types_[static_cast<size_t>(Index(i, j, k))] = CellType::kSolid;
+        for (int i = i0; i < i1; ++i)
+          types_[static_cast<size_t>(Index(i, j, k))] = CellType::kSolid;
       }
     }
   }
@@ -142,6 +143,7 @@ absl::Status CellMap::AddWallOpening(const smoke::v1::Opening& op, int o) {
   // direction, and which interior axes carry u and v.
   int normal_axis = 0, first = 0, outward = 0, u_axis = 0, v_axis = 1;
   const int n[3] = {nx_, ny_, nz_};
+  // clang-format off
   switch (op.wall()) {
     case smoke::v1::WALL_X_MIN: normal_axis = 0; first = -1; outward = -1; u_axis = 2; v_axis = 1; break;
     case smoke::v1::WALL_X_MAX: normal_axis = 0; first = n[0]; outward = 1; u_axis = 2; v_axis = 1; break;
@@ -153,6 +155,7 @@ absl::Status CellMap::AddWallOpening(const smoke::v1::Opening& op, int o) {
       return absl::InvalidArgumentError(
           absl::StrCat("room.openings[", o, "].wall: must name a wall"));
   }
+  // clang-format on
   std::vector<int> behind(spaces_.size(), 0);  // free cells of each space behind it
   const auto [v0, v1] = CentresIn(op.v_min_m(), op.v_max_m(), h, n[v_axis]);
   const auto [u0, u1] = CentresIn(op.u_min_m(), op.u_max_m(), h, n[u_axis]);
@@ -172,8 +175,8 @@ absl::Status CellMap::AddWallOpening(const smoke::v1::Opening& op, int o) {
     }
   }
   if (cells_of.wall_cells.empty()) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "room.openings[", o, "]: the rectangle covers no cell centre of its wall"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("room.openings[", o, "]: the rectangle covers no cell centre of its wall"));
   }
   cells_of.side_wall = v_axis == 1;
   if (cells_of.side_wall) {
@@ -185,25 +188,18 @@ absl::Status CellMap::AddWallOpening(const smoke::v1::Opening& op, int o) {
   geometry.side_wall = v_axis == 1;
   geometry.open = op.open();
   const auto most = std::max_element(behind.begin(), behind.end());
-  geometry.space_a = most != behind.end() && *most > 0 ? static_cast<int>(most - behind.begin()) : -1;
+  geometry.space_a =
+      most != behind.end() && *most > 0 ? static_cast<int>(most - behind.begin()) : -1;
   if (geometry.side_wall) {
-    const auto [lo, hi] = std::minmax_element(cells_of.wall_cell_y.begin(), cells_of.wall_cell_y.end());
+    const auto [lo, hi] =
+        std::minmax_element(cells_of.wall_cell_y.begin(), cells_of.wall_cell_y.end());
     geometry.sill_m = *lo * h;
     geometry.head_m = (*hi + 1) * h;
     const auto rows = static_cast<size_t>(*hi - *lo + 1);
     // wall_cells holds the opening's cells in every halo layer.
     geometry.width_m = static_cast<double>(cells_of.wall_cells.size() / (rows * kHalo)) * h;
   }
-  geometry.first_cell = CoordOf(cells_of.wall_cells.front());
-  geometry.last_cell = geometry.first_cell;
-  for (size_t c = 0; c < cells_of.wall_cells.size(); c += cells_of.internal ? 1 : kHalo) {
-    const CellCoord at = CoordOf(cells_of.wall_cells[c]);  // (walls: layer 0 of each cell)
-    geometry.first_cell = {std::min(geometry.first_cell.i, at.i),
-                           std::min(geometry.first_cell.j, at.j),
-                           std::min(geometry.first_cell.k, at.k)};
-    geometry.last_cell = {std::max(geometry.last_cell.i, at.i), std::max(geometry.last_cell.j, at.j),
-                          std::max(geometry.last_cell.k, at.k)};
-  }
+  SetCellBox(cells_of, &geometry);
   ApplyOpening(cells_of);
   openings_.push_back(std::move(cells_of));
   geometry_.push_back(std::move(geometry));
@@ -256,7 +252,8 @@ absl::Status CellMap::AddInternalOpening(const smoke::v1::Opening& op, int o) {
         path, ": its inner-wall cells touch ", geometry.space_a < 0 ? "no space" : "only one space",
         "; an internal opening joins two"));
   }
-  const auto [lo, hi] = std::minmax_element(cells_of.wall_cell_y.begin(), cells_of.wall_cell_y.end());
+  const auto [lo, hi] =
+      std::minmax_element(cells_of.wall_cell_y.begin(), cells_of.wall_cell_y.end());
   geometry.sill_m = *lo * h;
   geometry.head_m = (*hi + 1) * h;
   // Along the wall: the longer of its two horizontal extents (the other is the wall's depth).
@@ -268,25 +265,28 @@ absl::Status CellMap::AddInternalOpening(const smoke::v1::Opening& op, int o) {
     extent[1][0] = std::min(extent[1][0], c.k);
     extent[1][1] = std::max(extent[1][1], c.k);
   }
-  geometry.width_m =
-      std::max(extent[0][1] - extent[0][0], extent[1][1] - extent[1][0]) * h + h;
+  geometry.width_m = std::max(extent[0][1] - extent[0][0], extent[1][1] - extent[1][0]) * h + h;
   inner_opening_cells_.insert(inner_opening_cells_.end(), cells_of.wall_cells.begin(),
                               cells_of.wall_cells.end());
   std::sort(inner_opening_cells_.begin(), inner_opening_cells_.end());
-  geometry.first_cell = CoordOf(cells_of.wall_cells.front());
-  geometry.last_cell = geometry.first_cell;
-  for (size_t c = 0; c < cells_of.wall_cells.size(); c += cells_of.internal ? 1 : kHalo) {
-    const CellCoord at = CoordOf(cells_of.wall_cells[c]);  // (walls: layer 0 of each cell)
-    geometry.first_cell = {std::min(geometry.first_cell.i, at.i),
-                           std::min(geometry.first_cell.j, at.j),
-                           std::min(geometry.first_cell.k, at.k)};
-    geometry.last_cell = {std::max(geometry.last_cell.i, at.i), std::max(geometry.last_cell.j, at.j),
-                          std::max(geometry.last_cell.k, at.k)};
-  }
+  SetCellBox(cells_of, &geometry);
   ApplyOpening(cells_of);
   openings_.push_back(std::move(cells_of));
   geometry_.push_back(std::move(geometry));
   return absl::OkStatus();
+}
+
+void CellMap::SetCellBox(const OpeningCells& cells, OpeningGeometry* geometry) const {
+  geometry->first_cell = CoordOf(cells.wall_cells.front());
+  geometry->last_cell = geometry->first_cell;
+  // A wall opening lists each cell in every halo layer, layer 0 first: its first layer only.
+  for (size_t c = 0; c < cells.wall_cells.size(); c += cells.internal ? 1 : kHalo) {
+    const CellCoord at = CoordOf(cells.wall_cells[c]);
+    CellCoord& lo = geometry->first_cell;
+    CellCoord& hi = geometry->last_cell;
+    lo = {std::min(lo.i, at.i), std::min(lo.j, at.j), std::min(lo.k, at.k)};
+    hi = {std::max(hi.i, at.i), std::max(hi.j, at.j), std::max(hi.k, at.k)};
+  }
 }
 
 void CellMap::ApplyOpening(const OpeningCells& opening) {
@@ -353,7 +353,8 @@ void CellMap::SetVentFlux(double flux_m3_per_s) {
         };
         for (size_t a = 0; a < 3; ++a) {
           const double v = flux * 0.5 * (face(at + strides[a]) - face(at - strides[a]));
-          vent_flow_[3 * static_cast<size_t>(at) + a] = static_cast<float>(std::clamp(v, -cap, cap));
+          vent_flow_[3 * static_cast<size_t>(at) + a] =
+              static_cast<float>(std::clamp(v, -cap, cap));
         }
       }
     }
@@ -435,7 +436,9 @@ void CellMap::SolveVentPotential() {
     for (int64_t off : offsets) {
       const int64_t at = sink + off;
       if (at < 0 || at >= padded_cells()) continue;
-      if (types_[static_cast<size_t>(at)] != CellType::kFree || !std::isnan(psi[static_cast<size_t>(at)])) continue;
+      if (types_[static_cast<size_t>(at)] != CellType::kFree ||
+          !std::isnan(psi[static_cast<size_t>(at)]))
+        continue;
       psi[static_cast<size_t>(at)] = 1.0;  // reached (the solve starts from 0 below)
       cells.push_back(at);
     }

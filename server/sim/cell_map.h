@@ -273,6 +273,8 @@ class CellMap {
   // Sets the opening's cell types; marks the vent flow's potential stale and clears the field
   // when a type changed.
   void ApplyOpening(const OpeningCells& opening);
+  // Sets geometry's first_cell and last_cell from the opening's cells.
+  void SetCellBox(const OpeningCells& cells, OpeningGeometry* geometry) const;
   // The unit-flux potential of the vent flow for the present cell types (SetVentFlux).
   void SolveVentPotential();
   // Allocates the flow fields (all zero).
