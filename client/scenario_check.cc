@@ -4,7 +4,9 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
 #include "client/scenario_player.h"
+#include "server/scenario/mesh_import.h"
 #include "server/scenario/scenario_loader.h"
 #include "server/sim/cell_map.h"
 
@@ -13,6 +15,20 @@ namespace {
 
 std::string Plural(int n, const char* one, const char* many) {
   return absl::StrCat(n, " ", n == 1 ? one : many);
+}
+
+// "; mesh: 8 solids of 98 triangles, 1 open mesh skipped (floor_rug), 3044 solid cells in 8
+// boxes", for a scenario whose room had a mesh.
+std::string SummarizeMesh(const scenario::MeshImportReport& report) {
+  std::string skipped;
+  if (!report.open_meshes.empty()) {
+    skipped = absl::StrCat(", ", Plural(static_cast<int>(report.open_meshes.size()), "open mesh",
+                                        "open meshes"),
+                           " skipped (", absl::StrJoin(report.open_meshes, ", "), ")");
+  }
+  return absl::StrCat("; mesh: ", Plural(static_cast<int>(report.solids), "solid", "solids"),
+                      " of ", report.triangles, " triangles", skipped, ", ", report.solid_cells,
+                      " solid cells in ", Plural(static_cast<int>(report.boxes), "box", "boxes"));
 }
 
 }  // namespace
@@ -53,13 +69,15 @@ std::string SummarizeScenario(const std::string& path, const smoke::v1::Scenario
 
 ScenarioCheck CheckScenarioFile(const std::string& path) {
   ScenarioCheck check;
-  absl::StatusOr<smoke::v1::Scenario> loaded = scenario::LoadScenarioFile(path);
+  scenario::MeshImportReport mesh;
+  absl::StatusOr<smoke::v1::Scenario> loaded = scenario::LoadScenarioFile(path, &mesh);
   if (!loaded.ok()) {
     check.status = loaded.status();
     check.error_lines = SplitScenarioErrors(std::string(loaded.status().message()), path);
     return check;
   }
   check.summary = SummarizeScenario(path, *loaded);
+  if (mesh.had_mesh) absl::StrAppend(&check.summary, SummarizeMesh(mesh));
   check.scenario = *std::move(loaded);
   return check;
 }

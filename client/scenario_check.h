@@ -1,6 +1,7 @@
 // Scenario checking for `smoke-scenario check`: loads a scenario file with the server's own
 // loader and validator (server/scenario: nothing is re-implemented here), splits the loader's
-// message into one line per problem, and summarises a valid scenario in one line.
+// message into one line per problem, and summarises a valid scenario in one line (with what
+// the mesh import did when the room had a mesh: solids, open meshes skipped by name, boxes).
 //
 //   ScenarioCheck check = CheckScenarioFile("scenarios/kitchen-fire.textproto");
 //   for (const std::string& line : check.error_lines) std::puts(line.c_str());
@@ -27,7 +28,7 @@ struct ScenarioCheck {
   std::optional<smoke::v1::Scenario> scenario;  // set when the file loaded and validated
   absl::Status status;                           // the loader's status
   std::vector<std::string> error_lines;          // empty when ok()
-  std::string summary;                           // one line; empty unless ok()
+  std::string summary;  // one line (SummarizeScenario, then "; mesh: ..."); empty unless ok()
   bool ok() const { return status.ok(); }
 };
 

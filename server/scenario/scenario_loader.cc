@@ -15,6 +15,7 @@
 #include "google/protobuf/io/tokenizer.h"
 #include "google/protobuf/io/zero_copy_stream_impl_lite.h"
 #include "google/protobuf/text_format.h"
+#include "server/scenario/mesh_import.h"
 #include "server/scenario/scenario_validator.h"
 
 namespace smoke::scenario {
@@ -133,13 +134,26 @@ class ScopedFd {
   int fd_;
 };
 
-absl::Status TooLarge(absl::string_view what, int64_t bytes) {
-  return absl::ResourceExhaustedError(absl::StrCat(what, ": ", bytes, " bytes exceeds the limit of ",
-                                                   kMaxScenarioFileBytes, " bytes"));
+absl::Status TooLarge(absl::string_view what, int64_t bytes, int64_t max_bytes) {
+  return absl::ResourceExhaustedError(
+      absl::StrCat(what, ": ", bytes, " bytes exceeds the limit of ", max_bytes, " bytes"));
 }
 
-// Reads a whole regular file of at most kMaxScenarioFileBytes.
-absl::StatusOr<std::string> ReadSmallFile(const std::string& path) {
+// The same code with "<prefix>: " in front of the message.
+absl::Status Prefixed(absl::string_view prefix, const absl::Status& status) {
+  return absl::Status(status.code(), absl::StrCat(prefix, ": ", status.message()));
+}
+
+// The folder of a file's path, for the paths inside it: "." for a bare name.
+std::string FolderOf(const std::string& path) {
+  const size_t slash = path.rfind('/');
+  if (slash == std::string::npos) return ".";
+  return slash == 0 ? "/" : path.substr(0, slash);
+}
+
+}  // namespace
+
+absl::StatusOr<std::string> ReadRegularFile(const std::string& path, int64_t max_bytes) {
   // O_NONBLOCK: opening a FIFO must not hang; it is rejected below as not a regular file.
   ScopedFd fd(open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK));
   if (fd.get() < 0) return absl::ErrnoToStatus(errno, absl::StrCat(path, ": cannot open"));
@@ -150,7 +164,7 @@ absl::StatusOr<std::string> ReadSmallFile(const std::string& path) {
   if (!S_ISREG(info.st_mode)) {
     return absl::FailedPreconditionError(absl::StrCat(path, ": not a regular file"));
   }
-  if (info.st_size > kMaxScenarioFileBytes) return TooLarge(path, info.st_size);
+  if (info.st_size > max_bytes) return TooLarge(path, info.st_size, max_bytes);
 
   // Read until end of file rather than trusting st_size, but never past the cap (the file may
   // grow while we read it).
@@ -159,11 +173,10 @@ absl::StatusOr<std::string> ReadSmallFile(const std::string& path) {
   size_t used = 0;
   while (true) {
     if (used == contents.size()) {
-      if (static_cast<int64_t>(used) > kMaxScenarioFileBytes) {
-        return TooLarge(path, static_cast<int64_t>(used));
+      if (static_cast<int64_t>(used) > max_bytes) {
+        return TooLarge(path, static_cast<int64_t>(used), max_bytes);
       }
-      contents.resize(std::min(contents.size() * 2,
-                               static_cast<size_t>(kMaxScenarioFileBytes) + 1));
+      contents.resize(std::min(contents.size() * 2, static_cast<size_t>(max_bytes) + 1));
     }
     const ssize_t n = read(fd.get(), contents.data() + used, contents.size() - used);
     if (n < 0) {
@@ -173,24 +186,17 @@ absl::StatusOr<std::string> ReadSmallFile(const std::string& path) {
     if (n == 0) break;
     used += static_cast<size_t>(n);
   }
-  if (static_cast<int64_t>(used) > kMaxScenarioFileBytes) {
-    return TooLarge(path, static_cast<int64_t>(used));
+  if (static_cast<int64_t>(used) > max_bytes) {
+    return TooLarge(path, static_cast<int64_t>(used), max_bytes);
   }
   contents.resize(used);
   return contents;
 }
 
-// The same code with "<prefix>: " in front of the message.
-absl::Status Prefixed(absl::string_view prefix, const absl::Status& status) {
-  return absl::Status(status.code(), absl::StrCat(prefix, ": ", status.message()));
-}
-
-}  // namespace
-
 absl::Status ParseTextMessage(absl::string_view text, absl::string_view source_name,
                               google::protobuf::Message* message) {
   if (static_cast<int64_t>(text.size()) > kMaxScenarioFileBytes) {
-    return TooLarge(source_name, static_cast<int64_t>(text.size()));
+    return TooLarge(source_name, static_cast<int64_t>(text.size()), kMaxScenarioFileBytes);
   }
   message->Clear();
   LocatedErrorCollector collector(text, source_name);
@@ -216,11 +222,19 @@ absl::StatusOr<smoke::v1::Scenario> ParseScenarioText(absl::string_view text,
 }
 
 absl::StatusOr<smoke::v1::Scenario> LoadScenarioFile(const std::string& path) {
-  absl::StatusOr<std::string> text = ReadSmallFile(path);
+  return LoadScenarioFile(path, nullptr);
+}
+
+absl::StatusOr<smoke::v1::Scenario> LoadScenarioFile(const std::string& path,
+                                                     MeshImportReport* report) {
+  absl::StatusOr<std::string> text = ReadRegularFile(path, kMaxScenarioFileBytes);
   if (!text.ok()) return text.status();
   absl::StatusOr<smoke::v1::Scenario> scenario = ParseScenarioText(*text, path);
   if (!scenario.ok()) return scenario.status();
+  absl::StatusOr<MeshImportReport> mesh = ResolveMesh(scenario->mutable_room(), FolderOf(path));
+  if (!mesh.ok()) return Prefixed(path, mesh.status());
   if (absl::Status st = ValidateScenario(*scenario); !st.ok()) return Prefixed(path, st);
+  if (report != nullptr) *report = *std::move(mesh);
   return scenario;
 }
 

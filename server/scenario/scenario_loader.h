@@ -1,5 +1,7 @@
 // Scenario loader: turns a `.textproto` scenario file (schema: proto/smoke/v1/scenario.proto,
-// format: scenarios/README.md) into a validated smoke::v1::Scenario.
+// format: scenarios/README.md) into a validated smoke::v1::Scenario. A room's mesh
+// (Room.mesh, a level's geometry) is resolved into obstacles on the way (mesh_import.h), its
+// path taken relative to the scenario file's folder, so the scenario returned has no mesh.
 //
 //   absl::StatusOr<smoke::v1::Scenario> scenario =
 //       smoke::scenario::LoadScenarioFile("scenarios/closed-room.textproto");
@@ -25,6 +27,7 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "google/protobuf/message.h"
+#include "server/scenario/mesh_import.h"
 #include "smoke/v1/scenario.pb.h"
 
 namespace smoke::scenario {
@@ -45,15 +48,25 @@ absl::Status ParseTextMessage(absl::string_view text, absl::string_view source_n
 absl::StatusOr<smoke::v1::Scenario> ParseScenarioText(absl::string_view text,
                                                       absl::string_view source_name);
 
-// Reads, parses and validates the scenario file at `path`. Every error message starts with
-// `path`. Codes:
+// Reads, parses, resolves the mesh of (ResolveMesh, with the folder of `path` as base) and
+// validates the scenario file at `path`. Every error message starts with `path`. Codes:
 //   NotFound            the file (or a directory on its path) does not exist;
 //   PermissionDenied    it may not be read;
 //   FailedPrecondition  it is not a regular file (a directory, a FIFO, a device) or reading failed;
 //   ResourceExhausted   it is larger than kMaxScenarioFileBytes;
 //   InvalidArgument     it does not parse ("<path>:<line>:<col>: ...") or does not validate
-//                       ("<path>: <field path>: ...", see scenario_validator.h).
+//                       ("<path>: <field path>: ...", see scenario_validator.h);
+//   any of ResolveMesh's codes for the room's mesh ("<path>: room.mesh...: ...").
 absl::StatusOr<smoke::v1::Scenario> LoadScenarioFile(const std::string& path);
+// The same, and on success `*report` (when not null) says what the mesh import did
+// (report->had_mesh is false for a room without a mesh).
+absl::StatusOr<smoke::v1::Scenario> LoadScenarioFile(const std::string& path,
+                                                     MeshImportReport* report);
+
+// Reads the whole regular file at `path`, at most `max_bytes` (never more, even when the file
+// grows while it is read). Messages start with `path`; codes as LoadScenarioFile's first four
+// (ResourceExhausted for a file over `max_bytes`).
+absl::StatusOr<std::string> ReadRegularFile(const std::string& path, int64_t max_bytes);
 
 }  // namespace smoke::scenario
 

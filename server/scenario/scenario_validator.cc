@@ -492,6 +492,10 @@ absl::Status CheckProbes(const smoke::v1::Scenario& scenario, const CellMap& map
 
 absl::Status ValidateScenario(const smoke::v1::Scenario& scenario) {
   const smoke::v1::Room& room = scenario.room();
+  if (room.has_mesh()) {
+    return Invalid("room.mesh: not resolved; load the scenario with LoadScenarioFile or call "
+                   "ResolveMesh");
+  }
   if (absl::Status st = CheckRoomGrid(room); !st.ok()) return st;
   if (absl::Status st = CheckObstacles(room); !st.ok()) return st;
   if (absl::Status st = CheckSpaces(room); !st.ok()) return st;

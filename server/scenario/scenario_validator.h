@@ -13,9 +13,9 @@
 // Errors: InvalidArgument whose message starts with the path of the offending field, written as
 // in text format with repeated fields indexed from 0 ("room.openings[2].u_max_m: ..."), then the
 // rule and the value found. Only the FIRST problem is returned. Checks run in the order of the
-// Scenario fields: room (size, cell size, grid limit, obstacles, spaces, openings, then the
-// openings against the cell map), settings, fires,
-// events, probes; within a repeated field, in element order. A room whose grid would exceed
+// Scenario fields: room (a mesh not yet resolved into obstacles, see mesh_import.h; size, cell
+// size, grid limit, obstacles, spaces, openings, then the openings against the cell map),
+// settings, fires, events, probes; within a repeated field, in element order. A room whose grid would exceed
 // CellMap::kMaxInteriorCells is rejected (InvalidArgument, not ResourceExhausted: it is the
 // scenario that is wrong, and nothing is allocated before the check).
 //

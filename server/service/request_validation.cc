@@ -5,6 +5,7 @@
 #include <string>
 
 #include "absl/strings/str_cat.h"
+#include "server/scenario/mesh_import.h"
 #include "server/scenario/scenario_validator.h"
 #include "server/service/room_simulation.h"
 #include "server/sim/emitter.h"
@@ -28,6 +29,16 @@ absl::Status ValidateVec(absl::string_view field, const smoke::v1::Vec3& v) {
     }
   }
   return absl::OkStatus();
+}
+
+// A mesh arrives as bytes and is voxelised here, before validation; the server reads no files.
+absl::Status ResolveRequestMesh(smoke::v1::Room* room) {
+  if (!room->has_mesh()) return absl::OkStatus();
+  if (room->mesh().has_path()) {
+    return Invalid("room.mesh.path",
+                   "the server reads no files; send the mesh's bytes in room.mesh.data");
+  }
+  return scenario::ResolveMesh(room, "").status();
 }
 
 }  // namespace
@@ -99,6 +110,9 @@ absl::StatusOr<smoke::v1::Scenario> ScenarioFromRequest(
           prefix, "room: ", cells, " grid cells is over this server's per-room limit of ",
           limits.max_cells_per_room, " (--max_cells_per_room)"));
     }
+  }
+  if (absl::Status s = ResolveRequestMesh(scenario.mutable_room()); !s.ok()) {
+    return absl::Status(s.code(), absl::StrCat(prefix, s.message()));
   }
   if (absl::Status s = scenario::ValidateScenario(scenario); !s.ok()) {
     return absl::InvalidArgumentError(absl::StrCat(prefix, s.message()));

@@ -2,8 +2,9 @@
 #   cmake -S tests/fuzz -B build-fuzz -G Ninja -DCMAKE_CXX_COMPILER=clang++
 # It builds the modules the fuzzers reach from this checkout with the sanitizers (and coverage
 # for libFuzzer): one fuzzer per codec decoder, scenario_fuzzer (loader, validator, simulation),
-# request_fuzzer (request validation and the service), and make_fuzz_seeds, which writes the
-# seed corpora (docs/reliability.md).
+# mesh_import_fuzzer (a room's mesh through assimp and the voxeliser), request_fuzzer (request
+# validation and the service), and make_fuzz_seeds, which writes the seed corpora
+# (docs/reliability.md).
 cmake_minimum_required(VERSION 3.25)
 if(DEFINED PROJECT_NAME)
   message(FATAL_ERROR "tests/fuzz is its own project: build it with tests/fuzz/run_fuzzers.sh")
@@ -82,6 +83,12 @@ endforeach()
 add_executable(scenario_fuzzer scenario_fuzzer.cc)
 target_link_libraries(scenario_fuzzer PRIVATE smoke_fuzz_support smoke_scenario smoke_sim)
 target_link_options(scenario_fuzzer PRIVATE -fsanitize=fuzzer)
+
+# mesh_import_fuzzer: mesh bytes (obj, gltf, fbx) as room.mesh.data through ResolveMesh on a
+# small room. assimp is Debian's build, not instrumented.
+add_executable(mesh_import_fuzzer mesh_import_fuzzer.cc)
+target_link_libraries(mesh_import_fuzzer PRIVATE smoke_fuzz_support smoke_scenario smoke_sim)
+target_link_options(mesh_import_fuzzer PRIVATE -fsanitize=fuzzer)
 
 # request_fuzzer: SmokeService requests through request validation and a real in-process
 # smoke-server on a loopback port.

@@ -1,30 +1,34 @@
 #!/usr/bin/env bash
 # Builds the fuzzers with clang (libFuzzer + AddressSanitizer + UBSan) and runs each one for
 # SECONDS seconds (default 20) on its seed corpus: the codec decoders (grid, particles, frame),
-# the scenario loader and validator (scenario) and the service's request handling (request).
+# the scenario loader and validator (scenario), a room's mesh import (mesh) and the service's
+# request handling (request).
 #
-#   tests/fuzz/run_fuzzers.sh [SECONDS] [NAME...]     NAME: grid particles frame scenario request
+#   tests/fuzz/run_fuzzers.sh [SECONDS] [NAME...]     NAME: grid particles frame scenario mesh
+#                                                            request
 #
 # Environment: SMOKE_FUZZ_BUILD_DIR (default <repo>/build-fuzz), SMOKE_FUZZ_JOBS (build jobs,
 # default nproc), SMOKE_FUZZ_CXX (default clang++; libFuzzer comes with libclang-rt-dev).
 # Seeds: make_fuzz_seeds writes real encodings; the scenario corpus also gets scenarios/*.textproto
 # and the small hand-written files in tests/fuzz/seeds/scenario/ (broken ones among them); the
-# request corpus the inputs in tests/fuzz/seeds/request/ that once found a bug.
+# mesh corpus the files in tests/fuzz/seeds/mesh/ and scenarios/*.obj (each input's first byte
+# picks the format: mesh_import_fuzzer.cc); the request corpus the inputs in
+# tests/fuzz/seeds/request/ that once found a bug.
 # The corpora grow under $SMOKE_FUZZ_BUILD_DIR/corpus and are reused by the next run; a crash
 # leaves its input in $SMOKE_FUZZ_BUILD_DIR/artifacts and makes the script exit non-zero
-# (reproduce with: <fuzzer> <that file>). Takes about 5 x SECONDS plus the build (several
+# (reproduce with: <fuzzer> <that file>). Takes about 6 x SECONDS plus the build (several
 # minutes on 2 cores the first time: the simulation and the service are built instrumented;
 # seconds after). Longer runs: docs/reliability.md.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 seconds=${1:-20}
 if ! [[ $seconds =~ ^[0-9]+$ ]] || [[ $seconds -lt 1 ]]; then
-  echo "usage: $0 [SECONDS >= 1] [grid|particles|frame|scenario|request ...]" >&2
+  echo "usage: $0 [SECONDS >= 1] [grid|particles|frame|scenario|mesh|request ...]" >&2
   exit 2
 fi
 shift || true
 all=(grid:grid_decoder particles:particle_decoder frame:frame_decoder scenario:scenario
-     request:request)
+     mesh:mesh_import request:request)
 targets=()
 if [[ $# -eq 0 ]]; then
   targets=("${all[@]}")
@@ -35,7 +39,8 @@ else
       if [[ ${t%%:*} == "$name" ]]; then targets+=("$t"); found=1; fi
     done
     if [[ -z $found ]]; then
-      echo "run_fuzzers: unknown fuzzer \"$name\" (grid, particles, frame, scenario, request)" >&2
+      echo "run_fuzzers: unknown fuzzer \"$name\" (grid, particles, frame, scenario, mesh," \
+        "request)" >&2
       exit 2
     fi
   done
@@ -60,6 +65,12 @@ seeds=$build/seeds
 rm -rf "$seeds"
 "$build/make_fuzz_seeds" "$seeds" "$root"/scenarios/*.textproto
 cp "$root"/scenarios/*.textproto "$root"/tests/fuzz/seeds/scenario/*.textproto "$seeds/scenario/"
+# Mesh files, each behind the byte that picks its format ("o": obj).
+mkdir -p "$seeds/mesh"
+cp "$root"/tests/fuzz/seeds/mesh/* "$seeds/mesh/"
+for obj in "$root"/scenarios/*.obj; do
+  { printf 'o\n'; cat "$obj"; } >"$seeds/mesh/$(basename "$obj")"
+done
 # Inputs that once crashed a fuzzer, kept as regression seeds (tests/fuzz/seeds/request/).
 mkdir -p "$seeds/request"
 cp "$root"/tests/fuzz/seeds/request/* "$seeds/request/"
