@@ -6,11 +6,17 @@
 #include <cmath>
 #include <cstddef>
 #include <numeric>
+#include <optional>
+#include <string>
 #include <utility>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "client/render/building_mesh.h"
 #include "client/render/gl_object.h"
 #include "client/render/render_program.h"
+#include "client/render/scene_style.h"
+#include "client/render/smoke_lighting.h"
 #include "client/render/view_transform.h"
 #include "gl/egl_context.h"
 #include "gl/gl_status.h"
@@ -21,18 +27,30 @@ namespace smoke::render {
 namespace {
 
 using bindings::SceneUniforms;
-static_assert(sizeof(SceneUniforms) == 2 * 64 + 10 * 16, "std140 layout of SceneUniforms");
+static_assert(sizeof(SceneUniforms) == 2 * 64 + (13 + SMOKE_RENDER_MATERIALS) * 16,
+              "std140 layout of SceneUniforms");
+static_assert(static_cast<int>(CellKind::kFloor) == SMOKE_RENDER_MATERIAL_FLOOR);
+static_assert(static_cast<int>(CellKind::kVent) < SMOKE_RENDER_MATERIAL_OUTLINE);
 static_assert(sizeof(bindings::vec4) == 16 && sizeof(bindings::mat4) == 64);
 
 constexpr float kBackground[4] = {0.10f, 0.11f, 0.13f, 1.0f};
 constexpr int kMaxRoomSizeM = 100000;
 
 bindings::vec4 V4(const Vec3& v, float w) { return {v[0], v[1], v[2], w}; }
+
 bindings::mat4 M4(const Mat4& m) {
   bindings::mat4 out{};
   std::copy(m.begin(), m.end(), out.m);
   return out;
 }
+
+// A vertex of the building pass: position and material * 8 + face (render_bindings.h).
+struct BuildingVertex {
+  float x, y, z, code;
+};
+static_assert(sizeof(BuildingVertex) == 16);
+
+float CodeOf(int material, int face) { return static_cast<float>(material * 8 + face); }
 
 bool FinitePositive(float v) { return std::isfinite(v) && v > 0.0f; }
 
@@ -188,12 +206,82 @@ VolumeBoxes BoxesOf(const codec::GridGeometry& g, const Vec3& room_size_m) {
   return b;
 }
 
-}  // namespace
+// The building's faces as indexed triangles, each quad wound counter-clockwise seen from the
+// side its normal points to (the side back-face culling keeps).
+void AppendQuad(const BuildingQuad& q, std::vector<BuildingVertex>* vertices,
+                std::vector<uint32_t>* indices) {
+  const int face = static_cast<int>(q.face);
+  const auto a = static_cast<size_t>(face / 2);
+  const size_t ua = (a + 1) % 3;
+  const size_t va = (a + 2) % 3;
+  const bool positive = face % 2 == 1;
+  // (u, v) corners: counter-clockwise about +normal when positive, the mirror order otherwise.
+  const int corners[4][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  const auto base = static_cast<uint32_t>(vertices->size());
+  const float code = CodeOf(static_cast<int>(q.kind), face);
+  for (int c = 0; c < 4; ++c) {
+    const int* uv = corners[positive ? c : (4 - c) % 4];
+    std::array<float, 3> p{};
+    p[a] = q.min_m[a];
+    p[ua] = uv[0] == 0 ? q.min_m[ua] : q.max_m[ua];
+    p[va] = uv[1] == 0 ? q.min_m[va] : q.max_m[va];
+    vertices->push_back({p[0], p[1], p[2], code});
+  }
+  for (uint32_t i : {0u, 1u, 2u, 0u, 2u, 3u}) indices->push_back(base + i);
+}
 
-struct SceneRenderer::State {
+// The 12 edges of each open opening's box, as line-list vertices.
+std::vector<BuildingVertex> OutlineVertices(const BuildingMask& mask) {
+  std::vector<BuildingVertex> out;
+  const float code = CodeOf(SMOKE_RENDER_MATERIAL_OUTLINE, 0);
+  for (const BuildingOpening& o : mask.openings()) {
+    if (!o.open) continue;
+    const auto corner = [&](int c) {
+      return BuildingVertex{(c & 1) ? o.max_m[0] : o.min_m[0], (c & 2) ? o.max_m[1] : o.min_m[1],
+                            (c & 4) ? o.max_m[2] : o.min_m[2], code};
+    };
+    for (int c = 0; c < 8; ++c) {
+      for (int bit : {1, 2, 4}) {
+        if ((c & bit) != 0) continue;  // each edge once, from its lower corner
+        out.push_back(corner(c));
+        out.push_back(corner(c | bit));
+      }
+    }
+  }
+  return out;
+}
+
+// A vertex array over one buffer of BuildingVertex at SMOKE_RENDER_ATTR_BUILDING, with an index
+// buffer bound when `index_buffer` is not 0.
+void DescribeBuildingVertices(GLuint vao, GLuint vertex_buffer, GLuint index_buffer) {
+  glBindVertexArray(vao);
+  glBindBuffer(GL_ARRAY_BUFFER, vertex_buffer);
+  glEnableVertexAttribArray(SMOKE_RENDER_ATTR_BUILDING);
+  glVertexAttribPointer(SMOKE_RENDER_ATTR_BUILDING, 4, GL_FLOAT, GL_FALSE,
+                        sizeof(BuildingVertex), nullptr);
+  if (index_buffer != 0) glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, index_buffer);
+  glBindVertexArray(0);
+  glBindBuffer(GL_ARRAY_BUFFER, 0);
+}
+
+void FillStyle(SceneUniforms* u) {
+  u->light_toward = V4(LightToward(), kAmbient);
+  u->thin_smoke = V4(kThinSmoke, kSootDarkening);
+  u->dense_smoke = V4(kDenseSmoke, kSmokeAmbient);
+  u->particle_flags.y = kPuffCoolGrey;
+  u->particle_flags.z = kPuffHotGrey;
+  for (int m = 0; m < SMOKE_RENDER_MATERIAL_OUTLINE; ++m) {
+    u->materials[m] = V4(MaterialAlbedo(static_cast<CellKind>(m)), 0.0f);
+  }
+  u->materials[SMOKE_RENDER_MATERIAL_OUTLINE] = V4(kOpenOutline, 0.0f);
+}
+
+// Everything a renderer holds; SceneRenderer::State is this, so the stages below can take it.
+struct RendererState {
   RenderSettings settings;
   std::unique_ptr<gl::EglContext> context;
-  RenderProgram room_program;
+  RenderProgram building_program;
+  RenderProgram outline_program;
   RenderProgram particle_depth_program;
   RenderProgram particle_color_program;
   RenderProgram composite_program;
@@ -201,12 +289,21 @@ struct SceneRenderer::State {
   GlObject particle_vao;
   GlObject particle_buffer;
   size_t particle_buffer_bytes = 0;
+  GlObject building_vao;
+  GlObject building_vertices;
+  GlObject building_indices;
+  GLsizei building_index_count = 0;
+  GlObject outline_vao;
+  GlObject outline_vertices;
+  GLsizei outline_vertex_count = 0;
+  std::optional<BuildingMask> drawn_building;  // what the building buffers hold
+  float line_width = 1.0f;
   GlObject uniforms;
   GlObject room_color;
   GlObject room_depth;
   GlObject particle_color;
   GlObject particle_depth;
-  GlObject density;  // 3D, R16F
+  GlObject density;  // 3D, RG16F: density / full_density, light
   std::array<int, 3> density_size = {0, 0, 0};
   GlObject final_color;  // renderbuffer
   GlObject room_fbo;
@@ -216,64 +313,46 @@ struct SceneRenderer::State {
   GLint max_3d_texture_size = 0;
   // Scratch, reused from frame to frame.
   std::vector<float> densities;
+  std::vector<float> light;
+  std::vector<float> texels;
   std::vector<uint32_t> order;
   std::vector<float> depths;
   std::vector<float> instances;
 
-  ~State() {
+  ~RendererState() {
     // GL objects are deleted by their members' destructors, which need the context current;
     // members are destroyed in reverse order, so the context (declared first) goes last.
     if (context != nullptr) (void)context->MakeCurrent();
   }
 };
 
-SceneRenderer::SceneRenderer(std::unique_ptr<State> state) : state_(std::move(state)) {}
-SceneRenderer::~SceneRenderer() = default;
+using State = RendererState;
 
-const RenderSettings& SceneRenderer::settings() const { return state_->settings; }
-
-absl::StatusOr<std::unique_ptr<SceneRenderer>> SceneRenderer::Create(
-    const RenderSettings& settings) {
-  SMOKE_GL_RETURN_IF_ERROR(CheckSettings(settings));
-  auto state = std::make_unique<State>();
-  state->settings = settings;
-  absl::StatusOr<std::unique_ptr<gl::EglContext>> context = gl::EglContext::Create();
-  if (!context.ok()) {
-    return absl::Status(context.status().code(),
-                        absl::StrCat("scene renderer: ", context.status().message()));
+absl::Status LoadPrograms(State& s) {
+  struct Spec {
+    RenderProgram* program;
+    const char* vertex;
+    const char* fragment;
+    std::vector<std::string> defines;
+  };
+  const Spec specs[] = {
+      {&s.building_program, "render/room.vert", "render/room.frag", {}},
+      {&s.outline_program, "render/room.vert", "render/room.frag", {"SMOKE_ROOM_LINES"}},
+      {&s.particle_depth_program, "render/particle.vert", "render/particle.frag",
+       {"SMOKE_PARTICLE_DEPTH_ONLY"}},
+      {&s.particle_color_program, "render/particle.vert", "render/particle.frag", {}},
+      {&s.composite_program, "render/composite.vert", "render/composite.frag", {}},
+  };
+  for (const Spec& spec : specs) {
+    absl::StatusOr<RenderProgram> program =
+        RenderProgram::Load(spec.vertex, spec.fragment, spec.defines);
+    if (!program.ok()) return program.status();
+    *spec.program = *std::move(program);
   }
-  state->context = *std::move(context);
-  SMOKE_GL_RETURN_IF_ERROR(state->context->MakeCurrent());
-  State& s = *state;
+  return absl::OkStatus();
+}
 
-  absl::StatusOr<RenderProgram> program =
-      RenderProgram::Load("render/room.vert", "render/room.frag");
-  if (!program.ok()) return program.status();
-  s.room_program = *std::move(program);
-  program = RenderProgram::Load("render/particle.vert", "render/particle.frag",
-                                {"SMOKE_PARTICLE_DEPTH_ONLY"});
-  if (!program.ok()) return program.status();
-  s.particle_depth_program = *std::move(program);
-  program = RenderProgram::Load("render/particle.vert", "render/particle.frag");
-  if (!program.ok()) return program.status();
-  s.particle_color_program = *std::move(program);
-  program = RenderProgram::Load("render/composite.vert", "render/composite.frag");
-  if (!program.ok()) return program.status();
-  s.composite_program = *std::move(program);
-
-  glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &s.max_3d_texture_size);
-  const int w = settings.width;
-  const int h = settings.height;
-  GLint max_size = 0;
-  glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &max_size);
-  GLint max_texture = 0;
-  glGetIntegerv(GL_MAX_TEXTURE_SIZE, &max_texture);
-  max_size = std::min(max_size, max_texture);
-  if (w > max_size || h > max_size) {
-    return absl::InvalidArgumentError(absl::StrCat("render settings: image size ", w, "x", h,
-                                                   " exceeds this device's limit of ", max_size));
-  }
-
+void CreateVertexArrays(State& s) {
   s.empty_vao = GlObject::Create(GlKind::kVertexArray);
   s.particle_vao = GlObject::Create(GlKind::kVertexArray);
   s.particle_buffer = GlObject::Create(GlKind::kBuffer);
@@ -286,11 +365,22 @@ absl::StatusOr<std::unique_ptr<SceneRenderer>> SceneRenderer::Create(
   glBindVertexArray(0);
   glBindBuffer(GL_ARRAY_BUFFER, 0);
 
-  s.uniforms = GlObject::Create(GlKind::kBuffer);
-  glBindBuffer(GL_UNIFORM_BUFFER, s.uniforms.id());
-  glBufferData(GL_UNIFORM_BUFFER, sizeof(SceneUniforms), nullptr, GL_DYNAMIC_DRAW);
-  glBindBuffer(GL_UNIFORM_BUFFER, 0);
+  s.building_vao = GlObject::Create(GlKind::kVertexArray);
+  s.building_vertices = GlObject::Create(GlKind::kBuffer);
+  s.building_indices = GlObject::Create(GlKind::kBuffer);
+  DescribeBuildingVertices(s.building_vao.id(), s.building_vertices.id(), s.building_indices.id());
+  s.outline_vao = GlObject::Create(GlKind::kVertexArray);
+  s.outline_vertices = GlObject::Create(GlKind::kBuffer);
+  DescribeBuildingVertices(s.outline_vao.id(), s.outline_vertices.id(), 0);
 
+  GLfloat widths[2] = {1.0f, 1.0f};
+  glGetFloatv(GL_ALIASED_LINE_WIDTH_RANGE, widths);
+  s.line_width = std::clamp(2.0f, widths[0], std::max(widths[0], widths[1]));
+}
+
+absl::Status CreateTargets(State& s) {
+  const int w = s.settings.width;
+  const int h = s.settings.height;
   s.room_color = Texture2D(GL_RGBA8, w, h);
   s.room_depth = Texture2D(GL_DEPTH_COMPONENT24, w, h);
   s.particle_color = Texture2D(GL_RGBA8, w, h);
@@ -302,180 +392,244 @@ absl::StatusOr<std::unique_ptr<SceneRenderer>> SceneRenderer::Create(
   s.density = GlObject::Create(GlKind::kTexture);
   SMOKE_GL_RETURN_IF_ERROR(gl::CheckGl("allocating the render targets"));
 
-  absl::StatusOr<GlObject> fbo = Framebuffer(s.room_color.id(), false, s.room_depth.id(), "room");
-  if (!fbo.ok()) return fbo.status();
-  s.room_fbo = *std::move(fbo);
-  fbo = Framebuffer(0, false, s.particle_depth.id(), "particle depth");
-  if (!fbo.ok()) return fbo.status();
-  s.particle_depth_fbo = *std::move(fbo);
-  fbo = Framebuffer(s.particle_color.id(), false, 0, "particle colour");
-  if (!fbo.ok()) return fbo.status();
-  s.particle_color_fbo = *std::move(fbo);
-  fbo = Framebuffer(s.final_color.id(), true, 0, "final");
-  if (!fbo.ok()) return fbo.status();
-  s.final_fbo = *std::move(fbo);
-  return std::unique_ptr<SceneRenderer>(new SceneRenderer(std::move(state)));
+  struct Spec {
+    GlObject* fbo;
+    GLuint color;
+    bool renderbuffer;
+    GLuint depth;
+    const char* name;
+  };
+  const Spec specs[] = {
+      {&s.room_fbo, s.room_color.id(), false, s.room_depth.id(), "room"},
+      {&s.particle_depth_fbo, 0, false, s.particle_depth.id(), "particle depth"},
+      {&s.particle_color_fbo, s.particle_color.id(), false, 0, "particle colour"},
+      {&s.final_fbo, s.final_color.id(), true, 0, "final"},
+  };
+  for (const Spec& spec : specs) {
+    absl::StatusOr<GlObject> fbo =
+        Framebuffer(spec.color, spec.renderbuffer, spec.depth, spec.name);
+    if (!fbo.ok()) return fbo.status();
+    *spec.fbo = *std::move(fbo);
+  }
+  return absl::OkStatus();
 }
 
-absl::StatusOr<Image> SceneRenderer::Render(const SceneInput& scene, const Camera& camera) {
-  State& s = *state_;
-  const RenderSettings& settings = s.settings;
-  const Vec3& room = scene.room_size_m;
-  absl::StatusOr<ViewTransform> view =
-      ViewTransform::Create(camera, settings.width, settings.height, room);
-  if (!view.ok()) return view.status();
-  if (room[0] > kMaxRoomSizeM || room[1] > kMaxRoomSizeM || room[2] > kMaxRoomSizeM) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("room_size_m: larger than ", kMaxRoomSizeM, " m"));
+absl::Status CheckImageLimit(const RenderSettings& settings) {
+  GLint max_size = 0;
+  glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &max_size);
+  GLint max_texture = 0;
+  glGetIntegerv(GL_MAX_TEXTURE_SIZE, &max_texture);
+  max_size = std::min(max_size, max_texture);
+  if (settings.width > max_size || settings.height > max_size) {
+    return absl::InvalidArgumentError(absl::StrCat("render settings: image size ", settings.width,
+                                                   "x", settings.height,
+                                                   " exceeds this device's limit of ", max_size));
   }
-  const bool draw_volume = settings.volume && scene.grid != nullptr;
-  if (scene.grid != nullptr) SMOKE_GL_RETURN_IF_ERROR(CheckGrid(*scene.grid));
-  if (scene.particles != nullptr) SMOKE_GL_RETURN_IF_ERROR(CheckParticles(*scene.particles));
-  const size_t particle_count =
-      settings.particles && scene.particles != nullptr ? scene.particles->size() : 0;
-  SMOKE_GL_RETURN_IF_ERROR(s.context->MakeCurrent());
+  return absl::OkStatus();
+}
 
-  // The density texture: density / full_density per coded cell.
-  VolumeBoxes boxes{};
-  glActiveTexture(GL_TEXTURE0 + SMOKE_RENDER_TEX_DENSITY);
+// A new RG16F 3D texture of `size`, linear filtering, clamped at the edges.
+void AllocateDensity(State& s, const std::array<int, 3>& size, GLint filter) {
+  // Texture storage is immutable: a new geometry takes a new texture.
+  s.density = GlObject::Create(GlKind::kTexture);
   glBindTexture(GL_TEXTURE_3D, s.density.id());
-  if (draw_volume) {
-    const codec::GridGeometry& g = scene.grid->geometry;
-    for (int a = 0; a < 3; ++a) {
-      if (g.size[static_cast<size_t>(a)] > s.max_3d_texture_size) {
-        return absl::ResourceExhaustedError(absl::StrCat(
-            "grid: ", g.size[static_cast<size_t>(a)], " coded cells on axis ", a,
-            " exceed this device's 3D texture size ", s.max_3d_texture_size,
-            " (send a coarser lod or a smaller region)"));
-      }
-    }
-    boxes = BoxesOf(g, room);
-    scene.grid->FillDensity(&s.densities);
-    const float scale = 1.0f / settings.full_density;
-    for (float& d : s.densities) d *= scale;
-    const std::array<int, 3> size = {g.size[0], g.size[1], g.size[2]};
-    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
-    if (size != s.density_size) {
-      // Texture storage is immutable: a new geometry takes a new texture.
-      s.density = GlObject::Create(GlKind::kTexture);
-      glBindTexture(GL_TEXTURE_3D, s.density.id());
-      glTexStorage3D(GL_TEXTURE_3D, 1, GL_R16F, size[0], size[1], size[2]);
-      glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-      glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-      glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-      glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-      glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
-      s.density_size = size;
-    }
-    glTexSubImage3D(GL_TEXTURE_3D, 0, 0, 0, 0, size[0], size[1], size[2], GL_RED, GL_FLOAT,
-                    s.densities.data());
-    SMOKE_GL_RETURN_IF_ERROR(gl::CheckGl("uploading the density grid"));
-  } else if (s.density_size[0] == 0) {
-    // The sampler must be complete even when the march is off.
-    const float zero = 0.0f;
-    glTexStorage3D(GL_TEXTURE_3D, 1, GL_R16F, 1, 1, 1);
-    glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-    glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-    glTexSubImage3D(GL_TEXTURE_3D, 0, 0, 0, 0, 1, 1, 1, GL_RED, GL_FLOAT, &zero);
-    s.density_size = {1, 1, 1};
-  }
+  glTexStorage3D(GL_TEXTURE_3D, 1, GL_RG16F, size[0], size[1], size[2]);
+  glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MIN_FILTER, filter);
+  glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAG_FILTER, filter);
+  glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
+  s.density_size = size;
+}
 
-  // Particles, sorted back to front for "over" blending.
-  if (particle_count > 0) {
-    const codec::DecodedParticles& p = *scene.particles;
-    s.depths.resize(particle_count);
-    for (size_t i = 0; i < particle_count; ++i) {
-      s.depths[i] = view->ViewDepth({p.x[i], p.y[i], p.z[i]});
+// The density texture: density / full_density and the light reaching each coded cell.
+absl::Status UploadVolume(State& s, const codec::DecodedGrid& grid, const Vec3& room,
+                          VolumeBoxes* boxes) {
+  const codec::GridGeometry& g = grid.geometry;
+  for (int a = 0; a < 3; ++a) {
+    if (g.size[static_cast<size_t>(a)] > s.max_3d_texture_size) {
+      return absl::ResourceExhaustedError(absl::StrCat(
+          "grid: ", g.size[static_cast<size_t>(a)], " coded cells on axis ", a,
+          " exceed this device's 3D texture size ", s.max_3d_texture_size,
+          " (send a coarser lod or a smaller region)"));
     }
-    s.order.resize(particle_count);
-    std::iota(s.order.begin(), s.order.end(), 0u);
-    std::sort(s.order.begin(), s.order.end(),
-              [&](uint32_t a, uint32_t b) { return s.depths[a] > s.depths[b]; });
-    s.instances.resize(particle_count * 4);
-    for (size_t i = 0; i < particle_count; ++i) {
-      const uint32_t k = s.order[i];
-      s.instances[i * 4] = p.x[k];
-      s.instances[i * 4 + 1] = p.y[k];
-      s.instances[i * 4 + 2] = p.z[k];
-      s.instances[i * 4 + 3] = std::clamp(p.heat[k], 0.0f, 1.0f);
-    }
-    const size_t bytes = s.instances.size() * sizeof(float);
-    glBindBuffer(GL_ARRAY_BUFFER, s.particle_buffer.id());
-    if (bytes > s.particle_buffer_bytes) {
-      glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(bytes), s.instances.data(),
-                   GL_STREAM_DRAW);
-      s.particle_buffer_bytes = bytes;
-    } else {
-      glBufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(bytes), s.instances.data());
-    }
-    glBindBuffer(GL_ARRAY_BUFFER, 0);
-    SMOKE_GL_RETURN_IF_ERROR(gl::CheckGl("uploading the particles"));
   }
+  *boxes = BoxesOf(g, room);
+  grid.FillDensity(&s.densities);
+  const float scale = 1.0f / s.settings.full_density;
+  for (float& d : s.densities) d *= scale;
+  const std::array<int, 3> size = {g.size[0], g.size[1], g.size[2]};
+  LightThroughSmoke(s.densities, size, static_cast<float>(g.cell_size_m * g.factor()),
+                    LightToward(), s.settings.extinction_per_m, &s.light);
+  s.texels.resize(s.densities.size() * 2);
+  for (size_t i = 0; i < s.densities.size(); ++i) {
+    s.texels[2 * i] = s.densities[i];
+    s.texels[2 * i + 1] = s.light[i];
+  }
+  glActiveTexture(GL_TEXTURE0 + SMOKE_RENDER_TEX_DENSITY);
+  if (size != s.density_size) AllocateDensity(s, size, GL_LINEAR);
+  glBindTexture(GL_TEXTURE_3D, s.density.id());
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+  glTexSubImage3D(GL_TEXTURE_3D, 0, 0, 0, 0, size[0], size[1], size[2], GL_RG, GL_FLOAT,
+                  s.texels.data());
+  return gl::CheckGl("uploading the density grid");
+}
 
+// The sampler must be complete even when the march is off: one clear, fully lit texel.
+void EnsureDensityTexture(State& s) {
+  glActiveTexture(GL_TEXTURE0 + SMOKE_RENDER_TEX_DENSITY);
+  if (s.density_size[0] == 0) {
+    AllocateDensity(s, {1, 1, 1}, GL_NEAREST);
+    const float clear[2] = {0.0f, 1.0f};
+    glTexSubImage3D(GL_TEXTURE_3D, 0, 0, 0, 0, 1, 1, 1, GL_RG, GL_FLOAT, clear);
+  }
+  glBindTexture(GL_TEXTURE_3D, s.density.id());
+}
+
+// Particles, sorted back to front for "over" blending.
+absl::Status UploadParticles(State& s, const codec::DecodedParticles& p, size_t count,
+                             const ViewTransform& view) {
+  s.depths.resize(count);
+  for (size_t i = 0; i < count; ++i) s.depths[i] = view.ViewDepth({p.x[i], p.y[i], p.z[i]});
+  s.order.resize(count);
+  std::iota(s.order.begin(), s.order.end(), 0u);
+  std::sort(s.order.begin(), s.order.end(),
+            [&](uint32_t a, uint32_t b) { return s.depths[a] > s.depths[b]; });
+  s.instances.resize(count * 4);
+  for (size_t i = 0; i < count; ++i) {
+    const uint32_t k = s.order[i];
+    s.instances[i * 4] = p.x[k];
+    s.instances[i * 4 + 1] = p.y[k];
+    s.instances[i * 4 + 2] = p.z[k];
+    s.instances[i * 4 + 3] = std::clamp(p.heat[k], 0.0f, 1.0f);
+  }
+  const size_t bytes = s.instances.size() * sizeof(float);
+  glBindBuffer(GL_ARRAY_BUFFER, s.particle_buffer.id());
+  if (bytes > s.particle_buffer_bytes) {
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(bytes), s.instances.data(),
+                 GL_STREAM_DRAW);
+    s.particle_buffer_bytes = bytes;
+  } else {
+    glBufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(bytes), s.instances.data());
+  }
+  glBindBuffer(GL_ARRAY_BUFFER, 0);
+  return gl::CheckGl("uploading the particles");
+}
+
+// The building's faces and outlines, rebuilt only when the mask differs from the one drawn last.
+absl::Status UploadBuilding(State& s, const BuildingMask& mask) {
+  if (s.drawn_building.has_value() && *s.drawn_building == mask) return absl::OkStatus();
+  s.drawn_building.reset();
+  const std::vector<BuildingQuad> quads = ExposedFaces(mask);
+  if (quads.size() > kMaxBuildingQuads) {
+    return absl::ResourceExhaustedError(absl::StrCat("building: ", quads.size(),
+                                                     " faces to draw exceed the renderer's ",
+                                                     kMaxBuildingQuads));
+  }
+  std::vector<BuildingVertex> vertices;
+  std::vector<uint32_t> indices;
+  vertices.reserve(quads.size() * 4);
+  indices.reserve(quads.size() * 6);
+  for (const BuildingQuad& q : quads) AppendQuad(q, &vertices, &indices);
+  glBindBuffer(GL_ARRAY_BUFFER, s.building_vertices.id());
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(BuildingVertex)),
+               vertices.data(), GL_STATIC_DRAW);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, s.building_indices.id());
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(indices.size() * sizeof(uint32_t)),
+               indices.data(), GL_STATIC_DRAW);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, 0);
+  s.building_index_count = static_cast<GLsizei>(indices.size());
+  const std::vector<BuildingVertex> outline = OutlineVertices(mask);
+  glBindBuffer(GL_ARRAY_BUFFER, s.outline_vertices.id());
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(outline.size() * sizeof(BuildingVertex)),
+               outline.data(), GL_STATIC_DRAW);
+  glBindBuffer(GL_ARRAY_BUFFER, 0);
+  s.outline_vertex_count = static_cast<GLsizei>(outline.size());
+  SMOKE_GL_RETURN_IF_ERROR(gl::CheckGl("uploading the building"));
+  s.drawn_building = mask;
+  return absl::OkStatus();
+}
+
+void WriteUniforms(State& s, const ViewTransform& view, const Vec3& room,
+                   const VolumeBoxes& boxes, bool volume, bool particles) {
+  const RenderSettings& settings = s.settings;
   SceneUniforms u{};
-  u.view_projection = M4(view->view_projection());
-  u.inverse_view_projection = M4(view->inverse_view_projection());
-  u.eye_m = V4(view->eye(), 1.0f);
+  u.view_projection = M4(view.view_projection());
+  u.inverse_view_projection = M4(view.inverse_view_projection());
+  u.eye_m = V4(view.eye(), 1.0f);
   u.room_size_m = V4(room, 0.0f);
-  u.camera_right = V4(view->right(), settings.particle_radius_m);
-  u.camera_up = V4(view->up(), settings.particle_opacity);
-  u.volume_texture_min_m = V4(boxes.texture_min_m, draw_volume ? 1.0f : 0.0f);
+  u.camera_right = V4(view.right(), settings.particle_radius_m);
+  u.camera_up = V4(view.up(), settings.particle_opacity);
+  u.volume_texture_min_m = V4(boxes.texture_min_m, volume ? 1.0f : 0.0f);
   u.volume_texture_size_m = V4(boxes.texture_size_m, 0.0f);
   u.volume_clip_min_m = V4(boxes.clip_min_m, boxes.step_m);
   u.volume_clip_max_m = V4(boxes.clip_max_m, settings.extinction_per_m);
   const float w = static_cast<float>(settings.width);
   const float h = static_cast<float>(settings.height);
   u.viewport = {w, h, 1.0f / w, 1.0f / h};
-  u.particle_flags = {particle_count > 0 ? 1.0f : 0.0f, 0.0f, 0.0f, 0.0f};
+  FillStyle(&u);
+  u.particle_flags.x = particles ? 1.0f : 0.0f;
   glBindBuffer(GL_UNIFORM_BUFFER, s.uniforms.id());
   glBufferSubData(GL_UNIFORM_BUFFER, 0, sizeof(u), &u);
   glBindBuffer(GL_UNIFORM_BUFFER, 0);
   glBindBufferBase(GL_UNIFORM_BUFFER, SMOKE_RENDER_UBO_SCENE, s.uniforms.id());
+}
 
-  glViewport(0, 0, settings.width, settings.height);
-  glDisable(GL_CULL_FACE);
-  glDisable(GL_BLEND);
-
-  // 1. The room: colour and depth.
+// 1. The building: colour and depth; back faces culled (the cut-away), then the outlines.
+absl::Status DrawBuilding(State& s) {
   glBindFramebuffer(GL_FRAMEBUFFER, s.room_fbo.id());
   glEnable(GL_DEPTH_TEST);
-  glDepthFunc(GL_LESS);
+  glDepthFunc(GL_LEQUAL);
   glDepthMask(GL_TRUE);
   glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
   glClearColor(kBackground[0], kBackground[1], kBackground[2], kBackground[3]);
   glClearDepthf(1.0f);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  glUseProgram(s.room_program.id());
-  glBindVertexArray(s.empty_vao.id());
-  glDrawArrays(GL_TRIANGLES, 0, SMOKE_RENDER_ROOM_VERTICES);
-  SMOKE_GL_RETURN_IF_ERROR(gl::CheckGl("drawing the room"));
+  glEnable(GL_CULL_FACE);
+  glCullFace(GL_BACK);
+  glFrontFace(GL_CCW);
+  glUseProgram(s.building_program.id());
+  glBindVertexArray(s.building_vao.id());
+  glDrawElements(GL_TRIANGLES, s.building_index_count, GL_UNSIGNED_INT, nullptr);
+  glDisable(GL_CULL_FACE);
+  if (s.outline_vertex_count > 0) {
+    glLineWidth(s.line_width);
+    glUseProgram(s.outline_program.id());
+    glBindVertexArray(s.outline_vao.id());
+    glDrawArrays(GL_LINES, 0, s.outline_vertex_count);
+  }
+  return gl::CheckGl("drawing the building");
+}
 
+// 2. The particles' nearest depth, then their premultiplied colour, back to front.
+absl::Status DrawParticles(State& s, size_t count) {
   glActiveTexture(GL_TEXTURE0 + SMOKE_RENDER_TEX_ROOM_DEPTH);
   glBindTexture(GL_TEXTURE_2D, s.room_depth.id());
-
-  // 2. The particles' nearest depth, then their premultiplied colour, back to front.
   glBindFramebuffer(GL_FRAMEBUFFER, s.particle_depth_fbo.id());
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
   glClear(GL_DEPTH_BUFFER_BIT);
   glBindFramebuffer(GL_FRAMEBUFFER, s.particle_color_fbo.id());
   glClearColor(0.0f, 0.0f, 0.0f, 0.0f);
   glClear(GL_COLOR_BUFFER_BIT);
-  if (particle_count > 0) {
-    const auto instances = static_cast<GLsizei>(particle_count);
-    glBindVertexArray(s.particle_vao.id());
-    glBindFramebuffer(GL_FRAMEBUFFER, s.particle_depth_fbo.id());
-    glUseProgram(s.particle_depth_program.id());
-    glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, instances);
-    glBindFramebuffer(GL_FRAMEBUFFER, s.particle_color_fbo.id());
-    glDisable(GL_DEPTH_TEST);
-    glEnable(GL_BLEND);
-    glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
-    glUseProgram(s.particle_color_program.id());
-    glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, instances);
-    glDisable(GL_BLEND);
-    SMOKE_GL_RETURN_IF_ERROR(gl::CheckGl("drawing the particles"));
-  }
+  if (count == 0) return absl::OkStatus();
+  const auto instances = static_cast<GLsizei>(count);
+  glBindVertexArray(s.particle_vao.id());
+  glBindFramebuffer(GL_FRAMEBUFFER, s.particle_depth_fbo.id());
+  glUseProgram(s.particle_depth_program.id());
+  glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, instances);
+  glBindFramebuffer(GL_FRAMEBUFFER, s.particle_color_fbo.id());
+  glDisable(GL_DEPTH_TEST);
+  glEnable(GL_BLEND);
+  glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+  glUseProgram(s.particle_color_program.id());
+  glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, instances);
+  glDisable(GL_BLEND);
+  return gl::CheckGl("drawing the particles");
+}
 
-  // 3. The volume march and the final composite.
+// 3. The volume march and the final composite.
+absl::Status Composite(State& s) {
   glDisable(GL_DEPTH_TEST);
   glBindFramebuffer(GL_FRAMEBUFFER, s.final_fbo.id());
   glActiveTexture(GL_TEXTURE0 + SMOKE_RENDER_TEX_ROOM_COLOR);
@@ -489,8 +643,11 @@ absl::StatusOr<Image> SceneRenderer::Render(const SceneInput& scene, const Camer
   glUseProgram(s.composite_program.id());
   glBindVertexArray(s.empty_vao.id());
   glDrawArrays(GL_TRIANGLES, 0, 3);
-  SMOKE_GL_RETURN_IF_ERROR(gl::CheckGl("compositing the frame"));
+  return gl::CheckGl("compositing the frame");
+}
 
+absl::StatusOr<Image> ReadBack(State& s) {
+  const RenderSettings& settings = s.settings;
   Image image;
   image.width = settings.width;
   image.height = settings.height;
@@ -512,40 +669,81 @@ absl::StatusOr<Image> SceneRenderer::Render(const SceneInput& scene, const Camer
   return image;
 }
 
-Camera DefaultCamera(const std::array<float, 3>& room_size_m) {
-  // Outside the (x = 0, z = 0) corner at nine tenths of the height, looking at the room's
-  // centre a little below half height; the near walls are seen from outside and so not drawn.
-  // The eye backs off along that line until every corner of the room is inside the image
-  // (16:9 or wider) with a small margin.
-  const Vec3 size = {std::max(room_size_m[0], 0.1f), std::max(room_size_m[1], 0.1f),
-                     std::max(room_size_m[2], 0.1f)};
-  const Vec3 target = {0.5f * size[0], 0.4f * size[1], 0.5f * size[2]};
-  const Vec3 toward_eye = {-0.5f * size[0], 0.5f * size[1], -0.5f * size[2]};
-  Camera camera{{0.0f, 0.0f, 0.0f}, target, 60.0f};
-  const auto fits = [&](float k) {
-    camera.eye_m = {target[0] + k * toward_eye[0], target[1] + k * toward_eye[1],
-                    target[2] + k * toward_eye[2]};
-    absl::StatusOr<ViewTransform> view = ViewTransform::Create(camera, 16, 9, size);
-    if (!view.ok()) return false;
-    for (int c = 0; c < 8; ++c) {
-      const std::optional<Pixel> p = view->Project({(c & 1) ? size[0] : 0.0f,
-                                                    (c & 2) ? size[1] : 0.0f,
-                                                    (c & 4) ? size[2] : 0.0f});
-      if (!p.has_value() || p->x < 0.3f || p->x > 15.7f || p->y < 0.2f || p->y > 8.8f) {
-        return false;
-      }
-    }
-    return true;
-  };
-  float lo = 1.0f;
-  float hi = 64.0f;
-  if (!fits(hi)) return camera;
-  for (int i = 0; i < 40; ++i) {
-    const float mid = 0.5f * (lo + hi);
-    (fits(mid) ? hi : lo) = mid;
+absl::Status CheckScene(const SceneInput& scene) {
+  const Vec3& room = scene.room_size_m;
+  if (room[0] > kMaxRoomSizeM || room[1] > kMaxRoomSizeM || room[2] > kMaxRoomSizeM) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("room_size_m: larger than ", kMaxRoomSizeM, " m"));
   }
-  fits(hi);
-  return camera;
+  if (scene.grid != nullptr) SMOKE_GL_RETURN_IF_ERROR(CheckGrid(*scene.grid));
+  if (scene.particles != nullptr) SMOKE_GL_RETURN_IF_ERROR(CheckParticles(*scene.particles));
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+struct SceneRenderer::State : RendererState {};
+
+SceneRenderer::SceneRenderer(std::unique_ptr<State> state) : state_(std::move(state)) {}
+SceneRenderer::~SceneRenderer() = default;
+
+const RenderSettings& SceneRenderer::settings() const { return state_->settings; }
+
+absl::StatusOr<std::unique_ptr<SceneRenderer>> SceneRenderer::Create(
+    const RenderSettings& settings) {
+  SMOKE_GL_RETURN_IF_ERROR(CheckSettings(settings));
+  auto state = std::make_unique<State>();
+  state->settings = settings;
+  absl::StatusOr<std::unique_ptr<gl::EglContext>> context = gl::EglContext::Create();
+  if (!context.ok()) {
+    return absl::Status(context.status().code(),
+                        absl::StrCat("scene renderer: ", context.status().message()));
+  }
+  state->context = *std::move(context);
+  SMOKE_GL_RETURN_IF_ERROR(state->context->MakeCurrent());
+  State& s = *state;
+  SMOKE_GL_RETURN_IF_ERROR(LoadPrograms(s));
+  glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &s.max_3d_texture_size);
+  SMOKE_GL_RETURN_IF_ERROR(CheckImageLimit(settings));
+  CreateVertexArrays(s);
+  s.uniforms = GlObject::Create(GlKind::kBuffer);
+  glBindBuffer(GL_UNIFORM_BUFFER, s.uniforms.id());
+  glBufferData(GL_UNIFORM_BUFFER, sizeof(SceneUniforms), nullptr, GL_DYNAMIC_DRAW);
+  glBindBuffer(GL_UNIFORM_BUFFER, 0);
+  SMOKE_GL_RETURN_IF_ERROR(CreateTargets(s));
+  return std::unique_ptr<SceneRenderer>(new SceneRenderer(std::move(state)));
+}
+
+absl::StatusOr<Image> SceneRenderer::Render(const SceneInput& scene, const Camera& camera) {
+  State& s = *state_;
+  const RenderSettings& settings = s.settings;
+  absl::StatusOr<ViewTransform> view =
+      ViewTransform::Create(camera, settings.width, settings.height, scene.room_size_m);
+  if (!view.ok()) return view.status();
+  SMOKE_GL_RETURN_IF_ERROR(CheckScene(scene));
+  const bool draw_volume = settings.volume && scene.grid != nullptr;
+  const size_t particle_count =
+      settings.particles && scene.particles != nullptr ? scene.particles->size() : 0;
+  SMOKE_GL_RETURN_IF_ERROR(s.context->MakeCurrent());
+
+  VolumeBoxes boxes{};
+  if (draw_volume) {
+    SMOKE_GL_RETURN_IF_ERROR(UploadVolume(s, *scene.grid, scene.room_size_m, &boxes));
+  }
+  EnsureDensityTexture(s);
+  if (particle_count > 0) {
+    SMOKE_GL_RETURN_IF_ERROR(UploadParticles(s, *scene.particles, particle_count, *view));
+  }
+  SMOKE_GL_RETURN_IF_ERROR(UploadBuilding(
+      s, scene.building != nullptr ? *scene.building : BuildingMask::WholeRoom(scene.room_size_m)));
+  WriteUniforms(s, *view, scene.room_size_m, boxes, draw_volume, particle_count > 0);
+
+  glViewport(0, 0, settings.width, settings.height);
+  glDisable(GL_BLEND);
+  SMOKE_GL_RETURN_IF_ERROR(DrawBuilding(s));
+  SMOKE_GL_RETURN_IF_ERROR(DrawParticles(s, particle_count));
+  SMOKE_GL_RETURN_IF_ERROR(Composite(s));
+  return ReadBack(s);
 }
 
 absl::Status WritePng(const Image& image, const std::string& path) {

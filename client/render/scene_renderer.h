@@ -2,21 +2,28 @@
 // EGL + OpenGL ES 3.1 context (a hardware GPU, or Mesa's llvmpipe where there is none).
 //
 //   absl::StatusOr<std::unique_ptr<SceneRenderer>> renderer = SceneRenderer::Create({});
+//   absl::StatusOr<BuildingMask> building = BuildingMask::FromRoomInfo(room_info);
 //   SceneInput scene;
 //   scene.room_size_m = {8.0f, 3.0f, 6.0f};
 //   scene.grid = &decoded_grid;                    // codec::GridDecoder output, or nullptr
 //   scene.particles = &decoded_particles;          // codec::ParticleDecoder output, or nullptr
+//   scene.building = &*building;                   // or nullptr: the room box alone
 //   absl::StatusOr<Image> image = (*renderer)->Render(scene, DefaultCamera(scene.room_size_m));
 //   RETURN_IF_ERROR(WritePng(*image, "frame.png"));
 //
 // Room frame: metres, y up, origin at a floor corner, the interior is [0, room_size_m] on each
-// axis (x and z horizontal). What is drawn, back to front: the room's floor (with a 1 m grid) and
-// walls, lightly shaded grey; the density grid as a volume, ray-marched through a 3D texture with
-// front-to-back compositing (absorption from density / full_density, early exit once opaque);
-// the particles as soft round billboards, tinted by heat (cool grey to warm orange), depth-tested
-// against the room and blended over the volume. A grid is placed by its geometry: lod and region
-// of interest (codec::GridGeometry) map its coded cells back onto the room. Rendering is
-// described in docs/render.md.
+// axis (x and z horizontal). What is drawn: the building (building_mask.h: walls, obstacles,
+// floor, ceiling and closed openings as filled panes) opaque and lit by one directional light
+// plus ambient (scene_style.h), with back faces culled and the hull's outside never drawn, so
+// that from outside the near walls and, from above, the ceiling drop away (the cut-away), and
+// an outline round each open opening; the density grid as a volume, ray-marched through a 3D
+// texture with front-to-back compositing (absorption from density / full_density; soot light
+// grey where thin and near black where dense, lit by ambient plus the light that reaches it
+// through the smoke above, smoke_lighting.h); the particles as small soft grey puffs (heat
+// brightens them, never tints them), lit likewise, depth-tested against the building and
+// blended over the volume. A grid is placed by its geometry: lod and region of interest
+// (codec::GridGeometry) map its coded cells back onto the room. Rendering is described in
+// docs/render.md.
 //
 // Ownership: Create() makes and owns its own EGL context and every GL object (RAII); Render()
 // borrows the scene for the call only and returns an image the caller owns (rows top to bottom,
@@ -29,9 +36,10 @@
 // finite and positive, a camera with a non-finite component, eye == target or a field of view
 // outside (0, 180) degrees, a grid whose values do not match its geometry (count, lod, region of
 // interest) or are not finite and non-negative, and particle arrays of different lengths or
-// non-finite positions; ResourceExhausted when the grid exceeds the device's 3D texture size or
-// GPU memory runs out; Unavailable when the context is lost. An empty scene (no grid, no
-// particles) renders the room alone. A failed Render leaves the renderer usable.
+// non-finite positions; ResourceExhausted when the grid exceeds the device's 3D texture size, the
+// building has more than kMaxBuildingQuads faces to draw or GPU memory runs out; Unavailable
+// when the context is lost. An empty scene (no grid, no particles) renders the building (or the
+// room box) alone. A failed Render leaves the renderer usable.
 //
 // Thread-safety: a SceneRenderer is thread-compatible (one thread at a time); its context is
 // made current on the calling thread for each Render(). Separate renderers may run in parallel.
@@ -39,6 +47,7 @@
 #define SMOKE_CLIENT_RENDER_SCENE_RENDERER_H_
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -46,41 +55,36 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "client/render/building_mask.h"
+#include "client/render/camera.h"
 #include "codec/grid_codec.h"
 #include "codec/particle_codec.h"
 
 namespace smoke::render {
 
 inline constexpr int kMaxImageSize = 8192;  // pixels per side
-
-struct Camera {
-  std::array<float, 3> eye_m;  // room frame
-  std::array<float, 3> target_m;  // the point at the image centre
-  float vertical_fov_deg = 60.0f;
-};
-
-// A view of the whole room from just inside its upper (x = 0, z = 0) corner, looking at the far
-// floor's diagonal so that floor, walls and ceiling layer are all in view.
-Camera DefaultCamera(const std::array<float, 3>& room_size_m);
+inline constexpr size_t kMaxBuildingQuads = size_t{1} << 21;  // faces after merging
 
 struct RenderSettings {
   int width = 640;  // pixels, [1, kMaxImageSize]
   int height = 360;
-  bool particles = true;  // draw the particle billboards
+  bool particles = true;  // draw the particle puffs
   bool volume = true;  // ray-march the density grid
   // Particles per cell drawn fully opaque-ish (the model's rho0): smoke at this density keeps
   // exp(-extinction_per_m) of the light per metre of view ray.
   float full_density = 8.0f;
   // Extinction per metre at full_density; 2 makes a 1 m layer at rho0 keep 14 % of the light.
   float extinction_per_m = 2.0f;
-  float particle_radius_m = 0.05f;  // billboard radius
-  float particle_opacity = 0.35f;  // alpha at a billboard's centre, (0, 1]
+  float particle_radius_m = 0.05f;  // puff radius
+  float particle_opacity = 0.3f;  // alpha at a puff's centre, (0, 1]
 };
 
 struct SceneInput {
   std::array<float, 3> room_size_m{};
   const codec::DecodedGrid* grid = nullptr;  // nullptr: no volume
   const codec::DecodedParticles* particles = nullptr;  // nullptr: no particles
+  // nullptr: the room box [0, room_size_m] as one space (BuildingMask::WholeRoom).
+  const BuildingMask* building = nullptr;
 };
 
 struct Image {

@@ -1,4 +1,4 @@
-// ViewTransform: a Camera (scene_renderer.h) turned into the matrices the renderer draws with,
+// ViewTransform: a Camera (camera.h) turned into the matrices the renderer draws with,
 // and the projection of room points to image pixels, so that callers (tests, tools placing
 // labels) can find where a point of the room lands in a rendered image.
 //
@@ -21,6 +21,7 @@
 #include <optional>
 
 #include "absl/status/statusor.h"
+#include "client/render/camera.h"
 #include "client/render/scene_renderer.h"
 
 namespace smoke::render {

@@ -1,6 +1,7 @@
 #include "client/tools/render_frames.h"
 
 #include <filesystem>
+#include <optional>
 #include <system_error>
 #include <utility>
 
@@ -28,8 +29,36 @@ absl::StatusOr<std::array<float, 3>> RoomSizeOf(const smoke::v1::RoomInfo& info,
       "room size unknown: no room info and no grid in the frame (subscribe to the grid channel)");
 }
 
+namespace {
+
+bool SameOpenings(const smoke::v1::RoomStatus& a, const smoke::v1::RoomStatus& b) {
+  if (a.openings_size() != b.openings_size()) return false;
+  for (int i = 0; i < a.openings_size(); ++i) {
+    if (a.openings(i).name() != b.openings(i).name() ||
+        a.openings(i).open() != b.openings(i).open()) {
+      return false;
+    }
+  }
+  return true;
+}
+
+// The room's opening states now; nullopt when the server does not answer (the last states stay).
+std::optional<smoke::v1::RoomStatus> FetchStatus(const Connection& connection,
+                                                 const std::string& room_id) {
+  smoke::v1::GetRoomStatusRequest request;
+  request.set_room_id(room_id);
+  smoke::v1::RoomStatus status;
+  const grpc::Status got = connection.Stub()->GetRoomStatus(
+      connection.NewContext(absl::Seconds(2)).get(), request, &status);
+  if (!got.ok()) return std::nullopt;
+  return status;
+}
+
+}  // namespace
+
 absl::StatusOr<std::unique_ptr<FramePngWriter>> FramePngWriter::Create(
-    const render::RenderSettings& settings, const std::string& dir) {
+    const render::RenderSettings& settings, const std::string& dir,
+    const render::CameraChoice& camera) {
   std::error_code error;
   std::filesystem::create_directories(dir, error);
   if (error) {
@@ -40,7 +69,24 @@ absl::StatusOr<std::unique_ptr<FramePngWriter>> FramePngWriter::Create(
   absl::StatusOr<std::unique_ptr<render::SceneRenderer>> renderer =
       render::SceneRenderer::Create(settings);
   if (!renderer.ok()) return renderer.status();
-  return std::unique_ptr<FramePngWriter>(new FramePngWriter(*std::move(renderer), dir));
+  return std::unique_ptr<FramePngWriter>(new FramePngWriter(*std::move(renderer), dir, camera));
+}
+
+absl::Status FramePngWriter::SetRoom(const smoke::v1::RoomInfo& info) {
+  room_ = info;
+  building_.reset();
+  if (info.nx() == 0 || info.ny() == 0 || info.nz() == 0) return absl::OkStatus();
+  absl::StatusOr<render::BuildingMask> mask = render::BuildingMask::FromRoomInfo(info);
+  if (!mask.ok()) return mask.status();
+  building_ = *std::move(mask);
+  return absl::OkStatus();
+}
+
+absl::Status FramePngWriter::SetOpenings(const smoke::v1::RoomStatus& status) {
+  if (SameOpenings(status, room_.status())) return absl::OkStatus();
+  smoke::v1::RoomInfo info = room_;
+  *info.mutable_status()->mutable_openings() = status.openings();
+  return SetRoom(info);
 }
 
 absl::StatusOr<std::string> FramePngWriter::Write(const codec::DecodedFrame& frame,
@@ -49,8 +95,11 @@ absl::StatusOr<std::string> FramePngWriter::Write(const codec::DecodedFrame& fra
   scene.room_size_m = room_size_m;
   scene.grid = frame.has_grid ? &frame.grid : nullptr;
   scene.particles = frame.has_particles ? &frame.particles : nullptr;
+  scene.building = building_.has_value() ? &*building_ : nullptr;
+  const render::RenderSettings& settings = renderer_->settings();
+  const float aspect = static_cast<float>(settings.width) / static_cast<float>(settings.height);
   absl::StatusOr<render::Image> image =
-      renderer_->Render(scene, render::DefaultCamera(room_size_m));
+      renderer_->Render(scene, render::ResolveCamera(camera_, room_size_m, aspect));
   if (!image.ok()) return image.status();
   const std::string path =
       (std::filesystem::path(dir_) /
@@ -71,8 +120,9 @@ absl::Status RunRender(const Connection& connection, const LiveRenderOptions& op
     return FromGrpcStatus(got, "GetRoom");
   }
   absl::StatusOr<std::unique_ptr<FramePngWriter>> png =
-      FramePngWriter::Create(options.settings, options.out_dir);
+      FramePngWriter::Create(options.settings, options.out_dir, options.camera);
   if (!png.ok()) return png.status();
+  if (absl::Status status = (*png)->SetRoom(info); !status.ok()) return status;
 
   RoomReplicaOptions replica_options;
   replica_options.subscription.request = options.request;
@@ -105,6 +155,11 @@ absl::Status RunRender(const Connection& connection, const LiveRenderOptions& op
     if (!size.ok()) {
       status = size.status();
       break;
+    }
+    if (std::optional<smoke::v1::RoomStatus> now =
+            FetchStatus(connection, options.request.room_id());
+        now.has_value()) {
+      if (status = (*png)->SetOpenings(*now); !status.ok()) break;
     }
     absl::StatusOr<std::string> path = (*png)->Write(snapshot->frame, *size);
     if (!path.ok()) {

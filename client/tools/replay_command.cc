@@ -44,9 +44,10 @@ absl::Status RunReplay(const ReplayOptions& options, std::FILE* out) {
   std::unique_ptr<FramePngWriter> png;
   if (!options.render_dir.empty()) {
     absl::StatusOr<std::unique_ptr<FramePngWriter>> created =
-        FramePngWriter::Create(options.render_settings, options.render_dir);
+        FramePngWriter::Create(options.render_settings, options.render_dir, options.camera);
     if (!created.ok()) return created.status();
     png = *std::move(created);
+    if (absl::Status status = png->SetRoom(info); !status.ok()) return status;
   }
 
   std::fprintf(out, "recording %s: room %s (scenario %s), %.2f x %.2f x %.2f m, %llu bytes\n",

@@ -1,7 +1,8 @@
 // smoke-client replay: decodes a recording (client/frame_recording.h) as a live client would and
 // prints what it held: frames, simulated and wall duration, kbit/s, decode failures, and a table
 // of layer height, particles and each probe's visibility over simulated time; with a render
-// directory it also renders frames to PNG (render_frames.h).
+// directory it also renders frames to PNG (render_frames.h) over the building the recording's
+// header describes, its openings as they stood when the recording began.
 //
 // Errors: the reader's (NotFound, InvalidArgument for a file that is not a recording,
 // Unimplemented, ResourceExhausted, DataLoss with the frame index and byte offset), and the
@@ -15,6 +16,7 @@
 #include <string>
 
 #include "absl/status/status.h"
+#include "client/render/camera.h"
 #include "client/render/scene_renderer.h"
 
 namespace smoke::client {
@@ -24,6 +26,7 @@ struct ReplayOptions {
   double table_every_s = 1.0;  // simulated seconds between table rows, > 0
   std::string render_dir;  // empty: no rendering
   render::RenderSettings render_settings;
+  render::CameraChoice camera;  // unset parts: render::DefaultCamera
   uint64_t render_every = 1;  // render every Nth decoded frame, >= 1
   uint64_t render_frames = 0;  // most PNGs; 0: no limit
 };

@@ -9,6 +9,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
 #include <set>
 #include <string>
 #include <utility>
@@ -42,6 +43,14 @@ ABSL_FLAG(int32_t, height, 360, "Image height, pixels");
 ABSL_FLAG(bool, particles, true, "Draw the particles (--noparticles: the volume alone)");
 ABSL_FLAG(bool, volume, true, "Ray-march the density grid (--novolume: particles alone)");
 ABSL_FLAG(double, full_density, 8.0, "Particles per cell drawn nearly opaque (the model's rho0)");
+ABSL_FLAG(std::string, camera_eye, "",
+          "render / replay: camera position \"x,y,z\" in metres; default: above the building's "
+          "(0, 0) corner, framing it");
+ABSL_FLAG(std::string, camera_target, "",
+          "render / replay: the point at the image centre \"x,y,z\" in metres; default: the "
+          "room's centre");
+ABSL_FLAG(std::optional<double>, fov_deg, std::nullopt,
+          "render / replay: vertical field of view in degrees, (0, 180); default 60");
 
 namespace {
 
@@ -85,6 +94,10 @@ Image flags:
   --width W, --height H  image size in pixels (640 x 360)
   --noparticles, --novolume   leave the particles or the density volume out
   --full_density X       particles per cell drawn nearly opaque (8, the model's rho0)
+  --camera_eye X,Y,Z     camera position, metres in the room frame (y up; default: above the
+                         building's x = 0, z = 0 corner, far enough back to frame all of it)
+  --camera_target X,Y,Z  the point at the image centre (default: the middle of the room)
+  --fov_deg F            vertical field of view, degrees in (0, 180) (default 60)
 )";
 
 constexpr char kMainHelp[] = R"(smoke-client: watches, records, replays and renders a smoke-server room's frames.
@@ -146,7 +159,9 @@ probe's visibility every --table_every_s simulated seconds, then the totals: fra
 keyframes, undecodable), simulated and received duration, frame bytes and kbit/s. A corrupt
 or truncated file stops with DATA_LOSS naming the frame index and byte offset. With
 --render_dir every --every-th decoded frame (at most --frames, default all) is rendered to
-DIR/frame_<tick>.png from a corner of the room (docs/render.md).
+DIR/frame_<tick>.png: the building of the recording's header (walls, obstacles, openings as
+they stood when the recording began) and the smoke, from the camera flags (default: from above
+a corner, framing the whole building; docs/render.md).
 )";
 
 constexpr char kRenderCommandHelp[] = R"(smoke-client render ROOM --out_dir DIR: renders a live room to PNGs.
@@ -157,7 +172,9 @@ Usage:
 
 Writes DIR/frame_<tick>.png for the newest frame whenever at least --every frames arrived since
 the last image, until --frames images (default 10), --duration_s wall seconds or Ctrl-C.
-Default channels: grid, particles, metrics. The room size comes from GetRoom.
+Default channels: grid, particles, metrics. The room's size and building (walls, obstacles,
+openings) come from GetRoom at the start, the openings' states from GetRoomStatus before each
+image; the view from the camera flags (default: from above a corner, framing the building).
 )";
 
 struct Command {
@@ -173,11 +190,11 @@ const std::vector<Command>& Commands() {
       {"record", kRecordHelp, {"out", "duration_s", "frames"}, true},
       {"replay", kReplayHelp,
        {"table_every_s", "render_dir", "every", "frames", "width", "height", "particles",
-        "volume", "full_density"},
+        "volume", "full_density", "camera_eye", "camera_target", "fov_deg"},
        false},
       {"render", kRenderCommandHelp,
        {"out_dir", "frames", "every", "duration_s", "width", "height", "particles", "volume",
-        "full_density"},
+        "full_density", "camera_eye", "camera_target", "fov_deg"},
        true},
   };
   return *commands;
@@ -305,6 +322,12 @@ absl::StatusOr<smoke::render::RenderSettings> RenderSettingsFromFlags() {
   return settings;
 }
 
+absl::StatusOr<smoke::render::CameraChoice> CameraFromFlags() {
+  return smoke::render::ParseCameraChoice(absl::GetFlag(FLAGS_camera_eye),
+                                          absl::GetFlag(FLAGS_camera_target),
+                                          absl::GetFlag(FLAGS_fov_deg));
+}
+
 absl::StatusOr<uint64_t> EveryFlag() {
   const int64_t every = absl::GetFlag(FLAGS_every);
   if (every < 1) return absl::InvalidArgumentError(absl::StrCat("--every: must be >= 1, got ", every));
@@ -368,6 +391,9 @@ absl::Status RunCommand(const Command& command, const std::vector<std::string>& 
     absl::StatusOr<smoke::render::RenderSettings> settings = RenderSettingsFromFlags();
     if (!settings.ok()) return settings.status();
     options.render_settings = *settings;
+    absl::StatusOr<smoke::render::CameraChoice> camera = CameraFromFlags();
+    if (!camera.ok()) return camera.status();
+    options.camera = *camera;
     absl::StatusOr<uint64_t> every = EveryFlag();
     if (!every.ok()) return every.status();
     options.render_every = *every;
@@ -423,6 +449,9 @@ absl::Status RunCommand(const Command& command, const std::vector<std::string>& 
     absl::StatusOr<smoke::render::RenderSettings> settings = RenderSettingsFromFlags();
     if (!settings.ok()) return settings.status();
     render.settings = *settings;
+    absl::StatusOr<smoke::render::CameraChoice> camera = CameraFromFlags();
+    if (!camera.ok()) return camera.status();
+    render.camera = *camera;
   }
 
   absl::StatusOr<smoke::client::Connection> connection = smoke::client::ConnectionFromFlags();

@@ -3,10 +3,13 @@
 // surface, compositing the particle layer where the ray passes the pixel's nearest particle,
 // then the room behind what light is left.
 //
-// Smoke: extinction sigma = extinction_per_m * density / full_density (the texture holds
+// Smoke: extinction sigma = extinction_per_m * density / full_density (the texture's r holds
 // density / full_density), so a step of length ds keeps exp(-sigma ds) of the light and adds
-// the smoke's own grey, darker low in the room and lighter under the ceiling. The march stops
-// once less than 0.4 % of the light is left.
+// the smoke's own colour: light grey where the soot is thin, near black where it is dense
+// (blackness 1 - exp(-darkening * r)), lit by ambient light plus the scene light that reaches
+// the sample through the smoke above (the texture's g, client/render/smoke_lighting.h), so a
+// thick layer's underside is darker than its top. The march stops once less than 0.4 % of the
+// light is left.
 #include "render_bindings.h"
 #include "render_common.glsl"
 
@@ -25,9 +28,11 @@ float DistanceAt(vec2 ndc, float depth, vec3 dir) {
   return dot(WorldAt(ndc, depth) - u.eye_m.xyz, dir);
 }
 
-vec3 SmokeColor(float y_m) {
-  float h = clamp(y_m / max(u.room_size_m.y, 1e-3), 0.0, 1.0);
-  return mix(vec3(0.20, 0.20, 0.21), vec3(0.36, 0.36, 0.37), h);
+vec3 SmokeColor(float rho, float light) {
+  float blackness = 1.0 - exp(-u.thin_smoke.w * rho);
+  float ambient = u.dense_smoke.w;
+  return mix(u.thin_smoke.rgb, u.dense_smoke.rgb, blackness) *
+         (ambient + (1.0 - ambient) * clamp(light, 0.0, 1.0));
 }
 
 void main() {
@@ -70,9 +75,10 @@ void main() {
         }
         vec3 p = eye + dir * t;
         vec3 uvw = (p - u.volume_texture_min_m.xyz) / u.volume_texture_size_m.xyz;
-        float rho = max(texture(density, uvw).r, 0.0);
+        vec2 cell = texture(density, uvw).rg;
+        float rho = max(cell.r, 0.0);
         float keep = exp(-rho * sigma_scale);
-        color += transmittance * (1.0 - keep) * SmokeColor(p.y);
+        color += transmittance * (1.0 - keep) * SmokeColor(rho, cell.g);
         transmittance *= keep;
         if (transmittance < 0.004) break;
       }

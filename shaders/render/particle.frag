@@ -1,9 +1,10 @@
 #version 310 es
-// A soft round sprite tinted by heat: cool particles grey, hot ones warm orange. Fragments
-// behind the room's surfaces are dropped (the room depth is sampled, not attached, so the pass
-// can also write the particles' own depth). Two variants:
+// A small soft grey puff in the colour particle.vert gave it (the smoke's own where the volume
+// is drawn, brightened by heat). Fragments behind the building's surfaces are dropped (the room
+// depth is sampled, not attached, so the pass can also write the particles' own depth). Two
+// variants:
 //   colour (default): premultiplied RGBA for back-to-front "over" blending;
-//   SMOKE_PARTICLE_DEPTH_ONLY: writes only depth, and only where the sprite is substantial, so
+//   SMOKE_PARTICLE_DEPTH_ONLY: writes only depth, and only where the puff is substantial, so
 //   the depth buffer ends up holding the nearest particle of each pixel.
 #include "render_bindings.h"
 #include "render_common.glsl"
@@ -11,7 +12,7 @@
 layout(binding = SMOKE_RENDER_TEX_ROOM_DEPTH) uniform sampler2D room_depth;
 
 in vec2 v_offset;
-in float v_heat;
+in vec3 v_color;
 layout(location = 0) out vec4 out_color;
 
 void main() {
@@ -24,9 +25,6 @@ void main() {
   if (alpha < 0.25 * u.camera_up.w) discard;
   out_color = vec4(0.0);
 #else
-  vec3 cool = vec3(0.58, 0.58, 0.60);
-  vec3 hot = vec3(1.00, 0.52, 0.14);
-  vec3 color = mix(cool, hot, v_heat);
-  out_color = vec4(color * alpha, alpha);
+  out_color = vec4(v_color * alpha, alpha);
 #endif
 }

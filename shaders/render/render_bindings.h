@@ -5,8 +5,8 @@
 // `#include "render_bindings.h"` by this file, where GL_ES is defined. C++:
 // `#include "shaders/render/render_bindings.h"`, where the structs live in
 // smoke::render::bindings. Binding numbers are macros because GLSL ES takes only literals in
-// layout qualifiers. SceneUniforms holds mat4 and vec4 members only, so its std140 layout is the
-// C++ one (client/render/scene_renderer.cc static_asserts the size).
+// layout qualifiers. SceneUniforms holds mat4, vec4 and vec4-array members only, so its std140
+// layout is the C++ one (client/render/scene_renderer.cc static_asserts the size).
 #ifndef SMOKE_SHADERS_RENDER_RENDER_BINDINGS_H_
 #define SMOKE_SHADERS_RENDER_RENDER_BINDINGS_H_
 
@@ -17,13 +17,20 @@
 #define SMOKE_RENDER_TEX_ROOM_DEPTH 1      // DEPTH24: the room pass's depth
 #define SMOKE_RENDER_TEX_PARTICLE_COLOR 2  // RGBA8: particles, premultiplied alpha
 #define SMOKE_RENDER_TEX_PARTICLE_DEPTH 3  // DEPTH24: the nearest particle per pixel
-#define SMOKE_RENDER_TEX_DENSITY 4         // R16F 3D: density / full_density per coded cell
+// RG16F 3D, per coded cell: r density / full_density, g the light reaching it (smoke_lighting.h)
+#define SMOKE_RENDER_TEX_DENSITY 4
 // Vertex attributes.
 #define SMOKE_RENDER_ATTR_PARTICLE 0  // per instance: vec4 (x, y, z in metres, heat in [0, 1])
+// Per vertex of the building pass: vec4 (x, y, z in metres, material * 8 + face), the face
+// 0..5 for -x, +x, -y, +y, -z, +z (client/render/building_mesh.h Face).
+#define SMOKE_RENDER_ATTR_BUILDING 0
 // Most ray-march steps per pixel; longer rays take longer steps.
 #define SMOKE_RENDER_MAX_STEPS 1024
-// Vertices of the room pass: 6 faces of 2 triangles.
-#define SMOKE_RENDER_ROOM_VERTICES 36
+// Materials: the values of client/render/building_mask.h CellKind (0 and 1, air and outside,
+// unused), then the open openings' outline.
+#define SMOKE_RENDER_MATERIAL_FLOOR 4
+#define SMOKE_RENDER_MATERIAL_OUTLINE 9
+#define SMOKE_RENDER_MATERIALS 10
 
 #ifdef GL_ES
 // The struct below needs a float precision in both stages (fragment shaders have no default).
@@ -52,7 +59,11 @@ struct SceneUniforms {
   vec4 volume_clip_min_m;        // xyz: the grid's box, clipped to the room; w: step, metres
   vec4 volume_clip_max_m;        // xyz; w: extinction per metre at density == full_density
   vec4 viewport;                 // width, height, 1 / width, 1 / height (pixels)
-  vec4 particle_flags;           // x: 1 when particles were drawn; yzw unused
+  vec4 particle_flags;           // x: 1 when particles were drawn; y, z: cool, hot puff grey
+  vec4 light_toward;             // xyz: unit vector towards the light; w: ambient light
+  vec4 thin_smoke;               // rgb: thin soot's colour; w: soot darkening per density
+  vec4 dense_smoke;              // rgb: dense soot's colour; w: ambient light of the smoke
+  vec4 materials[SMOKE_RENDER_MATERIALS];  // rgb: colour of each material in full light
 };
 
 #ifndef GL_ES

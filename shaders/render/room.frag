@@ -1,12 +1,15 @@
 #version 310 es
-// The room's faces, lightly shaded for context: a beige floor with a 1 m grid (a 0.5 m one
-// fainter), light grey walls with a line at every metre of height, a lighter ceiling. A face
-// seen from outside the room is not drawn, so a camera outside looks in through the near walls
-// (a cutaway), and one inside sees every wall.
+// The building's surfaces, opaque and lit by one directional light plus ambient (the scene
+// uniforms carry both and every material's colour, client/render/scene_style.h): each face is
+// flat, so the faces of a wall or an obstacle read in 3D by their shade. The floor carries a 1 m
+// grid (a 0.5 m one fainter) to judge distances. With SMOKE_ROOM_LINES: the open openings'
+// outlines, unlit. Which faces exist and which are culled (the cut-away) is the mesh's and the
+// rasteriser's business (back faces culled), not this shader's.
 #include "render_bindings.h"
 #include "render_common.glsl"
 
 in vec3 v_world_m;
+flat in int v_material;
 flat in int v_face;
 layout(location = 0) out vec4 out_color;
 
@@ -20,28 +23,20 @@ float GridLine(vec2 c, float period_m) {
   return max(on.x, on.y);
 }
 
-float HeightLine(float y_m) {
-  float d = abs(fract(y_m + 0.5) - 0.5);
-  float w = max(fwidth(y_m), 1e-6);
-  return (1.0 - smoothstep(0.5 * w, 1.5 * w, d)) * clamp(1.0 - (w - 0.08) * 6.0, 0.0, 1.0);
-}
-
 void main() {
-  const vec3 kInward[6] = vec3[6](vec3(0.0, 1.0, 0.0), vec3(0.0, -1.0, 0.0), vec3(1.0, 0.0, 0.0),
-                                  vec3(-1.0, 0.0, 0.0), vec3(0.0, 0.0, 1.0), vec3(0.0, 0.0, -1.0));
-  vec3 inward = kInward[v_face];
-  if (dot(u.eye_m.xyz - v_world_m, inward) < 0.0) discard;  // seen from outside
-  vec3 color;
-  if (v_face == 0) {
-    vec3 floor_color = vec3(0.74, 0.71, 0.66);
+  vec3 albedo = u.materials[v_material].rgb;
+#ifdef SMOKE_ROOM_LINES
+  out_color = vec4(albedo, 1.0);
+#else
+  const vec3 kNormal[6] = vec3[6](vec3(-1.0, 0.0, 0.0), vec3(1.0, 0.0, 0.0), vec3(0.0, -1.0, 0.0),
+                                  vec3(0.0, 1.0, 0.0), vec3(0.0, 0.0, -1.0), vec3(0.0, 0.0, 1.0));
+  float ambient = u.light_toward.w;
+  float lit = max(dot(kNormal[v_face], u.light_toward.xyz), 0.0);
+  vec3 color = albedo * (ambient + (1.0 - ambient) * lit);
+  if (v_material == SMOKE_RENDER_MATERIAL_FLOOR && v_face == 3) {
     float line = max(GridLine(v_world_m.xz, 1.0), 0.4 * GridLine(v_world_m.xz, 0.5));
-    color = mix(floor_color, vec3(0.46, 0.44, 0.41), line);
-  } else if (v_face == 1) {
-    color = vec3(0.86, 0.86, 0.86);
-  } else {
-    float shade = v_face < 4 ? 0.93 : 0.85;  // x walls and z walls told apart
-    color = mix(vec3(0.80, 0.82, 0.85) * shade, vec3(0.58, 0.60, 0.63),
-                0.7 * HeightLine(v_world_m.y));
+    color = mix(color, color * 0.62, line);
   }
   out_color = vec4(color, 1.0);
+#endif
 }

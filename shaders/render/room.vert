@@ -1,34 +1,23 @@
 #version 310 es
-// The room's six interior faces, generated from gl_VertexID (SMOKE_RENDER_ROOM_VERTICES
-// vertices, no vertex buffer): face f = id / 6 is 0 floor, 1 ceiling, 2 x = 0, 3 x = max,
-// 4 z = 0, 5 z = max.
+// The building pass's vertices: the quads of client/render/building_mesh.h (the exposed faces
+// of walls, obstacles, floor, ceiling and closed openings), or, with SMOKE_ROOM_LINES, the edges
+// of the open openings' boxes, each vertex carrying its material and face (render_bindings.h).
 #include "render_bindings.h"
 #include "render_common.glsl"
 
+layout(location = SMOKE_RENDER_ATTR_BUILDING) in vec4 a_vertex;
 out vec3 v_world_m;
+flat out int v_material;
 flat out int v_face;
 
 void main() {
-  int face = gl_VertexID / 6;
-  int corner = gl_VertexID % 6;
-  // Two triangles over the unit square: (0,0) (1,0) (1,1), (0,0) (1,1) (0,1).
-  vec2 s = vec2(corner == 1 || corner == 2 || corner == 4 ? 1.0 : 0.0,
-                corner == 2 || corner == 4 || corner == 5 ? 1.0 : 0.0);
-  vec3 p;
-  if (face == 0) {
-    p = vec3(s.x, 0.0, s.y);
-  } else if (face == 1) {
-    p = vec3(s.x, 1.0, s.y);
-  } else if (face == 2) {
-    p = vec3(0.0, s.x, s.y);
-  } else if (face == 3) {
-    p = vec3(1.0, s.x, s.y);
-  } else if (face == 4) {
-    p = vec3(s.x, s.y, 0.0);
-  } else {
-    p = vec3(s.x, s.y, 1.0);
-  }
-  v_world_m = p * u.room_size_m.xyz;
-  v_face = face;
-  gl_Position = u.view_projection * vec4(v_world_m, 1.0);
+  int code = int(a_vertex.w + 0.5);
+  v_material = code / 8;
+  v_face = code - 8 * (code / 8);
+  v_world_m = a_vertex.xyz;
+  gl_Position = u.view_projection * vec4(a_vertex.xyz, 1.0);
+#ifdef SMOKE_ROOM_LINES
+  // An outline lies on the faces of the jambs round it: drawn a hair in front of them.
+  gl_Position.z -= 2e-4 * gl_Position.w;
+#endif
 }

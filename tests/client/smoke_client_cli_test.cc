@@ -103,6 +103,32 @@ TEST(ClientCliTest, UsageErrorsExitTwoWithTheReason) {
   }
 }
 
+TEST(ClientCliTest, BadCameraFlagsExitTwoNamingTheFlag) {
+  struct Case {
+    std::string args;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {"render r --out_dir d --camera_eye 1,2", "--camera_eye: want x,y,z"},
+      {"render r --out_dir d --camera_target 1,up,3", "--camera_target: y \"up\" is not a number"},
+      {"render r --out_dir d --camera_eye=1,inf,3", "--camera_eye: y \"inf\" is not finite"},
+      {"render r --out_dir d --fov_deg 180", "--fov_deg: must be finite and in (0, 180) degrees"},
+      {"render r --out_dir d --fov_deg wide", "--fov_deg"},
+      {"replay f --fov_deg 0", "--fov_deg: must be finite and in (0, 180) degrees, got 0"},
+      {"replay f --camera_eye 1,2,3 --camera_target 1,2,3",
+       "--camera_eye and --camera_target: both are (1, 2, 3)"},
+      {"watch r --camera_eye 1,2,3", "--camera_eye is not a flag of watch"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.args);
+    const Result result = RunClient(c.args);
+    EXPECT_EQ(result.exit_code, 2) << result.output;
+    EXPECT_TRUE(absl::StrContains(result.output, c.message)) << result.output;
+  }
+  EXPECT_TRUE(absl::StrContains(RunClient("render --help").output, "--camera_eye X,Y,Z"));
+  EXPECT_TRUE(absl::StrContains(RunClient("replay --help").output, "--fov_deg F"));
+}
+
 TEST(ClientCliTest, RuntimeErrorsExitOne) {
   testing::TempDir dir;
   const std::string garbage = dir.Write("garbage.smkrec", "this is not a recording at all");
@@ -222,7 +248,8 @@ TEST(ClientCliTest, RenderAndReplayRenderWritePngs) {
   const std::string live_dir = dir.path() + "/live";
   const Result render = RunClient(absl::StrCat("render kitchen --server ", server.address(),
                                                " --insecure --out_dir ", live_dir,
-                                               " --frames 2 --every 3 --width 96 --height 64"));
+                                               " --frames 2 --every 3 --width 96 --height 64",
+                                               " --camera_eye=3,4,-2 --camera_target=1,0.5,1"));
   ASSERT_EQ(render.exit_code, 0) << render.output;
   int pngs = 0;
   for (const auto& entry : std::filesystem::directory_iterator(live_dir)) {
@@ -239,7 +266,7 @@ TEST(ClientCliTest, RenderAndReplayRenderWritePngs) {
             0);
   const std::string replay_dir = dir.path() + "/replay";
   const Result replay = RunClient(absl::StrCat("replay ", path, " --render_dir ", replay_dir,
-                                               " --every 2 --width 96 --height 64"));
+                                               " --every 2 --width 96 --height 64 --fov_deg 40"));
   ASSERT_EQ(replay.exit_code, 0) << replay.output;
   EXPECT_TRUE(absl::StrContains(replay.output, "rendered 3 frames")) << replay.output;
   pngs = 0;

@@ -1,5 +1,6 @@
-// RenderProgram: the render shaders build from the embedded files, in both particle variants,
-// and a missing shader or include is NotFound and named.
+// RenderProgram: the render shaders build from the embedded files, in both particle variants
+// and both building variants (faces, outlines), and a missing shader or include is NotFound and
+// named.
 #include "client/render/render_program.h"
 
 #include <memory>
@@ -38,6 +39,9 @@ TEST_F(RenderProgramTest, EveryRenderShaderPairBuilds) {
   absl::StatusOr<RenderProgram> depth_only = RenderProgram::Load(
       "render/particle.vert", "render/particle.frag", {"SMOKE_PARTICLE_DEPTH_ONLY"});
   EXPECT_TRUE(depth_only.ok()) << depth_only.status();
+  absl::StatusOr<RenderProgram> outlines =
+      RenderProgram::Load("render/room.vert", "render/room.frag", {"SMOKE_ROOM_LINES"});
+  EXPECT_TRUE(outlines.ok()) << outlines.status();
 }
 
 TEST_F(RenderProgramTest, AMissingShaderIsNotFoundAndNamed) {

@@ -1,7 +1,8 @@
 // Helpers for the renderer tests: scenes built in code (grids and particle batches as the
-// decoders produce them), image regions derived from projected room points, pixel statistics,
-// and the skip rule: the tests run on whatever EGL offers (llvmpipe included) and skip only when
-// EGL is switched off (SMOKE_GPU_DEVICE=none or SMOKE_GPU_TESTS=off).
+// decoders produce them, a two-space building as GetRoom describes it), image regions derived
+// from projected room points, pixel statistics, and the skip rule: the tests run on whatever EGL
+// offers (llvmpipe included) and skip only when EGL is switched off (SMOKE_GPU_DEVICE=none or
+// SMOKE_GPU_TESTS=off).
 #ifndef SMOKE_TESTS_RENDER_RENDER_TEST_UTIL_H_
 #define SMOKE_TESTS_RENDER_RENDER_TEST_UTIL_H_
 
@@ -13,6 +14,7 @@
 #include <initializer_list>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "client/render/scene_renderer.h"
@@ -20,6 +22,7 @@
 #include "codec/grid_codec.h"
 #include "codec/particle_codec.h"
 #include "gtest/gtest.h"
+#include "smoke/v1/service.pb.h"
 
 namespace smoke::render::testing {
 
@@ -53,6 +56,64 @@ inline codec::DecodedGrid MakeGrid(std::array<int, 3> n, double h,
     }
   }
   return grid;
+}
+
+inline smoke::v1::Box MakeBox(float x0, float y0, float z0, float x1, float y1, float z1) {
+  smoke::v1::Box box;
+  box.mutable_min_m()->set_x(x0);
+  box.mutable_min_m()->set_y(y0);
+  box.mutable_min_m()->set_z(z0);
+  box.mutable_max_m()->set_x(x1);
+  box.mutable_max_m()->set_y(y1);
+  box.mutable_max_m()->set_z(z1);
+  return box;
+}
+
+// A building of two spaces as GetRoom describes it: 4 x 2 x 2 m on 16 x 8 x 8 cells of 0.25 m,
+// "west" x in [0, 1.75] and "east" x in [2, 4] with the wall cells x in [1.75, 2] between them;
+// a door in that wall (y [0, 1.5], z [0.75, 1.25]), a window to the outside in the x = 4 wall
+// (the hull cells x [4, 4.25], y [0.5, 1.5], z [0.5, 1.5]) and a 0.5 m cube of a solid on the
+// east floor (x [2.5, 3], z [0.25, 0.75]).
+inline constexpr std::array<float, 3> kTwoSpaceRoom = {4.0f, 2.0f, 2.0f};
+inline constexpr std::array<int, 3> kTwoSpaceCells = {16, 8, 8};
+inline constexpr double kTwoSpaceCell = 0.25;
+
+inline smoke::v1::RoomInfo TwoSpaceRoomInfo(bool door_open, bool window_open) {
+  smoke::v1::RoomInfo info;
+  info.set_room_id("two");
+  info.mutable_size_m()->set_x(4.0);
+  info.mutable_size_m()->set_y(2.0);
+  info.mutable_size_m()->set_z(2.0);
+  info.set_cell_size_m(kTwoSpaceCell);
+  info.set_nx(16);
+  info.set_ny(8);
+  info.set_nz(8);
+  smoke::v1::RoomGeometry* g = info.mutable_geometry();
+  smoke::v1::RoomGeometry::Space* west = g->add_spaces();
+  west->set_name("west");
+  *west->mutable_box_m() = MakeBox(0.0f, 0.0f, 0.0f, 1.75f, 2.0f, 2.0f);
+  smoke::v1::RoomGeometry::Space* east = g->add_spaces();
+  east->set_name("east");
+  *east->mutable_box_m() = MakeBox(2.0f, 0.0f, 0.0f, 4.0f, 2.0f, 2.0f);
+  *g->add_solids() = MakeBox(2.5f, 0.0f, 0.25f, 3.0f, 0.5f, 0.75f);
+  smoke::v1::RoomGeometry::Opening* door = g->add_openings();
+  door->set_name("door");
+  door->set_kind(smoke::v1::OPENING_KIND_DOOR);
+  door->set_internal(true);
+  *door->mutable_box_m() = MakeBox(1.75f, 0.0f, 0.75f, 2.0f, 1.5f, 1.25f);
+  door->set_space_a("west");
+  door->set_space_b("east");
+  smoke::v1::RoomGeometry::Opening* window = g->add_openings();
+  window->set_name("window");
+  window->set_kind(smoke::v1::OPENING_KIND_WINDOW);
+  *window->mutable_box_m() = MakeBox(4.0f, 0.5f, 0.5f, 4.25f, 1.5f, 1.5f);
+  window->set_space_a("east");
+  for (auto [name, open] : {std::pair{"door", door_open}, std::pair{"window", window_open}}) {
+    smoke::v1::OpeningState* state = info.mutable_status()->add_openings();
+    state->set_name(name);
+    state->set_open(open);
+  }
+  return info;
 }
 
 struct TestParticle {

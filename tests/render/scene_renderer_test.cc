@@ -1,12 +1,14 @@
 // SceneRenderer on the machine's EGL (llvmpipe where there is no GPU): what each part of a
 // scene puts where in the image. Image regions come from projecting room points with the same
 // camera (ViewTransform), never from hard-coded pixel coordinates, and effects are measured
-// against a render of the same view without the part under test.
+// against a render of the same view without the part under test; lit surfaces are compared with
+// the colour scene_style.h says they have.
 #include "client/render/scene_renderer.h"
 
 #include <spng.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -16,6 +18,8 @@
 #include <string>
 #include <vector>
 
+#include "client/render/building_mask.h"
+#include "client/render/scene_style.h"
 #include "client/render/view_transform.h"
 #include "gtest/gtest.h"
 #include "tests/render/render_test_util.h"
@@ -33,6 +37,7 @@ using ::smoke::render::testing::Region;
 using ::smoke::render::testing::RegionAround;
 using ::smoke::render::testing::RegionOf;
 using ::smoke::render::testing::Rgb;
+using ::smoke::render::testing::TwoSpaceRoomInfo;
 using ::smoke::testing::StatusIs;
 
 constexpr Vec3 kRoom = {8.0f, 3.0f, 6.0f};  // the closed-room scenario's interior
@@ -77,8 +82,8 @@ class RenderTest : public ::testing::Test {
     return *std::move(image);
   }
 
-  ViewTransform ViewOf(const Camera& camera) {
-    absl::StatusOr<ViewTransform> view = ViewTransform::Create(camera, kWidth, kHeight, kRoom);
+  ViewTransform ViewOf(const Camera& camera, const Vec3& room = kRoom) {
+    absl::StatusOr<ViewTransform> view = ViewTransform::Create(camera, kWidth, kHeight, room);
     EXPECT_TRUE(view.ok()) << view.status();
     return *std::move(view);
   }
@@ -87,27 +92,50 @@ class RenderTest : public ::testing::Test {
   int renders_ = 0;
 };
 
-TEST_F(RenderTest, AnEmptyRoomShowsItsFloorAndWallsAndNothingElse) {
+// The mean colour of `region` is `kind`'s lit colour on `face`, within `tolerance` levels per
+// channel.
+void ExpectShaded(const Rgb& mean, CellKind kind, Face face, double tolerance) {
+  const Rgb3 want = ShadedColor(kind, face);
+  EXPECT_NEAR(mean.r, 255.0 * static_cast<double>(want[0]), tolerance);
+  EXPECT_NEAR(mean.g, 255.0 * static_cast<double>(want[1]), tolerance);
+  EXPECT_NEAR(mean.b, 255.0 * static_cast<double>(want[2]), tolerance);
+}
+
+BuildingMask TwoSpaceMask(bool door_open) {
+  absl::StatusOr<BuildingMask> mask =
+      BuildingMask::FromRoomInfo(TwoSpaceRoomInfo(door_open, false));
+  EXPECT_TRUE(mask.ok()) << mask.status();
+  return *std::move(mask);
+}
+
+TEST_F(RenderTest, AnEmptyRoomShowsItsLitFloorAndFarWallsAndNothingElse) {
   const Camera camera = DefaultCamera(kRoom);
   const ViewTransform view = ViewOf(camera);
   const Image empty = RenderOrDie({kRoom, nullptr, nullptr}, camera);
   ASSERT_FALSE(empty.rgba.empty());
-  // The far walls and the floor are lit room surfaces, lighter than the background.
-  const Rgb floor = MeanOf(empty, RegionAround(view, {5.25f, 0.0f, 4.25f}, 1));
-  const Rgb back_wall = MeanOf(empty, RegionAround(view, {4.5f, 1.5f, 6.0f}, 3));
-  const Rgb side_wall = MeanOf(empty, RegionAround(view, {8.0f, 1.5f, 3.5f}, 3));
-  for (const Rgb& surface : {floor, back_wall, side_wall}) {
-    EXPECT_GT(surface.luminance(), 150.0) << surface.r << " " << surface.g << " " << surface.b;
-    EXPECT_LT(surface.saturation(), 30.0);  // greys, no colour
-  }
-  EXPECT_GT(floor.warmth(), back_wall.warmth());  // beige floor, cool grey walls
+  // From above the (0, 0) corner: the floor, and the far walls' insides, each its material's
+  // colour under the light; the near walls and the ceiling face away (the cut-away).
+  // (A floor point between the grid's lines, which crowd at this size: their anti-aliased
+  // edges reach it.)
+  ExpectShaded(MeanOf(empty, RegionAround(view, {5.25f, 0.0f, 4.25f}, 0)), CellKind::kFloor,
+               Face::kPlusY, 6.0);
+  ExpectShaded(MeanOf(empty, RegionAround(view, {4.5f, 1.5f, 6.0f}, 2)), CellKind::kWall,
+               Face::kMinusZ, 3.0);
+  ExpectShaded(MeanOf(empty, RegionAround(view, {8.0f, 1.5f, 3.5f}, 2)), CellKind::kWall,
+               Face::kMinusX, 3.0);
+  // Walls facing the light are lighter than walls facing away.
+  EXPECT_GT(ShadedColor(CellKind::kWall, Face::kMinusZ)[0],
+            ShadedColor(CellKind::kWall, Face::kPlusZ)[0] + 0.1f);
   // Every pixel is opaque.
   for (size_t i = 3; i < empty.rgba.size(); i += 4) ASSERT_EQ(empty.rgba[i], 255);
-  // An all-zero grid and an empty batch change nothing.
+  // An all-zero grid and an empty batch change nothing; no building is the room box.
   const codec::DecodedGrid zero = MakeGrid(kCells, kCell, [](float, float, float) { return 0.0f; });
   const codec::DecodedParticles none = MakeParticles(kRoom, {});
   const Image with_nothing = RenderOrDie({kRoom, &zero, &none}, camera);
   EXPECT_EQ(MeanAbsDifference(empty, with_nothing, testing::WholeImage(empty)), 0.0);
+  const BuildingMask box = BuildingMask::WholeRoom(kRoom);
+  const Image with_box = RenderOrDie({kRoom, nullptr, nullptr, &box}, camera);
+  EXPECT_EQ(MeanAbsDifference(empty, with_box, testing::WholeImage(empty)), 0.0);
 }
 
 TEST_F(RenderTest, TheFloorGridMarksEveryMetre) {
@@ -118,6 +146,7 @@ TEST_F(RenderTest, TheFloorGridMarksEveryMetre) {
   const Rgb on_line = MeanOf(empty, RegionAround(view, {4.0f, 0.0f, 4.25f}, 0));
   const Rgb between = MeanOf(empty, RegionAround(view, {3.75f, 0.0f, 4.25f}, 0));
   EXPECT_LT(on_line.luminance(), between.luminance() - 20.0);
+  ExpectShaded(between, CellKind::kFloor, Face::kPlusY, 3.0);
 }
 
 TEST_F(RenderTest, ADenseUpperLayerDarkensTheUpperHalfAndLeavesTheLowerHalfClear) {
@@ -149,7 +178,7 @@ TEST_F(RenderTest, ThinSmokeDimsLessThanThickSmoke) {
   const Region upper = RegionOf(view, {{2.0f, 2.0f, 6.0f}, {6.0f, 2.8f, 6.0f}});
   const Image empty = RenderOrDie({kRoom, nullptr, nullptr}, camera);
   double previous = MeanOf(empty, upper).luminance();
-  for (float density : {0.05f, 0.2f, 1.0f}) {
+  for (float density : {0.1f, 0.4f, 2.0f}) {
     const codec::DecodedGrid layer = MakeGrid(
         kCells, kCell, [density](float, float y, float) { return y > 1.5f ? density : 0.0f; });
     const double luminance =
@@ -159,7 +188,7 @@ TEST_F(RenderTest, ThinSmokeDimsLessThanThickSmoke) {
   }
 }
 
-TEST_F(RenderTest, ParticlesNearTheCeilingShowWhereTheyProjectAndHotOnesAreWarmer) {
+TEST_F(RenderTest, ParticlesShowAsGreyPuffsWhereTheyProjectAndHotOnesAreBrighter) {
   const Camera camera = SideCamera();
   const ViewTransform view = ViewOf(camera);
   const Vec3 hot_centre = {2.5f, 2.6f, 4.0f};
@@ -172,10 +201,13 @@ TEST_F(RenderTest, ParticlesNearTheCeilingShowWhereTheyProjectAndHotOnesAreWarme
   const Region hot = RegionAround(view, hot_centre, 2);
   const Region cold = RegionAround(view, cold_centre, 2);
   EXPECT_GT(MeanAbsDifference(empty, with_particles, hot), 25.0);
-  EXPECT_GT(MeanAbsDifference(empty, with_particles, cold), 10.0);
-  EXPECT_GT(MeanOf(with_particles, hot).warmth(), MeanOf(with_particles, cold).warmth() + 40.0);
-  EXPECT_LT(MeanOf(with_particles, cold).saturation(), 20.0);  // cool particles are grey
-  // Away from the clusters nothing changed: the middle of the ceiling band and the floor.
+  EXPECT_GT(MeanAbsDifference(empty, with_particles, cold), 25.0);
+  // Grey, hot or cold (no orange): heat brightens a puff, never tints it.
+  EXPECT_LT(MeanOf(with_particles, hot).saturation(), 6.0);
+  EXPECT_LT(MeanOf(with_particles, cold).saturation(), 6.0);
+  EXPECT_GT(MeanOf(with_particles, hot).luminance(),
+            MeanOf(with_particles, cold).luminance() + 20.0);
+  // Away from the clusters nothing changed: the middle of the band under the ceiling, the walls.
   EXPECT_LT(MeanAbsDifference(empty, with_particles, RegionAround(view, {4.0f, 2.6f, 4.0f}, 2)),
             1.0);
   EXPECT_LT(MeanAbsDifference(empty, with_particles, RegionOf(view, {{1.0f, 0.2f, 6.0f},
@@ -206,10 +238,12 @@ TEST_F(RenderTest, SmokeInFrontHidesParticlesBehindIt) {
     return y > 1.5f && z > 5.5f ? 16.0f : 0.0f;
   });
   const Region at = RegionAround(view, centre, 2);
-  const Rgb hidden = MeanOf(RenderOrDie({kRoom, &in_front, &batch}, camera), at);
-  const Rgb shown = MeanOf(RenderOrDie({kRoom, &behind, &batch}, camera), at);
-  EXPECT_GT(shown.warmth(), hidden.warmth() + 40.0);
-  EXPECT_LT(hidden.saturation(), 10.0);
+  const double hidden = MeanAbsDifference(RenderOrDie({kRoom, &in_front, nullptr}, camera),
+                                          RenderOrDie({kRoom, &in_front, &batch}, camera), at);
+  const double shown = MeanAbsDifference(RenderOrDie({kRoom, &behind, nullptr}, camera),
+                                         RenderOrDie({kRoom, &behind, &batch}, camera), at);
+  EXPECT_LT(hidden, 1.0);
+  EXPECT_GT(shown, 40.0);
 }
 
 TEST_F(RenderTest, Lod1RegionOfInterestGridsLandWhereTheirCellsAre) {
@@ -246,6 +280,84 @@ TEST_F(RenderTest, Lod1RegionOfInterestGridsLandWhereTheirCellsAre) {
   // The two encodings agree but for the box's edges (the full grid blends into its empty
   // neighbours there).
   EXPECT_LT(MeanAbsDifference(from_roi, from_full, testing::WholeImage(empty)), 3.0);
+}
+
+TEST_F(RenderTest, ABuildingShowsLitWallsAndSmokeOverADenseSpaceIsDarkerThanClearAir) {
+  const Vec3 room = testing::kTwoSpaceRoom;
+  const BuildingMask building = TwoSpaceMask(/*door_open=*/true);
+  // From above the east space, looking down over the inner wall into the west one.
+  const Camera camera{{3.4f, 7.0f, 1.0f}, {1.8f, 0.0f, 1.0f}, 50.0f};
+  const ViewTransform view = ViewOf(camera, room);
+  const Image clear = RenderOrDie({room, nullptr, nullptr, &building}, camera);
+  // The inner wall's east side (facing +x, away from the light: ambient alone), its top, and
+  // the obstacle's top, each its material's lit colour.
+  ExpectShaded(MeanOf(clear, RegionAround(view, {2.0f, 1.5f, 0.3f}, 1)), CellKind::kWall,
+               Face::kPlusX, 3.0);
+  ExpectShaded(MeanOf(clear, RegionAround(view, {1.875f, 2.0f, 1.7f}, 0)), CellKind::kWall,
+               Face::kPlusY, 3.0);
+  ExpectShaded(MeanOf(clear, RegionAround(view, {2.75f, 0.5f, 0.5f}, 1)), CellKind::kObstacle,
+               Face::kPlusY, 3.0);
+  // Soot at twice full density in the west space, clear air in the east.
+  const codec::DecodedGrid smoke =
+      MakeGrid(testing::kTwoSpaceCells, testing::kTwoSpaceCell,
+               [](float x, float, float) { return x < 1.75f ? 16.0f : 0.0f; });
+  const Image smoky = RenderOrDie({room, &smoke, nullptr, &building}, camera);
+  const Region west_floor = RegionAround(view, {0.75f, 0.0f, 1.25f}, 1);
+  const Region east_floor = RegionAround(view, {3.25f, 0.0f, 1.25f}, 1);
+  ExpectShaded(MeanOf(clear, west_floor), CellKind::kFloor, Face::kPlusY, 3.0);
+  ExpectShaded(MeanOf(clear, east_floor), CellKind::kFloor, Face::kPlusY, 3.0);
+  const Rgb dense = MeanOf(smoky, west_floor);
+  EXPECT_LT(dense.luminance(), MeanOf(smoky, east_floor).luminance() - 100.0);
+  EXPECT_LT(dense.luminance(), 50.0);  // dense soot is near black
+  EXPECT_LT(dense.saturation(), 4.0);  // and grey
+  EXPECT_LT(MeanAbsDifference(clear, smoky, east_floor), 1.0);  // clear air changes nothing
+}
+
+TEST_F(RenderTest, AClosedDoorIsAFilledPaneAndAnOpenOneAnOutline) {
+  const Vec3 room = testing::kTwoSpaceRoom;
+  // Inside the east space, facing the door in the inner wall.
+  const Camera camera{{3.8f, 1.2f, 1.0f}, {2.0f, 0.9f, 1.0f}, 60.0f};
+  const ViewTransform view = ViewOf(camera, room);
+  const BuildingMask closed = TwoSpaceMask(false);
+  const BuildingMask open = TwoSpaceMask(true);
+  const Image shut_image = RenderOrDie({room, nullptr, nullptr, &closed}, camera);
+  const Image open_image = RenderOrDie({room, nullptr, nullptr, &open}, camera);
+  const Region door = RegionAround(view, {2.0f, 0.75f, 1.0f}, 2);
+  ExpectShaded(MeanOf(shut_image, door), CellKind::kDoor, Face::kPlusX, 3.0);
+  // Open, the ray through the door meets the west space's far wall (x = 0, facing +x).
+  ExpectShaded(MeanOf(open_image, door), CellKind::kWall, Face::kPlusX, 3.0);
+  // The open door's outline runs along its top edge; the closed one has none.
+  const auto greenest = [](const Image& image, const Region& r) {
+    double best = -255.0;
+    for (int y = r.y0; y < r.y1; ++y) {
+      for (int x = r.x0; x < r.x1; ++x) {
+        const Rgb p = testing::PixelAt(image, x, y);
+        best = std::max(best, p.g - 0.5 * (p.r + p.b));
+      }
+    }
+    return best;
+  };
+  const Region top_edge = RegionAround(view, {2.0f, 1.5f, 1.0f}, 1);
+  EXPECT_GT(greenest(open_image, top_edge), 100.0);
+  EXPECT_LT(greenest(shut_image, top_edge), 10.0);
+  // Beside the door the wall is the same either way.
+  EXPECT_EQ(MeanAbsDifference(shut_image, open_image, RegionAround(view, {2.0f, 1.0f, 0.3f}, 2)),
+            0.0);
+}
+
+TEST_F(RenderTest, FromOutsideTheNearHullWallDropsAwayAndTheInsideShows) {
+  const Vec3 room = testing::kTwoSpaceRoom;
+  const BuildingMask building = TwoSpaceMask(true);
+  // Outside the x = 0 wall, level with the middle of the room, looking in.
+  const Camera camera{{-3.0f, 1.0f, 1.0f}, {2.0f, 1.0f, 1.0f}, 50.0f};
+  const ViewTransform view = ViewOf(camera, room);
+  const Image image = RenderOrDie({room, nullptr, nullptr, &building}, camera);
+  // The inner wall's west side (facing -x) shows through the near hull wall.
+  ExpectShaded(MeanOf(image, RegionAround(view, {1.75f, 1.0f, 0.4f}, 2)), CellKind::kWall,
+               Face::kMinusX, 3.0);
+  // The ceiling's underside shows from below it.
+  ExpectShaded(MeanOf(image, RegionAround(view, {1.0f, 2.0f, 1.0f}, 1)), CellKind::kCeiling,
+               Face::kMinusY, 3.0);
 }
 
 TEST_F(RenderTest, TheVolumeSwitchLeavesOnlyTheRoom) {
