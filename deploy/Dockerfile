@@ -28,14 +28,16 @@ RUN cmake -S /src -B /build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
  && install -D -m 0755 -s /build/server/service/smoke-server /out/usr/local/bin/smoke-server \
  && install -D -m 0755 -s /build/server/tools/smoke-sim /out/usr/local/bin/smoke-sim \
  && install -D -m 0755 /src/deploy/health/smoke_health.py /out/usr/local/bin/smoke-health \
- && install -D -m 0644 -t /out/usr/share/smoke/scenarios /src/scenarios/*.textproto
+ && install -D -m 0644 -t /out/usr/share/smoke/scenarios /src/scenarios/*.textproto \
+      /src/scenarios/*.obj
 
 FROM debian:12-slim AS runtime
-# Runtime libraries only: gRPC, protobuf, Abseil, zstd, libspng (smoke-sim), EGL + GLES through
-# glvnd with Mesa as the fallback vendor (llvmpipe), and python3-grpcio for smoke-health.
+# Runtime libraries only: gRPC, protobuf, Abseil, zstd, libspng (smoke-sim), assimp (mesh
+# geometry in scenarios), EGL + GLES through glvnd with Mesa as the fallback vendor (llvmpipe),
+# and python3-grpcio for smoke-health.
 RUN apt-get update \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
-      libgrpc++1.51 libprotobuf32 libabsl20220623 libzstd1 libspng0 \
+      libgrpc++1.51 libprotobuf32 libabsl20220623 libzstd1 libspng0 libassimp5 \
       libegl1 libgles2 libegl-mesa0 libgl1-mesa-dri \
       python3-minimal python3-grpcio \
  && rm -rf /var/lib/apt/lists/* \

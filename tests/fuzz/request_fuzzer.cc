@@ -414,6 +414,11 @@ bool RunInput(RequestKind kind, uint8_t flags, const uint8_t* data, size_t size)
 }  // namespace
 }  // namespace smoke::service::fuzz
 
+// CreateRoom may carry mesh bytes, which reach assimp: Debian's assimp 5.2.5 leaks the meshes
+// its OBJ importer built when a later face index is out of range (assimp issue #4131, fixed
+// after 5.2.5), as mesh_import_fuzzer.cc says; leaks in our own code are still reported.
+extern "C" const char* __lsan_default_suppressions() { return "leak:libassimp.so\n"; }
+
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   namespace fuzz = smoke::service::fuzz;
   if (size < 2) return 0;

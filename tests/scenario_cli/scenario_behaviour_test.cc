@@ -1,8 +1,10 @@
-// Short behavioural checks of the training scenarios: scenarios/kitchen-fire.textproto and
-// scenarios/large-hall.textproto run in the real smoke-sim binary for their first tens of
+// Short behavioural checks of the training scenarios: scenarios/kitchen-fire.textproto,
+// scenarios/large-hall.textproto and the buildings scenarios/flat.textproto and
+// scenarios/two-storey.textproto run in the real smoke-sim binary for their first tens of
 // simulated seconds (a few seconds of wall time each), and their layer.csv must show real smoke:
 // a layer that forms under the ceiling and comes down, ceiling detectors before head-height
-// probes, clear air at head height in the tall hall. The long checks (door against no door,
+// probes, clear air at head height in the tall hall, smoke that spreads from the fire room
+// through open doors only, and up a stairwell to the floor above. The long checks (door against no door,
 // vents against no vents) are in scenarios/README.md with their figures.
 #include <cmath>
 #include <filesystem>
@@ -110,6 +112,42 @@ TEST(ScenarioCliBehaviour, HallLayerFormsUnderTheRoofAboveClearAir) {
   for (const char* probe : {"head_center", "head_exit", "head_far"}) {
     EXPECT_EQ(Get(At(rows, 60.0), std::string(probe) + "_visibility_m"), 30.0) << probe;
   }
+}
+
+TEST(ScenarioCliBehaviour, FlatSmokeSpillsIntoTheCorridorButNotBehindTheShutDoor) {
+  TempDir dir;
+  const std::vector<Row> rows = Simulate("flat", 90.0, dir);
+  ASSERT_GE(rows.size(), 18u);
+  // The bedroom fills first (t-squared fast: 42 kW at 30 s, 169 kW at 60 s) and its layer
+  // comes down; the corridor gets smoke through the open bedroom door; the living room, behind
+  // its shut door, none at all.
+  EXPECT_GT(Get(At(rows, 30.0), "bedroom_soot_kg"), Get(At(rows, 30.0), "corridor_soot_kg"));
+  EXPECT_GT(Get(At(rows, 60.0), "corridor_soot_kg"), 0.0);
+  EXPECT_LT(Get(At(rows, 60.0), "bedroom_layer_height_m"), 2.4 - 0.3);
+  for (const Row& row : rows) EXPECT_EQ(Get(row, "living_soot_kg"), 0.0) << row.at("time_s");
+  EXPECT_EQ(Get(At(rows, 90.0), "living_head_detector"), 0.0);
+  // Along the corridor the smoke arrives by the bedroom door first.
+  EXPECT_EQ(Get(At(rows, 45.0), "bedroom_head_detector"), 1.0);
+  EXPECT_GT(Get(At(rows, 60.0), "corridor_by_bedroom_soot_kg_m3"),
+            Get(At(rows, 60.0), "corridor_by_stair_soot_kg_m3"));
+}
+
+TEST(ScenarioCliBehaviour, TwoStoreySmokeRisesUpTheStairwellToTheFloorAbove) {
+  TempDir dir;
+  const std::vector<Row> rows = Simulate("two-storey", 150.0, dir);
+  ASSERT_GE(rows.size(), 30u);
+  // Fire room, then the hall through its door, then up the stair to the upper floor, whose
+  // layer hangs from its own ceiling (5.4 m) above its floor (2.8 m).
+  const Row& end = At(rows, 150.0);
+  EXPECT_GT(Get(end, "fire_room_soot_kg"), Get(end, "hall_soot_kg"));
+  EXPECT_GT(Get(end, "hall_soot_kg"), 0.0);
+  EXPECT_GT(Get(end, "stair_soot_kg"), 0.0);
+  EXPECT_GT(Get(end, "upper_soot_kg"), 0.0);
+  EXPECT_GT(Get(end, "upper_layer_height_m"), 2.8);
+  EXPECT_LT(Get(end, "upper_layer_height_m"), 5.4);
+  EXPECT_EQ(Get(At(rows, 60.0), "fire_room_head_detector"), 1.0);
+  EXPECT_EQ(Get(At(rows, 120.0), "hall_head_detector"), 1.0);
+  EXPECT_EQ(Get(At(rows, 120.0), "upper_head_detector"), 0.0);
 }
 
 }  // namespace
