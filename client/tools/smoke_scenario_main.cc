@@ -23,8 +23,12 @@
 #include "absl/strings/string_view.h"
 #include "client/scenario_check.h"
 #include "client/scenario_player.h"
+#include "client/scenario_preview.h"
 #include "client/tools/connection_flags.h"
 
+ABSL_FLAG(std::string, preview, "",
+          "check: write DIR/<stem>-plan.png and DIR/<stem>-section.png (the cell map) for each "
+          "valid FILE; DIR is created if missing");
 ABSL_FLAG(std::string, room, "", "run: room id on the server (default: the scenario's name)");
 ABSL_FLAG(double, time_scale, 0.0,
           "run: simulated seconds per wall second, (0, the server's max]; 0: the server's default "
@@ -41,6 +45,7 @@ namespace {
 
 constexpr int kExitOk = 0;
 constexpr int kExitInvalidScenario = 1;
+constexpr int kExitPreview = 1;  // a --preview image that cannot be written
 constexpr int kExitUsage = 2;
 constexpr int kExitServer = 3;
 constexpr int kExitInterrupted = 130;  // 128 + SIGINT, as a shell reports it
@@ -52,7 +57,7 @@ extern "C" void OnStopSignal(int) { g_stop.store(true); }
 constexpr char kUsage[] = R"(checks smoke scenario files and plays them against a smoke-server.
 
 Usage:
-  smoke-scenario check FILE...
+  smoke-scenario check FILE... [--preview DIR]
   smoke-scenario run FILE [--server HOST:PORT] [--insecure | --tls_ca_file PEM ...]
                  [--token_file FILE] [--room ID] [--time_scale X] [--server_side]
                  [--duration_s T] [--progress_every_s S] [--delete]
@@ -60,7 +65,13 @@ Usage:
 check  loads and validates each FILE with the server's loader and validator and prints every
        problem as FILE:LINE:COL: message (parse errors, all of them) or FILE: field.path: message
        (the first validation error), else one summary line per file (room size, cells, fires,
-       openings, events, default duration).
+       openings, events, default duration). With --preview DIR it also writes, for each valid
+       FILE, DIR/<stem>-plan.png (a horizontal slice of the cell map at 1.5 m, or mid-height in a
+       lower room, x right, z down) and DIR/<stem>-section.png (a vertical slice at the room's
+       middle z, x right, y up), printing a line per image: preview: PATH (W x H px, slice).
+       Walls are dark grey, each space a light colour, open internal openings orange, closed
+       openings red, open openings to the outside green, fires red, probes blue. DIR is created
+       if missing.
 run    creates room ID (default: the scenario's name) from FILE and follows it to --duration_s
        of simulated time. Without --server_side the room gets the scenario without its events
        and this tool issues each event (IgniteFire, ChangeFire, ExtinguishFire, SetOpening) once,
@@ -72,12 +83,14 @@ run    creates room ID (default: the scenario's name) from FILE and follows it t
 
 Example:
   smoke-scenario check scenarios/*.textproto
+  smoke-scenario check scenarios/flat.textproto --preview out/preview
   smoke-scenario run scenarios/kitchen-fire.textproto --server 127.0.0.1:50051 --insecure \
       --time_scale 10 --delete
 
-Exit status: 0 success; 1 a scenario file that does not load or validate; 2 a usage error (no or
-unknown command, wrong arguments, an unknown flag or a bad flag value); 3 a server or connection
-error (printed with its gRPC code and message, e.g. UNAVAILABLE, UNAUTHENTICATED,
+Exit status: 0 success; 1 a scenario file that does not load or validate, or a --preview
+directory or image that cannot be written (the path and the reason on stderr); 2 a usage error
+(no or unknown command, wrong arguments, an unknown flag or a bad flag value); 3 a server or
+connection error (printed with its gRPC code and message, e.g. UNAVAILABLE, UNAUTHENTICATED,
 ALREADY_EXISTS), or unreadable TLS or token files; 130 interrupted by SIGINT or SIGTERM (with
 --delete the room is deleted first). (Abseil's flag parser exits 1 after --help.)
 )";
@@ -137,13 +150,33 @@ absl::Status CheckFlags(int argc, char** argv) {
   return absl::OkStatus();
 }
 
+// Writes the preview pair of a valid scenario and prints a line per image; false (the reason on
+// stderr) when the directory or an image cannot be written.
+bool WritePreview(const std::string& file, const smoke::v1::Scenario& scenario,
+                  const std::string& dir) {
+  absl::StatusOr<std::vector<smoke::client::PreviewFile>> written =
+      smoke::client::WriteScenarioPreview(file, scenario, dir);
+  if (!written.ok()) {
+    Fail(kExitPreview, absl::StrCat("preview: ", written.status().message()));
+    return false;
+  }
+  for (const smoke::client::PreviewFile& image : *written) {
+    std::printf("%s\n", smoke::client::PreviewLine(image).c_str());
+  }
+  return true;
+}
+
 int Check(const std::vector<std::string>& files) {
   if (files.empty()) return Fail(kExitUsage, "check: no FILE given (see --help)");
+  const std::string preview_dir = absl::GetFlag(FLAGS_preview);
   int code = kExitOk;
   for (const std::string& file : files) {
     smoke::client::ScenarioCheck check = smoke::client::CheckScenarioFile(file);
     if (check.ok()) {
       std::printf("%s\n", check.summary.c_str());
+      if (!preview_dir.empty() && !WritePreview(file, *check.scenario, preview_dir)) {
+        code = kExitPreview;
+      }
       continue;
     }
     for (const std::string& line : check.error_lines) std::printf("%s\n", line.c_str());
