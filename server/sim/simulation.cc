@@ -201,7 +201,7 @@ absl::Status Simulation::ApplyEvent(const smoke::v1::Event& event) {
                             out.has_decay_s() ? std::optional<double>(out.decay_s()) : std::nullopt);
     }
     case smoke::v1::Event::kSetOpening:
-      return cells_->SetOpening(event.set_opening().opening(), event.set_opening().open());
+      return SetOpening(event.set_opening().opening(), event.set_opening().open());
     case smoke::v1::Event::ACTION_NOT_SET:
       break;
   }
@@ -396,6 +396,56 @@ double Simulation::SpaceInterfaceM(int space) const {
   const double floor_m = cells_->cell_size_m() * cells_->spaces()[static_cast<size_t>(space)].j_min;
   return hanging ? floor_m + LayerHeight(profile, cells_->cell_size_m(), threshold)
                  : CeilingM(space);
+}
+
+absl::Status Simulation::SetOpening(absl::string_view opening, bool open) {
+  if (absl::Status st = cells_->SetOpening(opening, open); !st.ok()) return st;
+  if (open) return absl::OkStatus();
+  const std::vector<CellMap::OpeningGeometry>& openings = cells_->openings();
+  for (size_t o = 0; o < openings.size(); ++o) {
+    if (openings[o].name == opening && openings[o].internal) return EvacuateOpening(o);
+  }
+  return absl::OkStatus();
+}
+
+absl::Status Simulation::EvacuateOpening(size_t index) {
+  if (solver_->alive() == 0) return absl::OkStatus();
+  const CellMap::OpeningGeometry& g = cells_->openings()[index];
+  const auto inside = [&g](const CellCoord& c) {
+    return c.i >= g.first_cell.i && c.i <= g.last_cell.i && c.j >= g.first_cell.j &&
+           c.j <= g.last_cell.j && c.k >= g.first_cell.k && c.k <= g.last_cell.k;
+  };
+  if (absl::Status st = solver_->ReadParticles(&alive_); !st.ok()) return st;
+  const float h = cells_->cell_size_m();
+  bool moved = false;
+  for (size_t p = 0; p < alive_.size(); ++p) {
+    float* pos[3] = {&alive_.x[p], &alive_.y[p], &alive_.z[p]};
+    const CellCoord c = cells_->CellOf(*pos[0], *pos[1], *pos[2]);
+    if (!inside(c) || cells_->Type(cells_->Index(c)) == CellType::kFree) continue;
+    // The nearest free cell of a space along one axis (x, z, then y; the lower side first):
+    // the particle goes a quarter cell inside it, keeping its other two coordinates.
+    bool placed = false;
+    const int reach = std::max({cells_->nx(), cells_->ny(), cells_->nz()});
+    for (int d = 1; d <= reach && !placed; ++d) {
+      for (int axis : {0, 2, 1}) {
+        for (int side : {-1, 1}) {
+          int at[3] = {c.i, c.j, c.k};
+          at[axis] += side * d;
+          const int n = axis == 0 ? cells_->nx() : axis == 1 ? cells_->ny() : cells_->nz();
+          if (at[axis] < 0 || at[axis] >= n) continue;
+          const int64_t index_nb = cells_->Index(at[0], at[1], at[2]);
+          if (cells_->Type(index_nb) != CellType::kFree || cells_->SpaceOf(index_nb) < 0) continue;
+          *pos[axis] = (static_cast<float>(at[axis]) + (side < 0 ? 0.75f : 0.25f)) * h;
+          placed = true;
+          break;
+        }
+        if (placed) break;
+      }
+    }
+    moved = moved || placed;
+  }
+  if (!moved) return absl::OkStatus();
+  return solver_->RestoreParticles(alive_, solver_->counters());
 }
 
 absl::Status Simulation::PruneBirths() {

@@ -171,9 +171,9 @@ class Simulation {
   absl::Status ExtinguishFire(absl::string_view fire, std::optional<double> decay_s = {});
   absl::Status SetFireHrr(absl::string_view fire, double hrr_kw);
   absl::Status SetFireRate(absl::string_view fire, double particles_per_s);
-  absl::Status SetOpening(absl::string_view opening, bool open) {
-    return cells_->SetOpening(opening, open);
-  }
+  // Closing an internal opening moves the particles in its cells (now wall) into the nearest
+  // free cell of a space beside it, so that every particle stays in a free cell.
+  absl::Status SetOpening(absl::string_view opening, bool open);
 
  private:
   // A fire's physics state; bare sources have no spec.
@@ -238,6 +238,9 @@ class Simulation {
   void SetVentFlow();
   // Splits every open side-wall opening into outflow above its neutral plane and inflow below.
   void SetNeutralPlanes();
+  // Moves the particles that lie in a solid cell of internal opening `index` (just closed) along
+  // one axis into the nearest free cell of a space (SetOpening).
+  absl::Status EvacuateOpening(size_t index);
   // Drops the birth-ledger entries older than the oldest particle alive.
   absl::Status PruneBirths();
 

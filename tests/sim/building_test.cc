@@ -238,12 +238,20 @@ TEST_P(BuildingSimulationTest, SmokeFillsTheFireRoomAndSpillsThroughTheOpenDoorO
   EXPECT_EQ(shut.probes[0].particles_per_cell, 0.0);
 }
 
-TEST_P(BuildingSimulationTest, ARoomSavedWithSmokeInAClosedDoorRestores) {
+TEST_P(BuildingSimulationTest, ClosingADoorOnSmokeMovesItOutAndTheRoomRestores) {
   smoke::v1::Scenario s = TwoRooms();
   s.mutable_settings()->set_backend(GetParam());
   SMOKE_ASSERT_OK_AND_ASSIGN(std::unique_ptr<Simulation> sim, Simulation::Create(s));
   ASSERT_THAT(sim->RunUntil(15.0), IsOk());
   ASSERT_THAT(sim->SetOpening("door", false), IsOk());
+  // Closing the door moved the smoke in it out: every particle is in a free cell.
+  ParticleSet particles;
+  ASSERT_THAT(sim->solver().ReadParticles(&particles), IsOk());
+  ASSERT_GT(particles.size(), 0u);
+  for (size_t p = 0; p < particles.size(); ++p) {
+    ASSERT_EQ(sim->cells().TypeAt(particles.x[p], particles.y[p], particles.z[p]), CellType::kFree)
+        << p;
+  }
   ASSERT_THAT(sim->RunUntil(15.5), IsOk());
   SMOKE_ASSERT_OK_AND_ASSIGN(SimulationState state, sim->SaveState());
   ASSERT_EQ(state.interfaces_m.size(), 2u);
