@@ -20,6 +20,7 @@
 #include "absl/flags/reflection.h"
 #include "absl/status/status.h"
 #include "absl/strings/match.h"
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/string_view.h"
@@ -49,7 +50,9 @@ ABSL_FLAG(std::string, camera_eye, "",
 ABSL_FLAG(std::string, camera_target, "",
           "render / replay: the point at the image centre \"x,y,z\" in metres; default: the "
           "room's centre");
-ABSL_FLAG(std::optional<double>, fov_deg, std::nullopt,
+// A string rather than std::optional<double>: Abseil reads optional flags under a sequence lock
+// whose atomic_thread_fence ThreadSanitizer builds refuse (-Werror=tsan).
+ABSL_FLAG(std::string, fov_deg, "",
           "render / replay: vertical field of view in degrees, (0, 180); default 60");
 
 namespace {
@@ -323,9 +326,18 @@ absl::StatusOr<smoke::render::RenderSettings> RenderSettingsFromFlags() {
 }
 
 absl::StatusOr<smoke::render::CameraChoice> CameraFromFlags() {
+  const std::string fov_text = absl::GetFlag(FLAGS_fov_deg);
+  std::optional<double> fov_deg;
+  if (!fov_text.empty()) {
+    double value = 0.0;
+    if (!absl::SimpleAtod(fov_text, &value)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("--fov_deg: not a number: \"", fov_text, "\""));
+    }
+    fov_deg = value;
+  }
   return smoke::render::ParseCameraChoice(absl::GetFlag(FLAGS_camera_eye),
-                                          absl::GetFlag(FLAGS_camera_target),
-                                          absl::GetFlag(FLAGS_fov_deg));
+                                          absl::GetFlag(FLAGS_camera_target), fov_deg);
 }
 
 absl::StatusOr<uint64_t> EveryFlag() {
