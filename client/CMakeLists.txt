@@ -15,6 +15,7 @@ target_link_libraries(smoke_client
     absl::statusor absl::synchronization absl::time absl::strings
   PRIVATE absl::str_format smoke_warnings)
 add_subdirectory(examples)
+add_subdirectory(c)
 
 add_subdirectory(render)
 # Scenario checking, previews (PNG plan and section of the cell map) and playback against a

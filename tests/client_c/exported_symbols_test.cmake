@@ -1,0 +1,23 @@
+# cmake -DLIBRARY=libsmoke_client.so -DNM=nm -P exported_symbols_test.cmake
+# Fails unless every dynamic symbol the library defines is a smoke_* function of the C API.
+execute_process(COMMAND ${NM} -D --defined-only ${LIBRARY}
+  OUTPUT_VARIABLE symbols RESULT_VARIABLE failed)
+if(failed)
+  message(FATAL_ERROR "${NM} -D ${LIBRARY} failed")
+endif()
+string(REPLACE "\n" ";" lines "${symbols}")
+set(api 0)
+foreach(line IN LISTS lines)
+  if(line MATCHES "^[0-9a-f]+ ([A-Za-z]) (.+)$")
+    set(name "${CMAKE_MATCH_2}")
+    if(name MATCHES "^smoke_[a-z0-9_]+$")
+      math(EXPR api "${api} + 1")
+    else()
+      message(SEND_ERROR "exported but not C API: ${name}")
+    endif()
+  endif()
+endforeach()
+if(api LESS 30)
+  message(FATAL_ERROR "only ${api} smoke_* functions exported")
+endif()
+message(STATUS "${api} smoke_* functions exported, nothing else")

@@ -1,0 +1,558 @@
+/* The C API (client/c/smoke_client.h) against a real smoke-server process, in C99.
+ *
+ * Usage (ctest runs each case): smoke_client_c_test SMOKE_SERVER SCENARIOS_DIR CASE
+ *
+ * Each case starts its own smoke-server on a free loopback port, drives the library as a game
+ * would, and checks what comes back: room geometry, decoded frames of a burning fire (grid,
+ * particles, metrics per space and probe), the stream settings taking effect, and the status
+ * code and message of each kind of error. Exit 0 when every check passed. */
+#define _POSIX_C_SOURCE 200809L
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "server_process.h"
+#include "smoke_client.h"
+
+static int failures = 0;
+
+#define CHECK(cond)                                                                                \
+  do {                                                                                             \
+    if (!(cond)) {                                                                                 \
+      fprintf(stderr, "%s:%d: CHECK failed: %s (last error: \"%s\")\n", __FILE__, __LINE__, #cond, \
+              smoke_last_error_message());                                                         \
+      ++failures;                                                                                  \
+    }                                                                                              \
+  } while (0)
+
+/* Checks that `expr` returns `code`; evaluates to whether it did. */
+#define EXPECT_CODE(expr, code) expect_code((expr), (code), #expr, __FILE__, __LINE__)
+
+static int expect_code(int got, int want, const char* expr, const char* file, int line) {
+  if (got == want) return 1;
+  fprintf(stderr, "%s:%d: %s returned %s, expected %s (last error: \"%s\")\n", file, line, expr,
+          smoke_status_name(got), smoke_status_name(want), smoke_last_error_message());
+  ++failures;
+  return 0;
+}
+
+static int message_contains(const char* needle) {
+  if (strstr(smoke_last_error_message(), needle) != NULL) return 1;
+  fprintf(stderr, "error message \"%s\" lacks \"%s\"\n", smoke_last_error_message(), needle);
+  return 0;
+}
+
+typedef struct test_context {
+  const char* address;
+  char* flat_scenario; /* scenarios/flat.textproto: three spaces, doors, a bed fire */
+} test_context;
+
+static char* read_file(const char* path) {
+  FILE* file = fopen(path, "rb");
+  char* text;
+  long size;
+  if (file == NULL) return NULL;
+  fseek(file, 0, SEEK_END);
+  size = ftell(file);
+  fseek(file, 0, SEEK_SET);
+  text = malloc((size_t)size + 1);
+  if (text != NULL && fread(text, 1, (size_t)size, file) != (size_t)size) {
+    free(text);
+    text = NULL;
+  }
+  if (text != NULL) text[size] = '\0';
+  fclose(file);
+  return text;
+}
+
+static smoke_connection* connect_to(const char* address) {
+  smoke_connect_options options;
+  smoke_connection* connection = NULL;
+  smoke_connect_options_init(&options);
+  options.address = address;
+  options.insecure = 1;
+  if (!EXPECT_CODE(smoke_connect(&options, &connection), SMOKE_OK)) return NULL;
+  return connection;
+}
+
+/* Takes frames until one at simulated time >= time_s (the others are released); NULL when the
+ * stream stops delivering. */
+static smoke_frame* frame_at(smoke_subscription* subscription, double time_s) {
+  for (;;) {
+    smoke_frame* frame = NULL;
+    smoke_frame_info info;
+    if (!EXPECT_CODE(smoke_subscription_wait_frame(subscription, 20000), SMOKE_OK)) return NULL;
+    if (!EXPECT_CODE(smoke_subscription_take_frame(subscription, &frame), SMOKE_OK)) return NULL;
+    EXPECT_CODE(smoke_frame_get_info(frame, &info), SMOKE_OK);
+    if (info.time_s >= time_s) return frame;
+    smoke_frame_release(frame);
+  }
+}
+
+/* ---- cases ------------------------------------------------------------------------------ */
+
+static void test_version_and_names(const test_context* context) {
+  char header[32];
+  (void)context;
+  snprintf(header, sizeof(header), "%d.%d.%d", SMOKE_CLIENT_VERSION_MAJOR,
+           SMOKE_CLIENT_VERSION_MINOR, SMOKE_CLIENT_VERSION_PATCH);
+  CHECK(strcmp(smoke_client_version(), header) == 0);
+  CHECK(strcmp(smoke_status_name(SMOKE_NOT_FOUND), "NOT_FOUND") == 0);
+  CHECK(strcmp(smoke_status_name(SMOKE_NO_NEW_FRAME), "NO_NEW_FRAME") == 0);
+  CHECK(strcmp(smoke_status_name(12345), "UNKNOWN_CODE") == 0);
+  /* The gRPC numbers, so that a server's code reads the same everywhere. */
+  CHECK(SMOKE_INVALID_ARGUMENT == 3 && SMOKE_NOT_FOUND == 5 && SMOKE_UNAVAILABLE == 14 &&
+        SMOKE_UNAUTHENTICATED == 16);
+}
+
+static void test_connect_errors(const test_context* context) {
+  smoke_connect_options options;
+  smoke_connection* connection = NULL;
+  smoke_room* room = NULL;
+  (void)context;
+
+  smoke_connect_options_init(&options);
+  options.insecure = 1;
+  options.connect_timeout_ms = 3000;
+  options.address = "127.0.0.1:1"; /* nothing listens on port 1 */
+  if (EXPECT_CODE(smoke_connect(&options, &connection), SMOKE_UNAVAILABLE)) {
+    CHECK(message_contains("127.0.0.1:1"));
+  }
+  CHECK(connection == NULL);
+
+  options.address = "";
+  if (EXPECT_CODE(smoke_connect(&options, &connection), SMOKE_INVALID_ARGUMENT)) {
+    CHECK(message_contains("address"));
+  }
+
+  options.address = "127.0.0.1:1";
+  options.struct_size = 8; /* a caller built against some other layout */
+  if (EXPECT_CODE(smoke_connect(&options, &connection), SMOKE_INVALID_ARGUMENT)) {
+    CHECK(message_contains("struct_size"));
+  }
+  EXPECT_CODE(smoke_connect(NULL, &connection), SMOKE_INVALID_ARGUMENT);
+
+  smoke_connect_options_init(&options);
+  options.address = "127.0.0.1:1";
+  options.tls_ca_file = "/nonexistent/ca.pem";
+  if (EXPECT_CODE(smoke_connect(&options, &connection), SMOKE_NOT_FOUND)) {
+    CHECK(message_contains("/nonexistent/ca.pem"));
+  }
+
+  /* Without the dial the connection opens; the first call then reports the address. */
+  smoke_connect_options_init(&options);
+  options.address = "127.0.0.1:1";
+  options.insecure = 1;
+  options.connect_timeout_ms = 0;
+  options.rpc_timeout_ms = 3000;
+  if (EXPECT_CODE(smoke_connect(&options, &connection), SMOKE_OK)) {
+    EXPECT_CODE(smoke_connection_get_room(connection, "any", &room), SMOKE_UNAVAILABLE);
+    CHECK(room == NULL);
+    smoke_connection_close(connection);
+  }
+  smoke_connection_close(NULL); /* a no-op */
+}
+
+static void test_room_geometry(const test_context* context) {
+  smoke_connection* connection = connect_to(context->address);
+  smoke_room* room = NULL;
+  smoke_room_info info;
+  smoke_space space;
+  smoke_opening opening;
+  smoke_point point;
+  smoke_box solid;
+  size_t i;
+  int internal_doors = 0;
+  if (connection == NULL) return;
+  EXPECT_CODE(smoke_connection_create_room(connection, "geo", context->flat_scenario, 0.0),
+              SMOKE_OK);
+  if (!EXPECT_CODE(smoke_connection_get_room(connection, "geo", &room), SMOKE_OK)) return;
+  EXPECT_CODE(smoke_room_get_info(room, &info), SMOKE_OK);
+  CHECK(strcmp(info.room_id, "geo") == 0);
+  CHECK(strcmp(info.scenario_name, "flat") == 0);
+  CHECK(strcmp(info.backend, "cpu") == 0);
+  CHECK(info.size_m[0] == 10.0 && info.size_m[1] == 2.4 && info.size_m[2] == 5.0);
+  CHECK(fabs(info.cell_size_m - 0.2) < 1e-6);
+  CHECK(info.cells[0] == 50 && info.cells[1] == 12 && info.cells[2] == 25);
+  CHECK(info.dt_s > 0.0);
+  CHECK(info.space_count == 3 && info.solid_count == 2 && info.opening_count == 3);
+  CHECK(info.fire_count == 1 && info.probe_count == 4);
+
+  EXPECT_CODE(smoke_room_get_space(room, 0, &space), SMOKE_OK);
+  CHECK(strcmp(space.name, "bedroom") == 0);
+  CHECK(space.box.max_m[0] == 3.6 && space.box.max_m[1] == 2.4 && space.box.max_m[2] == 3.6);
+  EXPECT_CODE(smoke_room_get_space(room, 2, &space), SMOKE_OK);
+  CHECK(strcmp(space.name, "corridor") == 0);
+  EXPECT_CODE(smoke_room_get_solid(room, 1, &solid), SMOKE_OK);
+  CHECK(solid.min_m[0] == 6.0 && solid.max_m[1] == 0.8);
+  for (i = 0; i < info.opening_count; ++i) {
+    EXPECT_CODE(smoke_room_get_opening(room, i, &opening), SMOKE_OK);
+    CHECK(opening.kind == SMOKE_OPENING_DOOR);
+    CHECK(opening.box.min_m[0] < opening.box.max_m[0]);
+    if (strcmp(opening.name, "bedroom_door") == 0) {
+      CHECK(opening.internal == 1 && opening.open == 1);
+      CHECK(strcmp(opening.space_a, "bedroom") == 0 && strcmp(opening.space_b, "corridor") == 0);
+    }
+    if (strcmp(opening.name, "stair_door") == 0) {
+      CHECK(opening.internal == 0 && opening.open == 0 && opening.space_b[0] == '\0');
+    }
+    internal_doors += opening.internal;
+  }
+  CHECK(internal_doors == 2);
+  EXPECT_CODE(smoke_room_get_fire(room, 0, &point), SMOKE_OK);
+  CHECK(strcmp(point.name, "bed") == 0 && point.position_m[0] == 1.0);
+  EXPECT_CODE(smoke_room_get_probe(room, 3, &point), SMOKE_OK);
+  CHECK(strcmp(point.name, "living_head") == 0 && point.position_m[1] == 1.8);
+  if (EXPECT_CODE(smoke_room_get_probe(room, 4, &point), SMOKE_OUT_OF_RANGE)) {
+    CHECK(message_contains("index 4 past the 4 probes"));
+  }
+  EXPECT_CODE(smoke_room_get_space(room, 0, NULL), SMOKE_INVALID_ARGUMENT);
+  smoke_room_release(room);
+  EXPECT_CODE(smoke_connection_delete_room(connection, "geo"), SMOKE_OK);
+  EXPECT_CODE(smoke_connection_get_room(connection, "geo", &room), SMOKE_NOT_FOUND);
+  smoke_connection_close(connection);
+}
+
+static void check_grid(const smoke_frame* frame, const smoke_metrics* metrics) {
+  smoke_grid grid;
+  double sum = 0.0;
+  size_t cells, i;
+  if (!EXPECT_CODE(smoke_frame_get_grid(frame, &grid), SMOKE_OK)) return;
+  CHECK(grid.dims[0] == 50 && grid.dims[1] == 12 && grid.dims[2] == 25);
+  CHECK(grid.room_cells[0] == 50 && grid.lod == 0);
+  CHECK(fabs(grid.cell_size_m - 0.2) < 1e-6);
+  CHECK(grid.origin_m[0] == 0.0 && grid.origin_m[1] == 0.0 && grid.origin_m[2] == 0.0);
+  cells = (size_t)grid.dims[0] * grid.dims[1] * grid.dims[2];
+  for (i = 0; i < cells; ++i) {
+    CHECK(grid.density[i] >= 0.0f);
+    sum += grid.density[i];
+  }
+  /* At full resolution each cell's density is its particle count: they add up to the alive. */
+  CHECK(sum > 0.0);
+  CHECK(fabs(sum - (double)metrics->particles_alive) <= grid.max_abs_error * (double)cells + 1e-6);
+}
+
+static void check_particles(const smoke_frame* frame, const smoke_metrics* metrics) {
+  smoke_particles particles;
+  size_t i;
+  if (!EXPECT_CODE(smoke_frame_get_particles(frame, &particles), SMOKE_OK)) return;
+  CHECK(particles.count > 0);
+  CHECK((int64_t)particles.count == metrics->particles_sent);
+  CHECK((int64_t)particles.alive == metrics->particles_alive);
+  CHECK(particles.weight >= 1.0);
+  for (i = 0; i < particles.count; ++i) {
+    const float* p = particles.positions_xyz + 3 * i;
+    CHECK(p[0] >= 0.0f && p[0] <= 10.0f && p[1] >= 0.0f && p[1] <= 2.4f && p[2] >= 0.0f &&
+          p[2] <= 5.0f);
+    CHECK(particles.heat[i] >= 0.0f && particles.heat[i] <= 1.0f);
+  }
+}
+
+static void check_metrics(const smoke_frame* frame, smoke_metrics* metrics) {
+  static const char* const kSpaces[] = {"bedroom", "living", "corridor"};
+  smoke_space_reading space;
+  smoke_probe_reading probe;
+  smoke_fire_reading fire;
+  size_t i;
+  EXPECT_CODE(smoke_frame_get_metrics(frame, metrics), SMOKE_OK);
+  CHECK(metrics->particles_alive > 0 && metrics->particles_emitted >= metrics->particles_alive);
+  CHECK(metrics->layer_height_m > 0.0 && metrics->layer_height_m <= 2.4 + 1e-6);
+  CHECK(metrics->space_count == 3 && metrics->probe_count == 4 && metrics->fire_count == 1);
+  for (i = 0; i < metrics->space_count && i < 3; ++i) {
+    EXPECT_CODE(smoke_frame_get_space(frame, i, &space), SMOKE_OK);
+    CHECK(strcmp(space.name, kSpaces[i]) == 0);
+    CHECK(space.layer_height_m > 0.0 && space.layer_height_m <= 2.4 + 1e-6);
+    CHECK(space.upper_temperature_c >= space.lower_temperature_c);
+  }
+  /* The fire's own space holds soot by now; the living room behind its shut door holds less. */
+  EXPECT_CODE(smoke_frame_get_space(frame, 0, &space), SMOKE_OK);
+  {
+    const double bedroom_soot = space.soot_kg;
+    EXPECT_CODE(smoke_frame_get_space(frame, 1, &space), SMOKE_OK);
+    CHECK(bedroom_soot > 0.0 && bedroom_soot > space.soot_kg);
+  }
+  EXPECT_CODE(smoke_frame_get_probe(frame, 0, &probe), SMOKE_OK);
+  CHECK(strcmp(probe.name, "bedroom_head") == 0);
+  CHECK(probe.visibility_m > 0.0);
+  for (i = 0; i < probe.value_count; ++i) {
+    const char* name = NULL;
+    double value = 0.0;
+    EXPECT_CODE(smoke_frame_get_probe_value(frame, 0, i, &name, &value), SMOKE_OK);
+    CHECK(name != NULL && name[0] != '\0' && isfinite(value));
+  }
+  EXPECT_CODE(smoke_frame_get_probe_value(frame, 0, probe.value_count, NULL, NULL),
+              SMOKE_INVALID_ARGUMENT);
+  EXPECT_CODE(smoke_frame_get_fire(frame, 0, &fire), SMOKE_OK);
+  CHECK(strcmp(fire.name, "bed") == 0 && fire.burning == 1 && fire.hrr_kw > 0.0);
+  EXPECT_CODE(smoke_frame_get_space(frame, 3, &space), SMOKE_OUT_OF_RANGE);
+}
+
+static void test_stream_frames(const test_context* context) {
+  smoke_connection* connection = connect_to(context->address);
+  smoke_subscribe_settings settings;
+  smoke_subscription* subscription = NULL;
+  smoke_subscription_stats stats;
+  smoke_frame* frame = NULL;
+  smoke_frame_info info;
+  smoke_metrics metrics;
+  uint64_t last_sequence = 0;
+  int no_new_frame = 0, i;
+  if (connection == NULL) return;
+  EXPECT_CODE(smoke_connection_create_room(connection, "stream", context->flat_scenario, 20.0),
+              SMOKE_OK);
+  smoke_subscribe_settings_init(&settings);
+  settings.rate_hz = 2.0;
+  if (!EXPECT_CODE(smoke_subscribe(connection, "stream", &settings, &subscription), SMOKE_OK)) {
+    return;
+  }
+  /* Frames as a render loop takes them: never blocking, each newer than the last. */
+  for (i = 0; i < 20; ++i) {
+    int code;
+    EXPECT_CODE(smoke_subscription_wait_frame(subscription, 20000), SMOKE_OK);
+    EXPECT_CODE(smoke_subscription_take_frame(subscription, &frame), SMOKE_OK);
+    EXPECT_CODE(smoke_frame_get_info(frame, &info), SMOKE_OK);
+    CHECK(info.sequence > last_sequence);
+    CHECK(strcmp(info.room_id, "stream") == 0);
+    last_sequence = info.sequence;
+    smoke_frame_release(frame);
+    code = smoke_subscription_take_frame(subscription, &frame);
+    if (code == SMOKE_NO_NEW_FRAME) {
+      CHECK(frame == NULL);
+      ++no_new_frame;
+    } else if (EXPECT_CODE(code, SMOKE_OK)) {
+      smoke_frame_release(frame);
+    }
+  }
+  CHECK(no_new_frame > 0);
+  /* 30 simulated seconds in: a growing fire has filled part of the bedroom. */
+  frame = frame_at(subscription, 30.0);
+  if (frame != NULL) {
+    EXPECT_CODE(smoke_frame_get_info(frame, &info), SMOKE_OK);
+    CHECK(info.has_grid == 1 && info.has_particles == 1 && info.tick > 0);
+    CHECK(info.tick_time_unix_us > 0);
+    check_metrics(frame, &metrics);
+    check_grid(frame, &metrics);
+    check_particles(frame, &metrics);
+  }
+  EXPECT_CODE(smoke_subscription_get_stats(subscription, &stats), SMOKE_OK);
+  CHECK(stats.state == SMOKE_STATE_STREAMING && stats.frames_received >= 20);
+  CHECK(stats.frames_decoded >= 20 && stats.bytes_received > 0 && stats.last_error == SMOKE_OK);
+  smoke_subscription_close(subscription);
+  /* A frame outlives its subscription and its connection. */
+  smoke_connection_close(connection);
+  if (frame != NULL) {
+    smoke_particles particles;
+    EXPECT_CODE(smoke_frame_get_particles(frame, &particles), SMOKE_OK);
+    CHECK(particles.count > 0 && particles.positions_xyz[1] >= 0.0f);
+    smoke_frame_release(frame);
+  }
+}
+
+static void test_stream_settings(const test_context* context) {
+  smoke_connection* connection = connect_to(context->address);
+  smoke_subscribe_settings settings;
+  smoke_subscription* subscription = NULL;
+  smoke_frame* frame;
+  smoke_grid grid;
+  smoke_particles particles;
+  smoke_metrics metrics;
+  size_t i;
+  if (connection == NULL) return;
+  EXPECT_CODE(smoke_connection_create_room(connection, "set", context->flat_scenario, 20.0),
+              SMOKE_OK);
+  /* Half resolution, the lower metre only, 200 particles, coarse positions and heat. */
+  smoke_subscribe_settings_init(&settings);
+  settings.rate_hz = 2.0;
+  settings.lod = 1;
+  settings.has_region_of_interest = 1;
+  settings.region_of_interest.min_m[0] = 0.0;
+  settings.region_of_interest.min_m[1] = 0.0;
+  settings.region_of_interest.min_m[2] = 0.0;
+  settings.region_of_interest.max_m[0] = 10.0;
+  settings.region_of_interest.max_m[1] = 1.0;
+  settings.region_of_interest.max_m[2] = 5.0;
+  settings.particle_budget = 200;
+  settings.position_bits = 8;
+  settings.heat_bits = 4;
+  EXPECT_CODE(smoke_subscribe(connection, "set", &settings, &subscription), SMOKE_OK);
+  frame = frame_at(subscription, 30.0);
+  if (frame != NULL) {
+    EXPECT_CODE(smoke_frame_get_grid(frame, &grid), SMOKE_OK);
+    CHECK(grid.lod == 1 && fabs(grid.cell_size_m - 0.4) < 1e-6);
+    CHECK(grid.dims[0] == 25 && grid.dims[1] == 3 && grid.dims[2] == 13); /* 1 m: 3 of 0.4 m */
+    CHECK(grid.origin_m[1] == 0.0 && grid.room_cells[1] == 12);
+    EXPECT_CODE(smoke_frame_get_particles(frame, &particles), SMOKE_OK);
+    EXPECT_CODE(smoke_frame_get_metrics(frame, &metrics), SMOKE_OK);
+    CHECK(particles.count == 200 && metrics.particles_alive > 200);
+    CHECK(fabs(particles.weight * 200.0 - (double)metrics.particles_alive) <
+          1e-6 * (double)metrics.particles_alive);
+    CHECK(particles.max_position_error_m > 0.5 * 10.0 / 255.0 * 0.9);
+    for (i = 0; i < particles.count; ++i) {
+      const double steps = particles.heat[i] * 15.0; /* 4 bits: multiples of 1/15 */
+      CHECK(fabs(steps - floor(steps + 0.5)) < 1e-4);
+    }
+    smoke_frame_release(frame);
+  }
+  smoke_subscription_close(subscription);
+
+  /* Metrics alone: the frame has neither grid nor particles. */
+  smoke_subscribe_settings_init(&settings);
+  settings.channels = SMOKE_CHANNEL_METRICS;
+  EXPECT_CODE(smoke_subscribe(connection, "set", &settings, &subscription), SMOKE_OK);
+  frame = frame_at(subscription, 0.0);
+  if (frame != NULL) {
+    EXPECT_CODE(smoke_frame_get_grid(frame, &grid), SMOKE_NOT_IN_FRAME);
+    EXPECT_CODE(smoke_frame_get_particles(frame, &particles), SMOKE_NOT_IN_FRAME);
+    EXPECT_CODE(smoke_frame_get_metrics(frame, &metrics), SMOKE_OK);
+    CHECK(metrics.space_count == 3);
+    smoke_frame_release(frame);
+  }
+  smoke_subscription_close(subscription);
+  smoke_connection_close(connection);
+}
+
+/* A subscription the server refuses: wait_frame and take_frame report its code and message. */
+static void expect_refused(smoke_connection* connection, const char* room,
+                           const smoke_subscribe_settings* settings, int code,
+                           const char* message) {
+  smoke_subscription* subscription = NULL;
+  smoke_subscription_stats stats;
+  smoke_frame* frame = NULL;
+  if (!EXPECT_CODE(smoke_subscribe(connection, room, settings, &subscription), SMOKE_OK)) return;
+  if (EXPECT_CODE(smoke_subscription_wait_frame(subscription, 20000), code)) {
+    CHECK(message_contains(message));
+  }
+  EXPECT_CODE(smoke_subscription_take_frame(subscription, &frame), code);
+  CHECK(frame == NULL);
+  EXPECT_CODE(smoke_subscription_get_stats(subscription, &stats), SMOKE_OK);
+  CHECK(stats.state == SMOKE_STATE_FAILED && stats.last_error == code);
+  smoke_subscription_close(subscription);
+}
+
+static void test_unknown_room(const test_context* context) {
+  smoke_connection* connection = connect_to(context->address);
+  smoke_room* room = NULL;
+  if (connection == NULL) return;
+  if (EXPECT_CODE(smoke_connection_get_room(connection, "nope", &room), SMOKE_NOT_FOUND)) {
+    CHECK(message_contains("nope"));
+  }
+  CHECK(room == NULL);
+  expect_refused(connection, "nope", NULL, SMOKE_NOT_FOUND, "nope");
+  EXPECT_CODE(smoke_connection_delete_room(connection, "nope"), SMOKE_NOT_FOUND);
+  smoke_connection_close(connection);
+}
+
+static void test_bad_settings(const test_context* context) {
+  smoke_connection* connection = connect_to(context->address);
+  smoke_subscribe_settings settings;
+  smoke_subscription* subscription = NULL;
+  if (connection == NULL) return;
+  EXPECT_CODE(smoke_connection_create_room(connection, "bad", context->flat_scenario, 1.0),
+              SMOKE_OK);
+  /* Refused by the server, which names the field. */
+  smoke_subscribe_settings_init(&settings);
+  settings.rate_hz = 1000.0;
+  expect_refused(connection, "bad", &settings, SMOKE_INVALID_ARGUMENT, "rate_hz");
+  smoke_subscribe_settings_init(&settings);
+  settings.heat_bits = 9;
+  expect_refused(connection, "bad", &settings, SMOKE_INVALID_ARGUMENT, "heat_bits");
+  smoke_subscribe_settings_init(&settings);
+  settings.channels = 0;
+  expect_refused(connection, "bad", &settings, SMOKE_INVALID_ARGUMENT, "channels");
+  /* Refused by the library before any stream. */
+  smoke_subscribe_settings_init(&settings);
+  settings.channels = 8;
+  if (EXPECT_CODE(smoke_subscribe(connection, "bad", &settings, &subscription),
+                  SMOKE_INVALID_ARGUMENT)) {
+    CHECK(message_contains("channels"));
+  }
+  CHECK(subscription == NULL);
+  smoke_subscribe_settings_init(&settings);
+  settings.struct_size = 4;
+  if (EXPECT_CODE(smoke_subscribe(connection, "bad", &settings, &subscription),
+                  SMOKE_INVALID_ARGUMENT)) {
+    CHECK(message_contains("struct_size"));
+  }
+  smoke_subscribe_settings_init(&settings);
+  settings.max_reconnect_attempts = -1;
+  EXPECT_CODE(smoke_subscribe(connection, "bad", &settings, &subscription), SMOKE_INVALID_ARGUMENT);
+  EXPECT_CODE(smoke_subscribe(connection, "", NULL, &subscription), SMOKE_INVALID_ARGUMENT);
+  EXPECT_CODE(smoke_subscribe(connection, "bad", NULL, NULL), SMOKE_INVALID_ARGUMENT);
+  EXPECT_CODE(smoke_subscription_take_frame(NULL, NULL), SMOKE_INVALID_ARGUMENT);
+  smoke_connection_close(connection);
+}
+
+static void test_create_room_errors(const test_context* context) {
+  static const char kNegativeCell[] =
+      "name: \"neg\" room { name: \"r\" size_m { x: 4 y: 3 z: 4 } cell_size_m: -1 }";
+  smoke_connection* connection = connect_to(context->address);
+  if (connection == NULL) return;
+  if (EXPECT_CODE(smoke_connection_create_room(connection, "c", "room { size_m { x: ", 1.0),
+                  SMOKE_INVALID_ARGUMENT)) {
+    CHECK(message_contains("line 1"));
+  }
+  if (EXPECT_CODE(smoke_connection_create_room(connection, "c", kNegativeCell, 1.0),
+                  SMOKE_INVALID_ARGUMENT)) {
+    CHECK(message_contains("cell_size_m"));
+  }
+  if (EXPECT_CODE(smoke_connection_create_room(connection, "bad id!", context->flat_scenario, 1.0),
+                  SMOKE_INVALID_ARGUMENT)) {
+    CHECK(message_contains("room_id"));
+  }
+  EXPECT_CODE(smoke_connection_create_room(connection, "c", context->flat_scenario, 1.0), SMOKE_OK);
+  EXPECT_CODE(smoke_connection_create_room(connection, "c", context->flat_scenario, 1.0),
+              SMOKE_ALREADY_EXISTS);
+  EXPECT_CODE(smoke_connection_create_room(connection, "d", context->flat_scenario, 1e9),
+              SMOKE_INVALID_ARGUMENT);
+  EXPECT_CODE(smoke_connection_create_room(connection, "d", NULL, 1.0), SMOKE_INVALID_ARGUMENT);
+  smoke_connection_close(connection);
+}
+
+typedef struct test_case {
+  const char* name;
+  void (*run)(const test_context* context);
+} test_case;
+
+static const test_case kCases[] = {
+    {"VersionAndNames", test_version_and_names}, {"ConnectErrors", test_connect_errors},
+    {"RoomGeometry", test_room_geometry},        {"StreamFrames", test_stream_frames},
+    {"StreamSettings", test_stream_settings},    {"UnknownRoom", test_unknown_room},
+    {"BadSettings", test_bad_settings},          {"CreateRoomErrors", test_create_room_errors},
+};
+
+int main(int argc, char** argv) {
+  server_process server;
+  test_context context;
+  char path[4096];
+  size_t i;
+  const test_case* selected = NULL;
+  if (argc != 4) {
+    fprintf(stderr, "usage: %s SMOKE_SERVER SCENARIOS_DIR CASE\n", argv[0]);
+    return 2;
+  }
+  for (i = 0; i < sizeof(kCases) / sizeof(kCases[0]); ++i) {
+    if (strcmp(kCases[i].name, argv[3]) == 0) selected = &kCases[i];
+  }
+  if (selected == NULL) {
+    fprintf(stderr, "no case %s\n", argv[3]);
+    return 2;
+  }
+  snprintf(path, sizeof(path), "%s/flat.textproto", argv[2]);
+  context.flat_scenario = read_file(path);
+  if (context.flat_scenario == NULL) {
+    fprintf(stderr, "cannot read %s\n", path);
+    return 2;
+  }
+  if (server_process_start(argv[1], &server) != 0) return 2;
+  context.address = server.address;
+  selected->run(&context);
+  if (server_process_stop(&server) != 0) {
+    fprintf(stderr, "smoke-server did not shut down cleanly\n");
+    ++failures;
+  }
+  free(context.flat_scenario);
+  printf("%s: %s (%d failed checks)\n", selected->name, failures == 0 ? "PASS" : "FAIL", failures);
+  return failures == 0 ? 0 : 1;
+}
