@@ -7,10 +7,10 @@ add_executable(smoke_client_c_test smoke_client_c_test.c server_process.c)
 set_target_properties(smoke_client_c_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON
   C_EXTENSIONS OFF)
 target_compile_options(smoke_client_c_test PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Werror)
-target_link_libraries(smoke_client_c_test PRIVATE smoke_client_c m)
+target_link_libraries(smoke_client_c_test PRIVATE smoke_client_c Threads::Threads m)
 add_dependencies(smoke_client_c_test smoke-server)
 foreach(test_case VersionAndNames ConnectErrors RoomGeometry StreamFrames StreamSettings
-    UnknownRoom BadSettings CreateRoomErrors)
+    UnknownRoom BadSettings CreateRoomErrors TokenRoles ConcurrentTakers)
   add_test(NAME ClientC.${test_case}
     COMMAND smoke_client_c_test $<TARGET_FILE:smoke-server> ${PROJECT_SOURCE_DIR}/scenarios
       ${test_case})
@@ -22,6 +22,13 @@ add_test(NAME ClientC.ExportsOnlyTheCApi
   COMMAND ${CMAKE_COMMAND} -DLIBRARY=$<TARGET_FILE:smoke_client_c> -DNM=${CMAKE_NM}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/exported_symbols_test.cmake)
 set_tests_properties(ClientC.ExportsOnlyTheCApi PROPERTIES LABELS client TIMEOUT 60)
+
+# The last two load the library into programs built without the tree's sanitizer flags (a
+# consumer compiled by the test, Debian's python3), which an instrumented library cannot run in.
+if(SMOKE_SANITIZE)
+  message(STATUS "SMOKE_SANITIZE: no ClientC.InstallAndBuildAgainst or ClientC.CtypesExample")
+  return()
+endif()
 
 add_test(NAME ClientC.InstallAndBuildAgainst
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${CMAKE_COMMAND} ${PKG_CONFIG_EXECUTABLE}

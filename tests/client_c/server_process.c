@@ -41,10 +41,21 @@ static int parse_address(const char* line, char* address, size_t capacity) {
   return 0;
 }
 
-int server_process_start(const char* binary, server_process* server) {
-  char* const argv[] = {(char*)binary,    "--insecure", "--listen",  "127.0.0.1:0",
-                        "--metrics_port", "-1",         "--threads", "2",
-                        "--backend",      "cpu",        NULL};
+enum { kMaxArgs = 32 };
+
+int server_process_start(const char* binary, const char* const* extra_args,
+                         server_process* server) {
+  static const char* const kFlags[] = {"--insecure", "--listen",  "127.0.0.1:0", "--metrics_port",
+                                       "-1",         "--threads", "2",           "--backend",
+                                       "cpu"};
+  char* argv[kMaxArgs];
+  size_t argc = 0, i;
+  argv[argc++] = (char*)binary;
+  for (i = 0; i < sizeof(kFlags) / sizeof(kFlags[0]); ++i) argv[argc++] = (char*)kFlags[i];
+  for (i = 0; extra_args != NULL && extra_args[i] != NULL && argc + 1 < kMaxArgs; ++i) {
+    argv[argc++] = (char*)extra_args[i];
+  }
+  argv[argc] = NULL;
   posix_spawn_file_actions_t actions;
   int pipe_fds[2];
   char line[512];

@@ -12,9 +12,9 @@ typedef struct server_process {
   char address[64]; /* "127.0.0.1:PORT" */
 } server_process;
 
-/* Starts `binary`; 0 on success, -1 (with a message on stderr) when it did not start or did not
- * say where it listens. */
-int server_process_start(const char* binary, server_process* server);
+/* Starts `binary` with `extra_args` (NULL, or a NULL-terminated list of further flags); 0 on
+ * success, -1 (with a message on stderr) when it did not start or did not say where it listens. */
+int server_process_start(const char* binary, const char* const* extra_args, server_process* server);
 /* SIGTERM, then waits for it; returns its exit status (0 for a clean shutdown), -1 on error. */
 int server_process_stop(server_process* server);
 

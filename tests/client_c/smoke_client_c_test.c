@@ -4,14 +4,18 @@
  *
  * Each case starts its own smoke-server on a free loopback port, drives the library as a game
  * would, and checks what comes back: room geometry, decoded frames of a burning fire (grid,
- * particles, metrics per space and probe), the stream settings taking effect, and the status
- * code and message of each kind of error. Exit 0 when every check passed. */
+ * particles, metrics per space and probe), the stream settings taking effect, bearer-token
+ * roles, three threads taking from one subscription, and the status code and message of each
+ * kind of error. Exit 0 when every check passed. */
 #define _POSIX_C_SOURCE 200809L
 
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
+#include <unistd.h>
 
 #include "server_process.h"
 #include "smoke_client.h"
@@ -67,14 +71,22 @@ static char* read_file(const char* path) {
   return text;
 }
 
-static smoke_connection* connect_to(const char* address) {
+static const char kInstructorToken[] = "instructor-token-0123456789";
+static const char kObserverToken[] = "observer-token-0123456789ab";
+
+static smoke_connection* connect_with_token(const char* address, const char* token) {
   smoke_connect_options options;
   smoke_connection* connection = NULL;
   smoke_connect_options_init(&options);
   options.address = address;
   options.insecure = 1;
+  options.token = token;
   if (!EXPECT_CODE(smoke_connect(&options, &connection), SMOKE_OK)) return NULL;
   return connection;
+}
+
+static smoke_connection* connect_to(const char* address) {
+  return connect_with_token(address, NULL);
 }
 
 /* Takes frames until one at simulated time >= time_s (the others are released); NULL when the
@@ -510,22 +522,157 @@ static void test_create_room_errors(const test_context* context) {
   smoke_connection_close(connection);
 }
 
+/* A server with a token file: the connection's bearer token decides what it may do. */
+static void test_token_roles(const test_context* context) {
+  smoke_connection* anonymous = connect_with_token(context->address, NULL);
+  smoke_connection* observer = connect_with_token(context->address, kObserverToken);
+  smoke_connection* instructor = connect_with_token(context->address, kInstructorToken);
+  smoke_subscription* subscription = NULL;
+  smoke_room* room = NULL;
+  smoke_frame* frame;
+  if (anonymous == NULL || observer == NULL || instructor == NULL) return;
+  EXPECT_CODE(smoke_connection_get_room(anonymous, "tok", &room), SMOKE_UNAUTHENTICATED);
+  EXPECT_CODE(smoke_connection_create_room(observer, "tok", context->flat_scenario, 20.0),
+              SMOKE_PERMISSION_DENIED);
+  EXPECT_CODE(smoke_connection_create_room(instructor, "tok", context->flat_scenario, 20.0),
+              SMOKE_OK);
+  if (EXPECT_CODE(smoke_connection_get_room(observer, "tok", &room), SMOKE_OK)) {
+    smoke_room_release(room);
+  }
+  expect_refused(anonymous, "tok", NULL, SMOKE_UNAUTHENTICATED, "");
+  EXPECT_CODE(smoke_subscribe(observer, "tok", NULL, &subscription), SMOKE_OK);
+  frame = frame_at(subscription, 0.0);
+  CHECK(frame != NULL);
+  smoke_frame_release(frame);
+  smoke_subscription_close(subscription);
+  EXPECT_CODE(smoke_connection_delete_room(observer, "tok"), SMOKE_PERMISSION_DENIED);
+  EXPECT_CODE(smoke_connection_delete_room(instructor, "tok"), SMOKE_OK);
+  smoke_connection_close(anonymous);
+  smoke_connection_close(observer);
+  smoke_connection_close(instructor);
+}
+
+/* Render threads taking from one subscription at once: no frame is handed out twice, each
+ * thread's frames come in order, and every frame reads whole. */
+enum { kTakers = 3, kMaxTaken = 4096 };
+
+typedef struct taker {
+  smoke_subscription* subscription;
+  uint64_t sequences[kMaxTaken];
+  size_t taken;
+  int errors;
+} taker;
+
+static void* take_for_a_second(void* arg) {
+  taker* self = (taker*)arg;
+  const struct timespec pause = {0, 1000000}; /* 1 ms, a short render frame */
+  int i;
+  for (i = 0; i < 1000 && self->taken < kMaxTaken; ++i) {
+    smoke_frame* frame = NULL;
+    smoke_frame_info info;
+    smoke_particles particles;
+    smoke_subscription_stats stats;
+    const int code = smoke_subscription_take_frame(self->subscription, &frame);
+    if (code == SMOKE_OK) {
+      if (smoke_frame_get_info(frame, &info) != SMOKE_OK) ++self->errors;
+      if (smoke_frame_get_particles(frame, &particles) != SMOKE_OK ||
+          (particles.count > 0 && particles.positions_xyz[3 * particles.count - 1] < 0.0f)) {
+        ++self->errors;
+      }
+      self->sequences[self->taken++] = info.sequence;
+      smoke_frame_release(frame);
+    } else if (code != SMOKE_NO_NEW_FRAME) {
+      ++self->errors;
+    }
+    if (smoke_subscription_get_stats(self->subscription, &stats) != SMOKE_OK) ++self->errors;
+    nanosleep(&pause, NULL);
+  }
+  return NULL;
+}
+
+static void test_concurrent_takers(const test_context* context) {
+  smoke_connection* connection = connect_to(context->address);
+  smoke_subscribe_settings settings;
+  smoke_subscription* subscription = NULL;
+  static taker takers[kTakers];
+  pthread_t threads[kTakers];
+  size_t i, j, k, total = 0;
+  if (connection == NULL) return;
+  EXPECT_CODE(smoke_connection_create_room(connection, "many", context->flat_scenario, 20.0),
+              SMOKE_OK);
+  smoke_subscribe_settings_init(&settings);
+  settings.rate_hz = 5.0; /* about 100 frames per wall second */
+  if (!EXPECT_CODE(smoke_subscribe(connection, "many", &settings, &subscription), SMOKE_OK)) {
+    return;
+  }
+  EXPECT_CODE(smoke_subscription_wait_frame(subscription, 20000), SMOKE_OK);
+  for (i = 0; i < kTakers; ++i) {
+    takers[i].subscription = subscription;
+    CHECK(pthread_create(&threads[i], NULL, take_for_a_second, &takers[i]) == 0);
+  }
+  for (i = 0; i < kTakers; ++i) pthread_join(threads[i], NULL);
+  for (i = 0; i < kTakers; ++i) {
+    CHECK(takers[i].errors == 0);
+    total += takers[i].taken;
+    for (j = 1; j < takers[i].taken; ++j) {
+      CHECK(takers[i].sequences[j] > takers[i].sequences[j - 1]);
+    }
+    for (k = i + 1; k < kTakers; ++k) {
+      for (j = 0; j < takers[i].taken; ++j) {
+        size_t m;
+        for (m = 0; m < takers[k].taken; ++m) {
+          CHECK(takers[i].sequences[j] != takers[k].sequences[m]);
+        }
+      }
+    }
+  }
+  CHECK(total >= 20);
+  printf("%zu frames taken by %d threads\n", total, kTakers);
+  smoke_subscription_close(subscription);
+  smoke_connection_close(connection);
+}
+
 typedef struct test_case {
   const char* name;
   void (*run)(const test_context* context);
+  int with_tokens; /* the server gets a token file with kInstructorToken and kObserverToken */
 } test_case;
 
 static const test_case kCases[] = {
-    {"VersionAndNames", test_version_and_names}, {"ConnectErrors", test_connect_errors},
-    {"RoomGeometry", test_room_geometry},        {"StreamFrames", test_stream_frames},
-    {"StreamSettings", test_stream_settings},    {"UnknownRoom", test_unknown_room},
-    {"BadSettings", test_bad_settings},          {"CreateRoomErrors", test_create_room_errors},
+    {"VersionAndNames", test_version_and_names, 0},
+    {"ConnectErrors", test_connect_errors, 0},
+    {"RoomGeometry", test_room_geometry, 0},
+    {"StreamFrames", test_stream_frames, 0},
+    {"StreamSettings", test_stream_settings, 0},
+    {"UnknownRoom", test_unknown_room, 0},
+    {"BadSettings", test_bad_settings, 0},
+    {"CreateRoomErrors", test_create_room_errors, 0},
+    {"TokenRoles", test_token_roles, 1},
+    {"ConcurrentTakers", test_concurrent_takers, 0},
 };
+
+/* A token file in the server's format ("<token> <role> [name]" lines) under /tmp. */
+static int write_token_file(char* path, size_t capacity) {
+  int fd;
+  FILE* file;
+  snprintf(path, capacity, "/tmp/smoke_client_c_tokens.XXXXXX");
+  fd = mkstemp(path);
+  if (fd < 0 || (file = fdopen(fd, "w")) == NULL) {
+    perror("token file");
+    return -1;
+  }
+  fprintf(file, "# test tokens\n%s instructor alice\n%s observer bob\n", kInstructorToken,
+          kObserverToken);
+  fclose(file);
+  return 0;
+}
 
 int main(int argc, char** argv) {
   server_process server;
   test_context context;
   char path[4096];
+  char token_file[64];
+  const char* server_args[3] = {NULL, NULL, NULL};
   size_t i;
   const test_case* selected = NULL;
   if (argc != 4) {
@@ -545,7 +692,13 @@ int main(int argc, char** argv) {
     fprintf(stderr, "cannot read %s\n", path);
     return 2;
   }
-  if (server_process_start(argv[1], &server) != 0) return 2;
+  token_file[0] = '\0';
+  if (selected->with_tokens) {
+    if (write_token_file(token_file, sizeof(token_file)) != 0) return 2;
+    server_args[0] = "--token_file";
+    server_args[1] = token_file;
+  }
+  if (server_process_start(argv[1], server_args, &server) != 0) return 2;
   context.address = server.address;
   selected->run(&context);
   if (server_process_stop(&server) != 0) {
@@ -553,6 +706,7 @@ int main(int argc, char** argv) {
     ++failures;
   }
   free(context.flat_scenario);
+  if (token_file[0] != '\0') unlink(token_file);
   printf("%s: %s (%d failed checks)\n", selected->name, failures == 0 ? "PASS" : "FAIL", failures);
   return failures == 0 ? 0 : 1;
 }
