@@ -29,7 +29,12 @@ target_link_options(smoke_client_c PRIVATE
   "LINKER:--version-script=${CMAKE_CURRENT_SOURCE_DIR}/smoke_client.map" "LINKER:--no-undefined")
 
 # cmake --install: the header, the library, a CMake package (find_package(smoke_client) gives
-# smoke_client::smoke_client) and smoke_client.pc, all in component smoke_client_c.
+# smoke_client::smoke_client) and smoke_client.pc, all in component smoke_client_c. Not for a
+# sanitizer build: its library needs the sanitizer runtime (and, for TSan, the tree's
+# smoke_tsan_absl_annotations) in every program that loads it.
+if(SMOKE_SANITIZE)
+  return()
+endif()
 set(smoke_client_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/smoke_client)
 install(TARGETS smoke_client_c EXPORT smoke_client_targets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT smoke_client_c

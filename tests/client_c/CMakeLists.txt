@@ -9,11 +9,18 @@ set_target_properties(smoke_client_c_test PROPERTIES C_STANDARD 99 C_STANDARD_RE
 target_compile_options(smoke_client_c_test PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Werror)
 target_link_libraries(smoke_client_c_test PRIVATE smoke_client_c Threads::Threads m)
 add_dependencies(smoke_client_c_test smoke-server)
-foreach(test_case VersionAndNames ConnectErrors RoomGeometry StreamFrames StreamSettings
-    UnknownRoom BadSettings CreateRoomErrors TokenRoles ConcurrentTakers)
+find_program(SMOKE_OPENSSL openssl)
+set(smoke_client_c_cases VersionAndNames ConnectErrors RoomGeometry StreamFrames StreamSettings
+  UnknownRoom BadSettings CreateRoomErrors TokenRoles ConcurrentTakers)
+if(SMOKE_OPENSSL)
+  list(APPEND smoke_client_c_cases Tls)  # makes its certificate with the openssl CLI
+else()
+  message(STATUS "openssl not found: no ClientC.Tls test")
+endif()
+foreach(test_case IN LISTS smoke_client_c_cases)
   add_test(NAME ClientC.${test_case}
     COMMAND smoke_client_c_test $<TARGET_FILE:smoke-server> ${PROJECT_SOURCE_DIR}/scenarios
-      ${test_case})
+      "${SMOKE_OPENSSL}" ${test_case})
   set_tests_properties(ClientC.${test_case} PROPERTIES LABELS client TIMEOUT 120)
 endforeach()
 

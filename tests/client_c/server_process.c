@@ -45,9 +45,8 @@ enum { kMaxArgs = 32 };
 
 int server_process_start(const char* binary, const char* const* extra_args,
                          server_process* server) {
-  static const char* const kFlags[] = {"--insecure", "--listen",  "127.0.0.1:0", "--metrics_port",
-                                       "-1",         "--threads", "2",           "--backend",
-                                       "cpu"};
+  static const char* const kFlags[] = {"--listen",  "127.0.0.1:0", "--metrics_port", "-1",
+                                       "--threads", "2",           "--backend",      "cpu"};
   char* argv[kMaxArgs];
   size_t argc = 0, i;
   argv[argc++] = (char*)binary;

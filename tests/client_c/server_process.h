@@ -1,6 +1,7 @@
-/* A smoke-server process for the C API tests: started with --insecure on a free loopback port
- * (--listen 127.0.0.1:0), its address read from the line it prints first, stopped with SIGTERM.
- * POSIX only. Not thread-safe; one call at a time. */
+/* A smoke-server process for the C API tests: started on a free loopback port (--listen
+ * 127.0.0.1:0, the cpu backend, no metrics endpoint, plus the caller's flags such as --insecure),
+ * its address read from the line it prints first, stopped with SIGTERM. POSIX only. Not
+ * thread-safe; one call at a time. */
 #ifndef SMOKE_TESTS_CLIENT_C_SERVER_PROCESS_H_
 #define SMOKE_TESTS_CLIENT_C_SERVER_PROCESS_H_
 

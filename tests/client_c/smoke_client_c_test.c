@@ -1,11 +1,11 @@
 /* The C API (client/c/smoke_client.h) against a real smoke-server process, in C99.
  *
- * Usage (ctest runs each case): smoke_client_c_test SMOKE_SERVER SCENARIOS_DIR CASE
+ * Usage (ctest runs each case): smoke_client_c_test SMOKE_SERVER SCENARIOS_DIR OPENSSL CASE
  *
  * Each case starts its own smoke-server on a free loopback port, drives the library as a game
  * would, and checks what comes back: room geometry, decoded frames of a burning fire (grid,
  * particles, metrics per space and probe), the stream settings taking effect, bearer-token
- * roles, three threads taking from one subscription, and the status code and message of each
+ * roles, TLS, three threads taking from one subscription, and the status code and message of each
  * kind of error. Exit 0 when every check passed. */
 #define _POSIX_C_SOURCE 200809L
 
@@ -50,7 +50,8 @@ static int message_contains(const char* needle) {
 
 typedef struct test_context {
   const char* address;
-  char* flat_scenario; /* scenarios/flat.textproto: three spaces, doors, a bed fire */
+  const char* tls_ca_file; /* the server's self-signed certificate (case Tls) */
+  char* flat_scenario;     /* scenarios/flat.textproto: three spaces, doors, a bed fire */
 } test_context;
 
 static char* read_file(const char* path) {
@@ -632,33 +633,74 @@ static void test_concurrent_takers(const test_context* context) {
   smoke_connection_close(connection);
 }
 
+/* A server with TLS (a self-signed certificate for 127.0.0.1) and tokens: the connection with
+ * the certificate as its root streams frames; one that does not trust it, or speaks plaintext,
+ * fails its dial with UNAVAILABLE. */
+static void test_tls(const test_context* context) {
+  smoke_connect_options options;
+  smoke_connection* connection = NULL;
+  smoke_subscription* subscription = NULL;
+  smoke_frame* frame;
+  smoke_connect_options_init(&options);
+  options.address = context->address;
+  options.token = kInstructorToken;
+  options.tls_ca_file = context->tls_ca_file;
+  if (!EXPECT_CODE(smoke_connect(&options, &connection), SMOKE_OK)) return;
+  EXPECT_CODE(smoke_connection_create_room(connection, "tls", context->flat_scenario, 20.0),
+              SMOKE_OK);
+  EXPECT_CODE(smoke_subscribe(connection, "tls", NULL, &subscription), SMOKE_OK);
+  frame = frame_at(subscription, 1.0);
+  CHECK(frame != NULL);
+  smoke_frame_release(frame);
+  smoke_subscription_close(subscription);
+  smoke_connection_close(connection);
+
+  options.tls_ca_file = NULL; /* the system roots do not sign a self-signed certificate */
+  options.connect_timeout_ms = 3000;
+  EXPECT_CODE(smoke_connect(&options, &connection), SMOKE_UNAVAILABLE);
+  options.insecure = 1;
+  EXPECT_CODE(smoke_connect(&options, &connection), SMOKE_UNAVAILABLE);
+}
+
+enum server_mode {
+  kPlain,  /* --insecure */
+  kTokens, /* --insecure with a token file: kInstructorToken, kObserverToken */
+  kTls     /* TLS with a certificate made by the test, and the token file */
+};
+
 typedef struct test_case {
   const char* name;
   void (*run)(const test_context* context);
-  int with_tokens; /* the server gets a token file with kInstructorToken and kObserverToken */
+  enum server_mode mode;
 } test_case;
 
 static const test_case kCases[] = {
-    {"VersionAndNames", test_version_and_names, 0},
-    {"ConnectErrors", test_connect_errors, 0},
-    {"RoomGeometry", test_room_geometry, 0},
-    {"StreamFrames", test_stream_frames, 0},
-    {"StreamSettings", test_stream_settings, 0},
-    {"UnknownRoom", test_unknown_room, 0},
-    {"BadSettings", test_bad_settings, 0},
-    {"CreateRoomErrors", test_create_room_errors, 0},
-    {"TokenRoles", test_token_roles, 1},
-    {"ConcurrentTakers", test_concurrent_takers, 0},
+    {"VersionAndNames", test_version_and_names, kPlain},
+    {"ConnectErrors", test_connect_errors, kPlain},
+    {"RoomGeometry", test_room_geometry, kPlain},
+    {"StreamFrames", test_stream_frames, kPlain},
+    {"StreamSettings", test_stream_settings, kPlain},
+    {"UnknownRoom", test_unknown_room, kPlain},
+    {"BadSettings", test_bad_settings, kPlain},
+    {"CreateRoomErrors", test_create_room_errors, kPlain},
+    {"TokenRoles", test_token_roles, kTokens},
+    {"ConcurrentTakers", test_concurrent_takers, kPlain},
+    {"Tls", test_tls, kTls},
 };
 
-/* A token file in the server's format ("<token> <role> [name]" lines) under /tmp. */
-static int write_token_file(char* path, size_t capacity) {
-  int fd;
-  FILE* file;
-  snprintf(path, capacity, "/tmp/smoke_client_c_tokens.XXXXXX");
-  fd = mkstemp(path);
-  if (fd < 0 || (file = fdopen(fd, "w")) == NULL) {
-    perror("token file");
+/* The files a case's server needs, in a temporary directory. */
+typedef struct server_files {
+  char dir[64];
+  char tokens[128];
+  char cert[128];
+  char key[128];
+} server_files;
+
+/* A token file in the server's format ("<token> <role> [name]" lines). */
+static int write_token_file(const char* path) {
+  FILE* file = fopen(path, "w");
+  if (file == NULL) {
+    perror(path);
     return -1;
   }
   fprintf(file, "# test tokens\n%s instructor alice\n%s observer bob\n", kInstructorToken,
@@ -667,23 +709,71 @@ static int write_token_file(char* path, size_t capacity) {
   return 0;
 }
 
+/* A self-signed certificate for localhost and 127.0.0.1, by the openssl CLI. */
+static int make_certificate(const char* openssl, const server_files* files) {
+  char command[1024];
+  snprintf(command, sizeof(command),
+           "%s req -x509 -newkey rsa:2048 -nodes -days 1 -subj /CN=localhost -addext "
+           "subjectAltName=DNS:localhost,IP:127.0.0.1 -keyout %s -out %s 2>/dev/null",
+           openssl, files->key, files->cert);
+  if (system(command) == 0) return 0;
+  fprintf(stderr, "failed: %s\n", command);
+  return -1;
+}
+
+/* The server's flags for `mode` into args (NULL-terminated); -1 when its files cannot be made. */
+static int prepare_server(enum server_mode mode, const char* openssl, server_files* files,
+                          const char** args) {
+  size_t n = 0;
+  snprintf(files->dir, sizeof(files->dir), "/tmp/smoke_client_c.XXXXXX");
+  if (mkdtemp(files->dir) == NULL) {
+    perror("mkdtemp");
+    return -1;
+  }
+  snprintf(files->tokens, sizeof(files->tokens), "%s/tokens", files->dir);
+  snprintf(files->cert, sizeof(files->cert), "%s/server.crt", files->dir);
+  snprintf(files->key, sizeof(files->key), "%s/server.key", files->dir);
+  if (mode != kTls) args[n++] = "--insecure";
+  if (mode != kPlain) {
+    if (write_token_file(files->tokens) != 0) return -1;
+    args[n++] = "--token_file";
+    args[n++] = files->tokens;
+  }
+  if (mode == kTls) {
+    if (make_certificate(openssl, files) != 0) return -1;
+    args[n++] = "--tls_cert_file";
+    args[n++] = files->cert;
+    args[n++] = "--tls_key_file";
+    args[n++] = files->key;
+  }
+  args[n] = NULL;
+  return 0;
+}
+
+static void remove_server_files(const server_files* files) {
+  unlink(files->tokens);
+  unlink(files->cert);
+  unlink(files->key);
+  rmdir(files->dir);
+}
+
 int main(int argc, char** argv) {
   server_process server;
+  server_files files;
   test_context context;
   char path[4096];
-  char token_file[64];
-  const char* server_args[3] = {NULL, NULL, NULL};
+  const char* server_args[8];
   size_t i;
   const test_case* selected = NULL;
-  if (argc != 4) {
-    fprintf(stderr, "usage: %s SMOKE_SERVER SCENARIOS_DIR CASE\n", argv[0]);
+  if (argc != 5) {
+    fprintf(stderr, "usage: %s SMOKE_SERVER SCENARIOS_DIR OPENSSL CASE\n", argv[0]);
     return 2;
   }
   for (i = 0; i < sizeof(kCases) / sizeof(kCases[0]); ++i) {
-    if (strcmp(kCases[i].name, argv[3]) == 0) selected = &kCases[i];
+    if (strcmp(kCases[i].name, argv[4]) == 0) selected = &kCases[i];
   }
   if (selected == NULL) {
-    fprintf(stderr, "no case %s\n", argv[3]);
+    fprintf(stderr, "no case %s\n", argv[4]);
     return 2;
   }
   snprintf(path, sizeof(path), "%s/flat.textproto", argv[2]);
@@ -692,21 +782,20 @@ int main(int argc, char** argv) {
     fprintf(stderr, "cannot read %s\n", path);
     return 2;
   }
-  token_file[0] = '\0';
-  if (selected->with_tokens) {
-    if (write_token_file(token_file, sizeof(token_file)) != 0) return 2;
-    server_args[0] = "--token_file";
-    server_args[1] = token_file;
+  if (prepare_server(selected->mode, argv[3], &files, server_args) != 0 ||
+      server_process_start(argv[1], server_args, &server) != 0) {
+    remove_server_files(&files);
+    return 2;
   }
-  if (server_process_start(argv[1], server_args, &server) != 0) return 2;
   context.address = server.address;
+  context.tls_ca_file = files.cert;
   selected->run(&context);
   if (server_process_stop(&server) != 0) {
     fprintf(stderr, "smoke-server did not shut down cleanly\n");
     ++failures;
   }
   free(context.flat_scenario);
-  if (token_file[0] != '\0') unlink(token_file);
+  remove_server_files(&files);
   printf("%s: %s (%d failed checks)\n", selected->name, failures == 0 ? "PASS" : "FAIL", failures);
   return failures == 0 ? 0 : 1;
 }
