@@ -20,7 +20,7 @@
  *   smoke_frame* frame = NULL;
  *   if (smoke_subscription_take_frame(subscription, &frame) == SMOKE_OK) {
  *     smoke_grid grid;
- *     if (smoke_frame_grid(frame, &grid) == SMOKE_OK) Upload3dTexture(grid.density, grid.dims);
+ *     if (smoke_frame_get_grid(frame, &grid) == SMOKE_OK) Upload3dTexture(grid.density, grid.dims);
  *     smoke_frame_release(frame);
  *   }
  *   ...
@@ -39,7 +39,7 @@
  * handle or output pointer, or a settings struct whose struct_size is not one this library knows,
  * gives SMOKE_INVALID_ARGUMENT; an index past a count gives SMOKE_OUT_OF_RANGE.
  * smoke_last_error_message() describes the last failure on the calling thread (for server errors
- * the server's message, e.g. "Subscribe: room_id: no room \"x\""); it is "" after a success.
+ * the server's message, e.g. "GetRoom: room_id: no room \"x\""); it is "" after a success.
  *
  * Ownership. Handles (smoke_connection, smoke_subscription, smoke_frame, smoke_room) are
  * created by the library and freed only by their close / release function; pass NULL to those
@@ -54,12 +54,13 @@
  * Allocation. A subscription's background thread decodes each frame into a small pool of
  * buffers that it reuses. smoke_subscription_take_frame allocates one frame handle, which holds
  * a reference to the decoded frame and the density and xyz position arrays derived from it;
- * smoke_frame_release frees all of it. Nothing else allocates per frame.
+ * smoke_frame_release frees all of it. Nothing else allocates per frame. A frame held keeps its
+ * decoded buffers out of the pool (the thread then decodes into new ones): release it promptly.
  *
  * Threading. A subscription owns one background thread that reads the stream, reconnects with
  * exponential backoff after a drop (permanent errors such as NOT_FOUND or INVALID_ARGUMENT end
- * it) and decodes. smoke_subscription_take_frame swaps one pointer under a lock that the
- * background thread holds only for its own swap, so it never waits on decoding or I/O. Every
+ * it) and decodes. smoke_subscription_take_frame copies one pointer under a lock that the
+ * background thread holds only to swap it, so it never waits on decoding or I/O. Every
  * function may be called from any thread. A connection may serve several subscriptions and
  * threads at once; a frame or room handle is immutable, so several threads may read one. Close
  * a handle once, after every other call on it has returned.
@@ -317,6 +318,9 @@ typedef struct smoke_frame_info {
   int has_particles;
 } smoke_frame_info;
 
+/* The density grid of a frame: the region of interest at the subscribed level of detail. At
+ * lod > 0 a cell averages 2^lod cells of the room per axis, cut at the far walls (the last cell
+ * of an axis may reach past the room when its cells are not a multiple of 2^lod). */
 typedef struct smoke_grid {
   uint32_t dims[3];       /* cells in `density` per axis (the coded region) */
   double cell_size_m;     /* edge of one of those cells: the room's cell x 2^lod */
