@@ -35,20 +35,30 @@ double VentOutflowKgPerS(const VentOpening& opening, double upper_over_ambient,
   return rho_u * opening.width_m * speed_scale * (2.0 / 3.0) * span;
 }
 
+double WallLossKwPerK(double area_m2) {
+  return std::max(area_m2, 0.0) * kWallHeatTransferWPerM2K / 1000.0;
+}
+
 VentThroughput LayerVentThroughput(const std::vector<VentOpening>& openings, double convective_kw,
-                                   double interface_m, double max_rise_k) {
+                                   double interface_m, double wall_loss_kw_per_k,
+                                   double max_rise_k) {
   VentThroughput t;
   if (!(convective_kw > 0.0) || !(max_rise_k > 0.0) || openings.empty()) return t;
-  const double cp_ta = kAirSpecificHeatKjPerKgK * kAmbientTemperatureK;
-  const auto ratio = [&](double m) { return 1.0 + convective_kw / (m * cp_ta); };
+  const double loss = std::max(wall_loss_kw_per_k, 0.0);
+  const double cp = kAirSpecificHeatKjPerKgK;
+  // The layer's temperature ratio Tu / Ta at throughput m.
+  const auto ratio = [&](double m) {
+    return 1.0 + convective_kw / ((m * cp + loss) * kAmbientTemperatureK);
+  };
   // The layer's excess outflow over its throughput, G(m) = m_out(r(m)) - m, from the hottest
-  // layer allowed (m_min) on; G falls to -m for large m.
-  const double m_min = convective_kw / (kAirSpecificHeatKjPerKgK * max_rise_k);
+  // delivered gas allowed (m_min) on; G falls to -m for large m.
+  const double m_min = convective_kw / (cp * max_rise_k);
   const auto excess = [&](double m) { return TotalOutflowKgPerS(openings, ratio(m), interface_m) - m; };
   double m = 0.0;
   if (!(excess(m_min) > 0.0)) {
     m = TotalOutflowKgPerS(openings, ratio(m_min), interface_m);
     t.temperature_rise_k = max_rise_k;
+    t.layer_rise_k = (ratio(m_min) - 1.0) * kAmbientTemperatureK;
   } else {
     double lo = m_min;
     double hi = 2.0 * m_min;
@@ -58,7 +68,8 @@ VentThroughput LayerVentThroughput(const std::vector<VentOpening>& openings, dou
       (excess(mid) > 0.0 ? lo : hi) = mid;
     }
     m = 0.5 * (lo + hi);
-    t.temperature_rise_k = convective_kw / (m * kAirSpecificHeatKjPerKgK);
+    t.temperature_rise_k = convective_kw / (m * cp);
+    t.layer_rise_k = (ratio(m) - 1.0) * kAmbientTemperatureK;
   }
   t.mass_flow_kg_per_s = m;
   t.volume_flow_m3_per_s =

@@ -11,14 +11,16 @@
 // A layer that vents this way passes m_out whatever feeds it: when the plume delivers less, the
 // rest is air from below the interface, mixed in where the inflow jet and the wall flows shear
 // the layer (the lower layer's smoke in FDS's door room is that circulation). VentThroughput
-// solves for the steady throughput m of a layer heated by Qc with no other losses, m = m_out(r)
-// with r = 1 + Qc / (m cp Ta): for FDS's reference door (0.875 m x 2 m, 70 kW convective) 0.93
-// kg/s, where FDS passes 0.77 kg/s with a third of the heat lost to its walls and NFPA 92's
-// plume delivers 0.27 kg/s at the 0.6 m interface.
+// solves for the steady throughput m of a layer heated by Qc that loses heat to its bounding
+// surface (ceiling and walls above the interface, area A) at hw = kWallHeatTransferWPerM2K:
+// m = m_out(r) with the layer's rise r - 1 = Qc / ((m cp + hw A) Ta) (the steady energy balance
+// Qc = m cp dT + hw A dT). For FDS's reference door (0.875 m x 2 m, 70 kW convective, a 4 x 3 x
+// 4 m room, interface 0.6 m, A = 54 m^2) 0.78 kg/s at a 54 K layer rise, where FDS passes 0.77
+// kg/s at 55 K; with adiabatic walls (A = 0) 0.93 kg/s at 75 K.
 //
 //   VentOpening door{.sill_m = 0.0, .head_m = 2.0, .width_m = 0.875};
-//   VentThroughput t = LayerVentThroughput({door}, 70.0, /*interface_m=*/0.6);
-//   // t.mass_flow_kg_per_s ~ 0.93, t.volume_flow_m3_per_s ~ 0.99 at t.temperature_rise_k ~ 75
+//   VentThroughput t = LayerVentThroughput({door}, 70.0, /*interface_m=*/0.6,
+//                                          WallLossKwPerK(54.0));
 //
 // Pure; thread-safe.
 #ifndef SMOKE_SERVER_PHYSICS_VENT_FLOW_H_
@@ -29,6 +31,13 @@
 namespace smoke::physics {
 
 inline constexpr double kVentDischargeCoefficient = 0.7;
+
+// Heat transfer from a smoke layer to cold walls, convective plus radiative (natural convection
+// gives 5-10 W/(m^2 K), a sooty layer's radiation to walls at ambient a few more), W/(m^2 K).
+inline constexpr double kWallHeatTransferWPerM2K = 10.0;
+
+// hw A of a layer bounded by `area_m2` of cold wall, kW/K.
+double WallLossKwPerK(double area_m2);
 
 // A side-wall opening, heights above the floor, metres.
 struct VentOpening {
@@ -48,16 +57,20 @@ double VentOutflowKgPerS(const VentOpening& opening, double upper_over_ambient,
 
 struct VentThroughput {
   double mass_flow_kg_per_s = 0.0;
-  double temperature_rise_k = 0.0;    // Qc / (m cp)
+  // Of the gas the fires deliver into the layer, Qc / (m cp): before the walls take their share.
+  double temperature_rise_k = 0.0;
   double volume_flow_m3_per_s = 0.0;  // at that temperature
+  double layer_rise_k = 0.0;          // of the layer itself, Qc / (m cp + hw A)
 };
 
-// The steady throughput of a layer heated by `convective_kw` venting through `openings` with its
-// interface at `interface_m`. The layer's rise is capped at `max_rise_k` (smoke hotter than that
-// is flame), and when the openings cannot pass even that hottest layer's mass (a leak, or an
+// The steady throughput of a layer heated by `convective_kw` that loses `wall_loss_kw_per_k`
+// (hw A; 0: adiabatic) to its walls, venting through `openings` with its interface at
+// `interface_m`. The delivered rise is capped at `max_rise_k` (smoke hotter than that is
+// flame), and when the openings cannot pass even that hottest layer's mass (a leak, or an
 // interface above the openings), the result is what they pass at the cap (possibly 0).
 VentThroughput LayerVentThroughput(const std::vector<VentOpening>& openings, double convective_kw,
-                                   double interface_m, double max_rise_k = 500.0);
+                                   double interface_m, double wall_loss_kw_per_k = 0.0,
+                                   double max_rise_k = 500.0);
 
 }  // namespace smoke::physics
 

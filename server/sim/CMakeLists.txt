@@ -14,6 +14,7 @@ add_library(smoke_sim STATIC
   simulation.cc
   simulation_state.cc
   solver.cc
+  space_surface.cc
   thread_pool.cc
   room_observer.cc
   vertical_profile.cc

@@ -6,6 +6,7 @@
 #include "absl/strings/str_cat.h"
 #include "server/physics/tenability.h"
 #include "server/physics/two_zone.h"
+#include "server/sim/space_surface.h"
 #include "server/sim/vertical_profile.h"
 
 namespace smoke::sim {
@@ -19,6 +20,16 @@ size_t InteriorIndex(const CellMap& cells, int i, int j, int k) {
 }
 
 }  // namespace
+
+double ParticleAirMass(double birth_rise_k) {
+  const double ambient_k = kAmbientTemperatureC + 273.15;
+  return ambient_k / (ambient_k + std::max(birth_rise_k, 0.0));
+}
+
+double MixedRiseK(double mass_rise_sum, double mass_sum, double count, double rho0) {
+  const double mass = mass_sum + std::max(0.0, rho0 - count);
+  return mass > 0.0 ? mass_rise_sum / mass : 0.0;
+}
 
 RoomObserver::RoomObserver(const google::protobuf::RepeatedPtrField<smoke::v1::Probe>& probes,
                            const CellMap& cells)
@@ -44,29 +55,6 @@ RoomObserver::RoomObserver(const google::protobuf::RepeatedPtrField<smoke::v1::P
                                                    : physics::kUl268ObscurationPercentPerM,
         std::nullopt});
   }
-}
-
-double RoomObserver::WallCoolingTimeS(const CellMap& cells, int space) {
-  // V: the space's cells; A: the faces between them and the cells of no space (walls, the
-  // halo), so that a box room's surface is 2 (xy + yz + xz).
-  const double h = cells.cell_size_m();
-  const int64_t offsets[6] = {1, -1, cells.stride_y(), -cells.stride_y(), cells.stride_z(),
-                              -cells.stride_z()};
-  int64_t volume_cells = 0, faces = 0;
-  for (int k = 0; k < cells.nz(); ++k) {
-    for (int j = 0; j < cells.ny(); ++j) {
-      for (int i = 0; i < cells.nx(); ++i) {
-        const int64_t at = cells.Index(i, j, k);
-        if (cells.SpaceOf(at) != space) continue;
-        ++volume_cells;
-        for (const int64_t off : offsets) faces += cells.SpaceOf(at + off) < 0 ? 1 : 0;
-      }
-    }
-  }
-  if (faces == 0) return 0.0;
-  const double volume_over_area = static_cast<double>(volume_cells) * h / static_cast<double>(faces);
-  // rho_a cp of ambient air (1.2 kg/m^3, 1005 J/(kg K)).
-  return 1.2 * 1005.0 * volume_over_area / kWallHeatTransferWPerM2K;
 }
 
 namespace {
@@ -117,12 +105,14 @@ absl::StatusOr<RoomObservation> RoomObserver::Observe(const Simulation& sim) {
   const double rho0 = sim.params().target_particles_per_cell;
   const int64_t next_serial = sim.next_serial();
 
-  // Heat per interior cell: sum of (birth rise * warmth) over its particles.
+  // Per interior cell, over its particles: the mass each stands for (relative to a particle of
+  // ambient air) and that mass times its temperature rise (birth rise * warmth).
   heat_sum_.assign(counts_.size(), 0.0f);
+  mass_sum_.assign(counts_.size(), 0.0f);
   const BirthLedger& births = sim.births();
   if (warmth_exponents_.empty()) {
-    for (size_t s = 0; s < cells_.spaces().size(); ++s) {
-      const double tau_s = WallCoolingTimeS(cells_, static_cast<int>(s));
+    for (const SpaceSurface& surface : SpaceSurfaces(cells_)) {
+      const double tau_s = surface.WallCoolingTimeS();
       warmth_exponents_.push_back(tau_s > 0.0 ? static_cast<float>(sim.params().heat_decay_s / tau_s)
                                               : 1.0f);
     }
@@ -133,12 +123,15 @@ absl::StatusOr<RoomObservation> RoomObserver::Observe(const Simulation& sim) {
     // A particle in an internal opening's cell cools as the first space's gas does.
     const int space = std::max(0, cells_.SpaceOf(cells_.Index(c)));
     const float warmth = std::pow(particles_.heat[p], warmth_exponents_[static_cast<size_t>(space)]);
-    heat_sum_[InteriorIndex(cells_, c.i, c.j, c.k)] +=
-        births.Lookup(particles_.id[p], next_serial) * warmth;
+    const float birth_rise_k = births.Lookup(particles_.id[p], next_serial);
+    const auto mass = static_cast<float>(ParticleAirMass(birth_rise_k));
+    const size_t n = InteriorIndex(cells_, c.i, c.j, c.k);
+    heat_sum_[n] += mass * birth_rise_k * warmth;
+    mass_sum_[n] += mass;
   }
   const double soot_per_count = sim.soot_per_particle_kg() / (h * h * h);
   auto cell_rise_k = [&](size_t n) {
-    return static_cast<double>(heat_sum_[n]) / std::max(static_cast<double>(counts_[n]), rho0);
+    return MixedRiseK(heat_sum_[n], mass_sum_[n], static_cast<double>(counts_[n]), rho0);
   };
 
   RoomObservation out;

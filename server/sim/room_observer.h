@@ -8,9 +8,11 @@
 //
 // Fields, from the particles (docs/physics.md has the derivations):
 //   * soot of a cell = count * soot_per_particle / h^3 (the room's pool shared equally);
-//   * temperature rise of a cell = sum over its particles of (birth rise * warmth) / max(count,
-//     rho0): a particle carries its share of the plume's heat, and a cell with fewer than rho0
-//     particles is partly clear ambient air. The model's heat h drives buoyancy *relative to the
+//   * temperature rise of a cell: the mass-weighted mean (gases mixed at constant pressure keep
+//     their enthalpy) of its particles' rises, birth rise * warmth, each particle standing for
+//     the mass Ta / (Ta + birth rise) of ambient-air particle (the volume h^3 / rho0 at its birth
+//     temperature), and of the clear ambient air that fills a cell with fewer than rho0
+//     particles (rho0 - count such units). The model's heat h drives buoyancy *relative to the
 //     surroundings*, which fades as a particle mixes into the layer (heat_decay_s, 400 s); the
 //     layer's own temperature fades only as it loses heat to the walls, with the time constant
 //     of a well-mixed gas volume behind its bounding surface,
@@ -102,15 +104,19 @@ struct RoomObservation {
   std::vector<FireReading> fires;
 };
 
+// The mass a particle born `birth_rise_k` above ambient stands for, in particles of ambient air:
+// the volume h^3 / rho0 at Ta + rise, so Ta / (Ta + rise). It keeps that mass as it cools.
+double ParticleAirMass(double birth_rise_k);
+
+// The temperature rise of a cell whose particles' masses sum to `mass_sum` and their masses times
+// rises to `mass_rise_sum`, holding `count` particles against rho0: gases mixed at constant
+// pressure keep their enthalpy, so the mass-weighted mean over the particles and the clear
+// ambient air that fills a cell short of rho0 (rho0 - count particles' worth). 0 for an empty
+// cell.
+double MixedRiseK(double mass_rise_sum, double mass_sum, double count, double rho0);
+
 class RoomObserver {
  public:
-  // Combined convective and radiative heat transfer from a smoke layer to cold walls, W/(m^2 K)
-  // (SFPE Handbook: 5-10 convective plus about 5 radiative at 50-150 C).
-  static constexpr double kWallHeatTransferWPerM2K = 10.0;
-  // tau_wall above for a space of `cells` (V: its cells; A: the faces they share with the
-  // cells of no space), seconds; 0 for a space with no such face.
-  static double WallCoolingTimeS(const CellMap& cells, int space = 0);
-
   // `probes` (validated: inside the room, in free cells) are copied; `cells` is borrowed.
   RoomObserver(const google::protobuf::RepeatedPtrField<smoke::v1::Probe>& probes,
                const CellMap& cells);
@@ -142,7 +148,8 @@ class RoomObserver {
   std::vector<Probe> probes_;
   std::vector<uint32_t> counts_;  // scratch
   ParticleSet particles_;         // scratch
-  std::vector<float> heat_sum_;   // scratch: per interior cell, sum of birth rise * heat
+  std::vector<float> heat_sum_;   // scratch: per interior cell, sum of mass * birth rise * warmth
+  std::vector<float> mass_sum_;   // scratch: per interior cell, sum of the particles' masses
   std::vector<float> warmth_exponents_;  // per space: heat_decay_s / tau_wall (first Observe)
 };
 

@@ -89,6 +89,7 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(
   sim->interface_every_steps_ = std::max<uint64_t>(
       1, static_cast<uint64_t>(std::llround(kInterfaceEvery_s / sim->params_.dt_s)));
   sim->interfaces_m_.clear();
+  sim->surfaces_ = SpaceSurfaces(*sim->cells_);
   for (size_t s = 0; s < sim->cells_->spaces().size(); ++s) {
     sim->interfaces_m_.push_back(sim->CeilingM(static_cast<int>(s)));
   }
@@ -259,8 +260,11 @@ physics::VentThroughput Simulation::VentThroughput(int space, double convective_
       vents.push_back({g.sill_m, g.head_m, g.width_m});
     }
   }
-  return physics::LayerVentThroughput(vents, convective_kw,
-                                      interfaces_m_[static_cast<size_t>(space)],
+  // The layer loses heat to the ceiling and the walls above its interface.
+  const double interface_m = interfaces_m_[static_cast<size_t>(space)];
+  const double wall_m2 = surfaces_[static_cast<size_t>(space)].AreaAboveM2(interface_m);
+  return physics::LayerVentThroughput(vents, convective_kw, interface_m,
+                                      physics::WallLossKwPerK(wall_m2),
                                       physics::kMaxSmokeTemperatureRiseK);
 }
 

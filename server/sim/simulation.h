@@ -66,6 +66,7 @@
 #include "server/sim/emitter.h"
 #include "server/sim/model_params.h"
 #include "server/sim/solver.h"
+#include "server/sim/space_surface.h"
 #include "smoke/v1/scenario.pb.h"
 
 namespace smoke::sim {
@@ -226,6 +227,7 @@ class Simulation {
   // (CellMap::SetCeilingJets); after DriveFires and on restore.
   void SetCeilingJets();
   absl::Status RefreshInterface();
+
   // Solves the compression flow for counts_ (the density just re-read) and sets it on the cell
   // map; clears it when no particle is alive. No-op with the flow off.
   void UpdateCompressionFlow(bool any_particles);
@@ -255,6 +257,7 @@ class Simulation {
   uint64_t interface_every_steps_ = 1;
   uint64_t prune_every_steps_ = 1;
   std::vector<double> interfaces_m_;  // per space (CellMap::spaces())
+  std::vector<SpaceSurface> surfaces_;  // per space: what its layer loses heat to
   SootBudget soot_;
   BirthLedger ledger_;
   EmissionPlan births_;  // the step's plan, reused

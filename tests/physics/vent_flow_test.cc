@@ -63,9 +63,33 @@ TEST(VentFlowTest, ThroughputIsTheLayerMassTheDoorPassesAtTheTemperatureItHeatsI
             1.5 * t.mass_flow_kg_per_s);
 }
 
+TEST(VentFlowTest, WallsTakeTheirShareOfTheHeatSoTheDoorPassesLessOfACoolerLayer) {
+  const double qc = 70.0;
+  // FDS's reference door room: 4 x 3 x 4 m, interface 0.6 m: the ceiling and the walls above it.
+  const double area_m2 = 16.0 + 16.0 * (3.0 - 0.6);
+  const double loss = WallLossKwPerK(area_m2);
+  EXPECT_NEAR(loss, area_m2 * kWallHeatTransferWPerM2K / 1000.0, 1e-12);
+  const VentThroughput adiabatic = LayerVentThroughput({kDoor}, qc, 0.6);
+  const VentThroughput t = LayerVentThroughput({kDoor}, qc, 0.6, loss);
+  // The steady energy balance: what the door carries out plus what the walls take.
+  const double cp = kAirSpecificHeatKjPerKgK;
+  EXPECT_NEAR(t.mass_flow_kg_per_s * cp * t.layer_rise_k + loss * t.layer_rise_k, qc, 1e-6);
+  EXPECT_NEAR(VentOutflowKgPerS(kDoor, 1.0 + t.layer_rise_k / kAmbientTemperatureK, 0.6),
+              t.mass_flow_kg_per_s, 1e-9);
+  // The delivered gas is hotter than the layer it feeds; the layer cooler than an adiabatic one.
+  EXPECT_NEAR(t.temperature_rise_k, qc / (t.mass_flow_kg_per_s * cp), 1e-9);
+  EXPECT_GT(t.temperature_rise_k, t.layer_rise_k);
+  EXPECT_LT(t.layer_rise_k, adiabatic.layer_rise_k);
+  EXPECT_DOUBLE_EQ(adiabatic.layer_rise_k, adiabatic.temperature_rise_k);
+  // FDS passes 0.77 kg/s at a 55 K layer rise through this door.
+  EXPECT_LT(t.mass_flow_kg_per_s, adiabatic.mass_flow_kg_per_s);
+  EXPECT_NEAR(t.mass_flow_kg_per_s, 0.77, 0.1);
+  EXPECT_NEAR(t.layer_rise_k, 55.0, 10.0);
+}
+
 TEST(VentFlowTest, ALeakPassesWhatItCanAtTheHottestLayer) {
   const VentOpening leak{0.0, 0.25, 0.25};
-  const VentThroughput t = LayerVentThroughput({leak}, 70.0, 0.0, 500.0);
+  const VentThroughput t = LayerVentThroughput({leak}, 70.0, 0.0, /*wall_loss_kw_per_k=*/0.0, 500.0);
   EXPECT_DOUBLE_EQ(t.temperature_rise_k, 500.0);
   EXPECT_DOUBLE_EQ(t.mass_flow_kg_per_s,
                    VentOutflowKgPerS(leak, 1.0 + 500.0 / kAmbientTemperatureK, 0.0));

@@ -12,6 +12,7 @@ smoke_add_test(sim_test
     sample_pattern_test.cc
     simulation_test.cc
     solver_test.cc
+    space_surface_test.cc
     stability_test.cc
     turbulent_mixing_test.cc
     ../support/solver_suite.cc
