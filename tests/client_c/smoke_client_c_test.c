@@ -161,8 +161,20 @@ static void test_connect_errors(const test_context* context) {
   options.connect_timeout_ms = 0;
   options.rpc_timeout_ms = 3000;
   if (EXPECT_CODE(smoke_connect(&options, &connection), SMOKE_OK)) {
+    smoke_subscribe_settings settings;
+    smoke_subscription* subscription = NULL;
     EXPECT_CODE(smoke_connection_get_room(connection, "any", &room), SMOKE_UNAVAILABLE);
     CHECK(room == NULL);
+    /* A subscription that may give up does so after its attempts, with the dial's error. */
+    smoke_subscribe_settings_init(&settings);
+    settings.max_reconnect_attempts = 2;
+    settings.connect_timeout_ms = 1000;
+    if (EXPECT_CODE(smoke_subscribe(connection, "any", &settings, &subscription), SMOKE_OK)) {
+      if (EXPECT_CODE(smoke_subscription_wait_frame(subscription, 20000), SMOKE_UNAVAILABLE)) {
+        CHECK(message_contains("127.0.0.1:1"));
+      }
+      smoke_subscription_close(subscription);
+    }
     smoke_connection_close(connection);
   }
   smoke_connection_close(NULL); /* a no-op */
