@@ -213,14 +213,13 @@ double Simulation::DriveFires() {
   const double t_mid = time_s() + 0.5 * params_.dt_s;
   const double h = cells_->cell_size_m();
   const double particles_per_m3 = params_.target_particles_per_cell / (h * h * h);
-  std::vector<double> convective_kw(interfaces_m_.size(), 0.0);  // per space
   for (FireState& fire : fires_) {
     if (!fire.spec.has_value()) continue;
     fire.hrr_kw = fire.curve.has_value() ? fire.curve->HrrKw(t_mid - fire.origin_s) : 0.0;
     fire.production = physics::PlumeSmokeProduction(
         fire.hrr_kw, fire.spec->fuel, interfaces_m_[static_cast<size_t>(fire.space)] - fire.base_y_m);
-    convective_kw[static_cast<size_t>(fire.space)] += fire.production.convective_kw;
   }
+  const std::vector<double> convective_kw = ConvectiveKwBySpace();
   // A layer that reaches an open door or window to the outside passes what the vent flow draws
   // out of it; what the plumes do not deliver is air mixed in across the interface, so the smoke
   // the fires of that space produce is at least that throughput, shared by their convective
@@ -250,6 +249,14 @@ double Simulation::DriveFires() {
   }
   SetCeilingJets();
   return soot_kg;
+}
+
+std::vector<double> Simulation::ConvectiveKwBySpace() const {
+  std::vector<double> convective_kw(interfaces_m_.size(), 0.0);
+  for (const FireState& fire : fires_) {
+    convective_kw[static_cast<size_t>(fire.space)] += fire.production.convective_kw;
+  }
+  return convective_kw;
 }
 
 physics::VentThroughput Simulation::VentThroughput(int space, double convective_kw) const {
@@ -497,10 +504,7 @@ void Simulation::SetVentFlow() {
 
 double Simulation::VentFluxM3PerS() const {
   if (!params_.fire_flows) return 0.0;
-  std::vector<double> convective_kw(interfaces_m_.size(), 0.0);
-  for (const FireState& fire : fires_) {
-    convective_kw[static_cast<size_t>(fire.space)] += fire.production.convective_kw;
-  }
+  const std::vector<double> convective_kw = ConvectiveKwBySpace();
   double flux = 0.0;
   for (size_t s = 0; s < convective_kw.size(); ++s) {
     if (convective_kw[s] > 0.0) {

@@ -210,6 +210,9 @@ class Simulation {
   // and its open internal openings at its current interface, heated by `convective_kw`
   // (physics::LayerVentThroughput).
   physics::VentThroughput VentThroughput(int space, double convective_kw) const;
+  // The convective heat (kW) of each space's fires, from their last production (0 for a bare
+  // source).
+  std::vector<double> ConvectiveKwBySpace() const;
   // The height of a space's ceiling (its top cell layer's top, m).
   double CeilingM(int space) const;
   // The bottom of the burner's cell layer (m), as the emitter places births from it.
