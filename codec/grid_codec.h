@@ -30,8 +30,9 @@
 // (dimensions, lod, region of interest) changed since its keyframe.
 //
 // Errors (decoder): every problem with the bytes is DataLoss and names the field or the payload
-// part ("grid.lod: ...", "grid payload: brick 3: ..."); a format_version other than 1 or 2 is
-// Unimplemented; a grid larger than the decoder's limits is ResourceExhausted; a delta whose
+// part ("grid.lod: ...", "grid payload: brick 3: ..."); a format_version other than
+// kGridFormatVersion is Unimplemented ("grid.format_version: 1 is not supported (this decoder
+// reads 2)"); a grid larger than the decoder's limits is ResourceExhausted; a delta whose
 // keyframe the decoder does not hold is FailedPrecondition naming the keyframe tick it needs.
 // Decode never reads out of bounds and allocates only within its limits, whatever the input.
 //
@@ -56,9 +57,9 @@
 
 namespace smoke::codec {
 
-// Format 1: integer reconstructions (odd steps only). Format 2: bins decode to their centre, so
-// an error bound of half a particle already halves the values to send. The encoder writes 2; the
-// decoder reads both.
+class ByteReader;
+
+// The one format the encoder writes and the decoder reads (docs/codec.md, "Density grid").
 inline constexpr int kGridFormatVersion = 2;
 inline constexpr int kBrickSize = 8;  // coded cells per brick edge
 inline constexpr int kMaxLod = 2;  // 4x downsampling
@@ -142,6 +143,11 @@ class GridEncoder {
  private:
   explicit GridEncoder(const GridEncoderOptions& options);
   absl::StatusOr<GridGeometry> GeometryOf(const GridInput& input) const;
+  // Quantisation stage: fills coded_bricks_, mask_, q_ (and recon_ for a keyframe) for the coded
+  // values in values_ and the error bound e; returns the bound achieved.
+  double QuantiseBricks(const GridGeometry& g, double e, bool keyframe);
+  // Payload stage: raw_ and its stream ends from coded_bricks_, mask_ and q_.
+  void WritePayload();
 
   GridEncoderOptions options_;
   ZstdCompressor compressor_;
@@ -193,7 +199,17 @@ class GridDecoder {
     uint8_t width;  // bytes per quantised value
     uint64_t step;
     uint64_t lo;
+    int cells;
   };
+  // FailedPrecondition or DataLoss when delta `msg` of geometry `g` does not fit the keyframe.
+  absl::Status CheckAgainstKeyframe(const smoke::v1::EncodedGrid& msg, const GridGeometry& g) const;
+  // Reads the headers of the bricks `mask` marks into bricks_; counts the cells in the pair
+  // bytes and the bytes in the value planes.
+  absl::Status ReadBrickHeaders(ByteReader* r, const GridGeometry& g, bool keyframe,
+                                absl::Span<const uint8_t> mask, size_t* paired_cells,
+                                size_t* plane_bytes);
+  // halves_ from zeros (keyframe) or the keyframe, bricks_, pairs_ and the value planes.
+  void ReconstructBricks(const GridGeometry& g, bool keyframe, const uint8_t* planes);
   GridDecoderLimits limits_;
   ZstdDecompressor decompressor_;
   bool has_keyframe_ = false;
@@ -201,7 +217,7 @@ class GridDecoder {
   GridGeometry keyframe_geometry_;
   std::vector<uint64_t> keyframe_values_;  // half particles
   std::vector<uint64_t> halves_;  // the grid being decoded, half particles
-  std::vector<uint8_t> pairs_;  // values of the one-byte bricks (format 2)
+  std::vector<uint8_t> pairs_;  // values of the one-byte bricks
   std::string raw_;
   std::vector<Brick> bricks_;
 };

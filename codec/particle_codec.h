@@ -34,7 +34,8 @@
 // client match particles between a keyframe and its deltas.
 //
 // Errors (decoder): problems with the bytes are DataLoss naming the field or payload part; a
-// format_version other than 1 to 3 is Unimplemented; more particles than the decoder's limit is
+// format_version other than kParticleFormatVersion is Unimplemented ("particles.format_version:
+// 2 is not supported (this decoder reads 3)"); more particles than the decoder's limit is
 // ResourceExhausted; a delta whose keyframe the decoder does not hold is FailedPrecondition
 // naming the keyframe tick it needs. Decode never reads out of bounds and allocates only within
 // its limits, whatever the input.
@@ -62,12 +63,10 @@
 
 namespace smoke::codec {
 
+class ByteReader;
 class ByteWriter;
 
-// Format 1: 2^position_bits - 1 steps per axis, 8-bit heat, one byte plane set per axis for the
-// residuals of a delta. Format 2 adds per-axis steps, heat_bits and joint residual bytes. Format
-// 3 adds the kick prediction (moves, kick_seed, kick_amplitude_m). The encoder writes 3, the
-// decoder reads all three.
+// The one format the encoder writes and the decoder reads (docs/codec.md, "Particle batch").
 inline constexpr int kParticleFormatVersion = 3;
 inline constexpr int kMinPositionBits = 4;
 inline constexpr int kMaxPositionBits = 20;
@@ -109,11 +108,11 @@ struct KickSums {
 struct ParticleEncoderOptions {
   int position_bits = 16;  // per axis, [kMinPositionBits, kMaxPositionBits]
   // > 0: quantise each axis with the fewest steps whose error is <= this (metres), i.e.
-  // ceil(extent / (2 max_position_error_m)) steps, instead of 2^position_bits - 1 (format 2).
+  // ceil(extent / (2 max_position_error_m)) steps, instead of 2^position_bits - 1.
   // 0.01 (1 cm) takes 200 steps over 4 m, 7.6 bits, where 8 bits would give 0.78 cm.
   double max_position_error_m = 0.0;
   // Heat quantised to 2^heat_bits - 1 levels over [0, 1], 1..8; error <= 1 / (2 (2^bits - 1)).
-  // Fewer than 8 (format 2) makes the heat changes of in-between frames much cheaper.
+  // Fewer than 8 makes the heat changes of in-between frames much cheaper.
   int heat_bits = 8;
   size_t budget = 0;  // most particles per batch; 0: all
   bool include_ids = true;
@@ -132,7 +131,7 @@ struct DecodedParticles {
   double weight = 1.0;  // particles each decoded one stands for
   bool has_ids = false;
   bool has_soot = false;
-  uint64_t moves = 0;  // the simulation's move counter at the batch (format 3; else 0)
+  uint64_t moves = 0;  // the simulation's move counter at the batch
   std::vector<float> x;  // metres
   std::vector<float> y;
   std::vector<float> z;
@@ -173,9 +172,33 @@ class ParticleEncoder {
     uint32_t index;  // into the quantised arrays
   };
 
+  struct Lattice {  // the quantisation lattice of a batch
+    int bits;  // position_bits as sent
+    std::array<uint32_t, 3> steps;  // across the bounds, per axis
+    bool per_axis;  // steps from max_position_error_m (sent), not 2^bits - 1
+  };
+
   explicit ParticleEncoder(const ParticleEncoderOptions& options);
+  // The stages of Encode (particle_codec.cc), in order. InvalidArgument from LatticeOf when
+  // max_position_error_m needs more than kMaxPositionBits over `bounds`.
+  absl::StatusOr<Lattice> LatticeOf(const AxisBox& bounds) const;
+  void QuantiseSelected(const ParticleInput& input, const std::array<uint32_t, 3>& steps);
   // Appends the "absolute" section for particles `items` (sorted here) of the quantised arrays.
   void WriteAbsolute(std::vector<SortItem>* items, bool has_soot, ByteWriter* w);
+  void WriteIds(const SortItem* items, size_t n, ByteWriter* w);
+  // Appends a delta's sections; returns whether its residuals are less the kick's prediction.
+  bool WriteDelta(const ParticleInput& input, const std::array<uint32_t, 3>& steps, bool has_soot,
+                  ByteWriter* w);
+  void MatchKeyframe();  // slot_ per keyframe particle; the new particles into items_
+  void WriteKeptMask(ByteWriter* w);  // and kept_
+  bool PredictKicks(const ParticleInput& input, const std::array<uint32_t, 3>& steps);  // kick_
+  std::array<bool, 3> ResidualCodes();  // planes_; per axis whether mode 1 (neighbour) is used
+  void WriteJointResiduals(const std::array<bool, 3>& neighbour, ByteWriter* w);
+  void WriteHeatChanges(ByteWriter* w);
+  void WriteSootChanges(ByteWriter* w);
+  void WriteFields(const ParticleInput& input, const Lattice& lattice, uint64_t tick, bool keyframe,
+                   bool kick_used, smoke::v1::EncodedParticles* out) const;
+  void KeepKeyframe(const ParticleInput& input, uint64_t tick, bool has_soot);
 
   ParticleEncoderOptions options_;
   ZstdCompressor compressor_;
@@ -224,6 +247,37 @@ class ParticleDecoder {
   void Reset() { has_keyframe_ = false; }
 
  private:
+  struct Batch {  // a batch's fields, checked
+    AxisBox bounds;
+    int bits = 0;
+    std::array<uint32_t, 3> steps = {0, 0, 0};
+    uint32_t heat_bits = 8;
+    uint32_t heat_max = 255;
+    size_t count = 0;
+    bool has_ids = false;
+    bool has_soot = false;
+  };
+  struct DeltaParts {  // a delta's sections before the new particles, borrowed from raw_
+    absl::Span<const uint8_t> mask;
+    std::array<uint8_t, 3> mode{};
+    std::array<uint8_t, 3> width{};
+    absl::Span<const uint8_t> joint;
+    size_t escaped = 0;
+    std::array<absl::Span<const uint8_t>, 3> planes;
+    absl::Span<const uint8_t> soot;
+  };
+  // The stages of Decode (particle_codec.cc), in order; errors as described at the top.
+  absl::StatusOr<Batch> ReadBatch(const smoke::v1::EncodedParticles& msg) const;
+  absl::Status CheckAgainstKeyframe(const smoke::v1::EncodedParticles& msg, const Batch& b) const;
+  // Reads a delta's kept particles into the first `*kept` entries of the quantised arrays.
+  absl::Status ReadDelta(ByteReader* r, const smoke::v1::EncodedParticles& msg, const Batch& b,
+                         size_t* kept);
+  absl::Status PredictKicks(const smoke::v1::EncodedParticles& msg, const Batch& b);  // kick_
+  absl::Status ApplyDelta(const DeltaParts& parts, const Batch& b);
+  void Dequantise(const smoke::v1::EncodedParticles& msg, const Batch& b,
+                  DecodedParticles* out) const;
+  void KeepKeyframe(const smoke::v1::EncodedParticles& msg, const Batch& b);
+
   ParticleDecoderLimits limits_;
   ZstdDecompressor decompressor_;
   bool has_keyframe_ = false;
@@ -243,7 +297,7 @@ class ParticleDecoder {
   // The batch being decoded, quantised (becomes the keyframe when it is one).
   std::vector<uint32_t> qx_, qy_, qz_, soot_, id_;
   std::vector<uint8_t> heat_;
-  std::vector<uint8_t> heat_codes_;  // a delta's heat changes (format 2)
+  std::vector<uint8_t> heat_codes_;  // a delta's heat changes
   std::string raw_;
 };
 

@@ -9,6 +9,7 @@
 #include <tuple>
 #include <vector>
 
+#include "absl/strings/str_cat.h"
 #include "codec/byte_io.h"
 #include "codec/zstd_block.h"
 #include "gmock/gmock.h"
@@ -387,10 +388,9 @@ TEST(GridCodecTest, RejectsBadFields) {
 }
 
 TEST(GridCodecTest, RejectsBadRawPayloads) {
-  // A 19 x 13 x 21 grid has 3 x 2 x 3 = 18 bricks: a 3-byte mask. Format 1 layout: every brick's
-  // values in the planes (format 2 pair bytes: RejectsBadPairBytes).
-  smoke::v1::EncodedGrid base = AKeyframe();
-  base.set_format_version(1);
+  // A 19 x 13 x 21 grid has 3 x 2 x 3 = 18 bricks: a 3-byte mask. Two-byte values (the planes;
+  // one-byte values are pair bytes: RejectsBadPairBytes).
+  const smoke::v1::EncodedGrid base = AKeyframe();
   struct Case {
     std::string raw;
     uint32_t bricks;
@@ -405,21 +405,21 @@ TEST(GridCodecTest, RejectsBadRawPayloads) {
     return s;
   };
   const std::string one_brick_mask("\x01\x00\x00", 3);
-  const std::string values(512, '\x01');
+  const std::string values = std::string(512, '\x01') + std::string(512, '\x00');
   const std::vector<Case> cases = {
       {"", 0, "truncated in the brick mask"},
       {std::string("\x00\x00\x04", 3), 1, "bits set beyond the last brick"},
       {one_brick_mask, 0, "brick mask marks 1 bricks, grid.coded_bricks says 0"},
       {one_brick_mask, 1, "brick 0: truncated header"},
-      {one_brick_mask + header(0x11, 1, std::nullopt) + values, 1, "mode 1 (residual) in a keyframe"},
-      {one_brick_mask + header(0x21, 1, 0) + values, 1, "mode 2 is unknown"},
+      {one_brick_mask + header(0x12, 1, std::nullopt) + values, 1, "mode 1 (residual) in a keyframe"},
+      {one_brick_mask + header(0x22, 1, 0) + values, 1, "mode 2 is unknown"},
       {one_brick_mask + header(0x06, 1, 0) + values, 1, "value width 6"},
-      {one_brick_mask + header(0x01, 0, 0) + values, 1, "step 0"},
-      {one_brick_mask + header(0x01, uint64_t{1} << 32, 0) + values, 1, "step 4294967296"},
-      {one_brick_mask + header(0x01, 1, uint64_t{1} << 32) + values, 1, "offset 4294967296"},
-      {one_brick_mask + header(0x01, 1, std::nullopt), 1, "brick 0: truncated header"},
-      {one_brick_mask + header(0x01, 1, 0) + values.substr(1), 1, "truncated: 511 value bytes for 512"},
-      {one_brick_mask + header(0x01, 1, 0) + values + "z", 1, "trailing bytes: 513"},
+      {one_brick_mask + header(0x02, 0, 0) + values, 1, "step 0"},
+      {one_brick_mask + header(0x02, uint64_t{1} << 32, 0) + values, 1, "step 4294967296"},
+      {one_brick_mask + header(0x02, 1, uint64_t{1} << 32) + values, 1, "offset 4294967296"},
+      {one_brick_mask + header(0x02, 1, std::nullopt), 1, "brick 0: truncated header"},
+      {one_brick_mask + header(0x02, 1, 0) + values.substr(1), 1, "truncated: 1023 value bytes for 1024"},
+      {one_brick_mask + header(0x02, 1, 0) + values + "z", 1, "trailing bytes: 1025"},
   };
   for (size_t i = 0; i < cases.size(); ++i) {
     GridDecoder decoder;
@@ -430,7 +430,8 @@ TEST(GridCodecTest, RejectsBadRawPayloads) {
   // And a hand-written valid one: brick 0 all ones, the rest skipped.
   GridDecoder decoder;
   DecodedGrid d;
-  ASSERT_THAT(decoder.Decode(WithRaw(base, one_brick_mask + header(0x01, 1, 0) + values, 1), &d), IsOk());
+  const std::string valid = one_brick_mask + header(0x02, 1, 0) + values;
+  ASSERT_THAT(decoder.Decode(WithRaw(base, valid, 1), &d), IsOk());
   EXPECT_EQ(d.values[0], 1.0f);
   EXPECT_EQ(d.values[8], 0.0f);
 }
@@ -467,7 +468,7 @@ TEST(GridCodecTest, RejectsBadPairBytes) {
 
 TEST(GridCodecTest, HalfParticleBoundPairsCountsAndDecodesToTheirCentre) {
   // Densest cell 200: the default bound is 200 / 255 = 0.78 particles, so pairs of counts
-  // share a value (decoded at n + 1/2, error 1/2); format 1 had to send this grid exactly.
+  // share a value (decoded at n + 1/2, error 1/2).
   SyntheticGrid grid = MakeGrid(kNx, kNy, kNz, 0, 1);
   for (size_t i = 0; i < grid.counts.size(); ++i) grid.counts[i] = static_cast<uint32_t>((i * 7919) % 201);
   smoke::v1::EncodedGrid paired, exact;
@@ -502,9 +503,8 @@ TEST(GridCodecTest, HalfParticleBoundPairsCountsAndDecodesToTheirCentre) {
   }
 }
 
-TEST(GridCodecTest, FormatOneGridsDecodeAsBefore) {
-  // The same brick (intra, step 3, lo 2, every q = 1) in both formats: format 1 decodes
-  // lo + q step = 5, format 2 the centre of the bin [5, 7] = 6.
+TEST(GridCodecTest, BinsDecodeToTheirCentre) {
+  // Intra, step 3, lo 2, every q = 1: the bin [5, 7] decodes to its centre, 6.
   smoke::v1::EncodedGrid base = AKeyframe();
   std::string hdr;
   ByteWriter w(&hdr);
@@ -516,20 +516,30 @@ TEST(GridCodecTest, FormatOneGridsDecodeAsBefore) {
   DecodedGrid d;
   ASSERT_THAT(decoder.Decode(WithRaw(base, mask + hdr + std::string(256, '\x10'), 1), &d), IsOk());
   EXPECT_EQ(d.values[0], 6.0f);
-  const std::string raw = mask + hdr + std::string(512, '\x01');  // format 1: a plane
-  base.set_format_version(1);
-  ASSERT_THAT(decoder.Decode(WithRaw(base, raw, 1), &d), IsOk());
-  EXPECT_EQ(d.values[0], 5.0f);
   EXPECT_EQ(d.values[8], 0.0f);
-  // A format-1 residual brick steps in whole particles: +1 step of 3 from the keyframe's 5.
+  // A residual brick steps in half particles: +1 step of 3 halves from the keyframe's 6.
   base.set_keyframe(false);
   std::string delta_hdr;
   ByteWriter dw(&delta_hdr);
   dw.PutU8(0x11);
   dw.PutVarint(3);
-  const std::string delta = std::string("\x01\x00\x00", 3) + delta_hdr + std::string(512, '\x02');  // zigzag(1)
+  const std::string delta = mask + delta_hdr + std::string(256, '\x20');  // pairs (2, 2): zigzag(1)
   ASSERT_THAT(decoder.Decode(WithRaw(base, delta, 1), &d), IsOk());
-  EXPECT_EQ(d.values[0], 8.0f);
+  EXPECT_EQ(d.values[0], 7.5f);
+}
+
+TEST(GridCodecTest, OtherFormatsAreUnimplemented) {
+  for (uint32_t version : {0u, 1u, 3u}) {
+    smoke::v1::EncodedGrid msg = AKeyframe();
+    msg.set_format_version(version);
+    GridDecoder decoder;
+    DecodedGrid d;
+    EXPECT_THAT(decoder.Decode(msg, &d),
+                StatusIs(absl::StatusCode::kUnimplemented,
+                         absl::StrCat("grid.format_version: ", version,
+                                      " is not supported (this decoder reads 2)")));
+    EXPECT_FALSE(decoder.has_keyframe());
+  }
 }
 
 TEST(GridCodecTest, ExtremeQuantisedValuesSaturateInsteadOfOverflowing) {

@@ -11,6 +11,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "absl/strings/str_cat.h"
 #include "codec/byte_io.h"
 #include "codec/particle_subset.h"
 #include "codec/zstd_block.h"
@@ -82,7 +83,7 @@ TEST(ParticleCodecTest, EightBitsMeetTheCentimetreTargetInAFourMetreRoom) {
   EXPECT_LT(msg.max_position_error_m(), 0.01);
 }
 
-// Format 2: the lattice chosen from an error bound, and fewer heat bits.
+// The lattice chosen from an error bound, and fewer heat bits.
 ParticleEncoderOptions LatticeOptions(double max_error_m, int heat_bits) {
   ParticleEncoderOptions o;
   o.max_position_error_m = max_error_m;
@@ -140,7 +141,7 @@ TEST(ParticleCodecTest, OneCentimetreLatticeIsSmallerThanEightBits) {
   EXPECT_EQ(lattice.position_bits(), 8u);
 }
 
-TEST(ParticleCodecTest, RejectsBadFormatTwoFields) {
+TEST(ParticleCodecTest, RejectsBadLatticeAndHeatFields) {
   ParticleEncoder encoder = MakeEncoder(LatticeOptions(0.01, 5));
   smoke::v1::EncodedParticles key;
   SyntheticParticles p = MakeParticles(40, 3);
@@ -151,8 +152,6 @@ TEST(ParticleCodecTest, RejectsBadFormatTwoFields) {
     const char* message;
   };
   const std::vector<Case> cases = {
-      {[](auto* m) { m->set_format_version(4); }, absl::StatusCode::kUnimplemented, "format_version: 4"},
-      {[](auto* m) { m->set_format_version(1); }, absl::StatusCode::kDataLoss, "set in a format 1 batch"},
       {[](auto* m) { m->set_steps_y(0); }, absl::StatusCode::kDataLoss, "steps: axis 1: 0"},
       {[](auto* m) { m->set_steps_x(256); }, absl::StatusCode::kDataLoss, "steps: axis 0: 256"},
       {[](auto* m) { m->set_heat_bits(9); }, absl::StatusCode::kDataLoss, "heat_bits: 9"},
@@ -511,6 +510,24 @@ TEST(ParticleCodecTest, RejectsBadRawPayloads) {
   EXPECT_EQ(d.y[1], 3.0f / 15.0f);  // Morton 3: qx = qy = 1
 }
 
+TEST(ParticleCodecTest, OtherFormatsAreUnimplemented) {
+  ParticleEncoder encoder = MakeEncoder(LatticeOptions(0.01, 5));
+  SyntheticParticles p = MakeParticles(40, 3);
+  smoke::v1::EncodedParticles key;
+  ASSERT_THAT(encoder.Encode(p.input(), 3, true, &key), IsOk());
+  for (uint32_t version : {0u, 1u, 2u, 4u}) {
+    smoke::v1::EncodedParticles msg = key;
+    msg.set_format_version(version);
+    ParticleDecoder decoder;
+    DecodedParticles d;
+    EXPECT_THAT(decoder.Decode(msg, &d),
+                StatusIs(absl::StatusCode::kUnimplemented,
+                         absl::StrCat("particles.format_version: ", version,
+                                      " is not supported (this decoder reads 3)")));
+    EXPECT_FALSE(decoder.has_keyframe());
+  }
+}
+
 TEST(ParticleCodecTest, RejectsBadRawDeltas) {
   ParticleEncoder encoder = MakeEncoder(Options(4));
   SyntheticParticles p = MakeParticles(3, 1);
@@ -525,11 +542,9 @@ TEST(ParticleCodecTest, RejectsBadRawDeltas) {
     for (int b : bytes) s.push_back(static_cast<char>(b));
     return s;
   };
-  // Keyframe of 3 particles; the delta keeps particle 0 only (count 1). Format 1 layout first:
-  // the residual planes hold every kept particle.
-  key.set_format_version(1);
-  ASSERT_THAT(probe.Decode(key, &d), IsOk());
-  delta.set_format_version(1);
+  // Keyframe of 3 particles; the delta keeps particle 0 only (count 1): the kept mask, the
+  // residual modes, a joint byte per kept particle, the escaped particles' codes in the planes,
+  // the heat changes as pair bytes, then the new particles.
   delta.set_count(1);
   const std::vector<std::pair<std::string, const char*>> cases = {
       {"", "truncated in the kept mask"},
@@ -537,30 +552,7 @@ TEST(ParticleCodecTest, RejectsBadRawDeltas) {
       {raw({0x03}), "kept mask marks 2 particles, the batch has 1"},
       {raw({0x01, 4, 0, 0}), "residual width 4 exceeds 3"},
       {raw({0x01, 0x21, 0, 0}), "residual mode 2 is unknown"},
-      {raw({0x01, 0x11, 0x00, 0x00, 0x1f, 0}), "keyframe particle 0: position outside 4 bits"},
       {raw({0x01, 1, 0}), "truncated before the residual widths"},
-      {raw({0x01, 1, 0, 0}), "truncated in the residuals"},
-      {raw({0x01, 0, 0, 0}), "truncated in the heat changes"},
-      {raw({0x01, 1, 0, 0, 0x1f, 0}), "keyframe particle 0: position outside 4 bits"},
-      {raw({0x01, 0, 0, 0, 0}), "truncated before the gap width"},
-  };
-  for (size_t i = 0; i < cases.size(); ++i) {
-    ParticleDecoder decoder;
-    ASSERT_THAT(decoder.Decode(key, &d), IsOk());
-    EXPECT_THAT(decoder.Decode(WithRaw(delta, cases[i].first), &d),
-                StatusIs(absl::StatusCode::kDataLoss, cases[i].second)) << "case " << i;
-  }
-  ParticleDecoder decoder;
-  ASSERT_THAT(decoder.Decode(key, &d), IsOk());
-  const float x0 = d.x[0];
-  ASSERT_THAT(decoder.Decode(WithRaw(delta, raw({0x01, 0, 0, 0, 0, 0, 0, 0})), &d), IsOk());
-  ASSERT_EQ(d.size(), 1u);
-  EXPECT_EQ(d.x[0], x0);
-
-  // Format 2: a joint byte per kept particle, then the escaped particles' codes in the planes.
-  key.set_format_version(2);
-  delta.set_format_version(2);
-  const std::vector<std::pair<std::string, const char*>> joint_cases = {
       {raw({0x01, 0, 0, 0}), "truncated in the joint residuals"},
       {raw({0x01, 0, 0, 0, 216, 0, 0, 0, 0}), "joint residual byte 216 is not a code"},
       {raw({0x01, 1, 0, 0, 255}), "truncated in the residuals"},
@@ -568,14 +560,21 @@ TEST(ParticleCodecTest, RejectsBadRawDeltas) {
       {raw({0x01, 0, 0, 0, 0, 225}), "truncated or bad in the heat changes"},
       {raw({0x01, 0, 0, 0, 0, 255, 3}), "truncated or bad in the heat changes"},
       {raw({0x01, 1, 0, 0, 255, 0x1f, 0}), "keyframe particle 0: position outside 4 bits"},
+      {raw({0x01, 0x11, 0, 0, 255, 0x1f, 0}), "keyframe particle 0: position outside 4 bits"},
       {raw({0x01, 0, 0, 0, 0, 0}), "truncated before the gap width"},
   };
-  for (size_t i = 0; i < joint_cases.size(); ++i) {
+  for (size_t i = 0; i < cases.size(); ++i) {
     ParticleDecoder fresh;
     ASSERT_THAT(fresh.Decode(key, &d), IsOk());
-    EXPECT_THAT(fresh.Decode(WithRaw(delta, joint_cases[i].first), &d),
-                StatusIs(absl::StatusCode::kDataLoss, joint_cases[i].second)) << "joint case " << i;
+    EXPECT_THAT(fresh.Decode(WithRaw(delta, cases[i].first), &d),
+                StatusIs(absl::StatusCode::kDataLoss, cases[i].second)) << "case " << i;
   }
+  ParticleDecoder decoder;
+  ASSERT_THAT(decoder.Decode(key, &d), IsOk());
+  const float x0 = d.x[0];
+  ASSERT_THAT(decoder.Decode(WithRaw(delta, raw({0x01, 0, 0, 0, 0, 0, 0, 0, 0})), &d), IsOk());
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d.x[0], x0);
   ASSERT_THAT(decoder.Decode(key, &d), IsOk());
   // Joint byte 1 + 6 (2 + 6 * 0): zigzag codes x 1, y 2, z 0, i.e. -1, +1, 0 steps.
   ASSERT_THAT(decoder.Decode(WithRaw(delta, raw({0x01, 0, 0, 0, 13, 0, 0, 0, 0})), &d), IsOk());

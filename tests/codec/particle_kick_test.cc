@@ -179,16 +179,13 @@ TEST(ParticleKickTest, DecoderRefusesBadKickFieldsAndKeepsItsKeyframe) {
     ASSERT_THAT(decoder.Decode(delta, &d), IsOk()) << c.message;
     ExpectMatches(d, p, /*with_soot=*/false);
   }
-  // A keyframe with a bad amplitude is refused too, and a format 2 batch's kick fields are not
-  // read at all.
+  // A keyframe with a bad amplitude is refused too.
   ParticleDecoder decoder;
   DecodedParticles d;
   smoke::v1::EncodedParticles bad_key = key;
   bad_key.set_kick_amplitude_m(-3.0);
   EXPECT_THAT(decoder.Decode(bad_key, &d), StatusIs(absl::StatusCode::kDataLoss, "kick_amplitude_m"));
   EXPECT_FALSE(decoder.has_keyframe());
-  bad_key.set_format_version(2);
-  EXPECT_THAT(decoder.Decode(bad_key, &d), IsOk());
 }
 
 }  // namespace
