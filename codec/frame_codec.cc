@@ -4,18 +4,32 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "google/protobuf/io/coded_stream.h"
+#include "google/protobuf/wire_format_lite.h"
+#include "smoke/v1/service.pb.h"
 
 namespace smoke::codec {
 namespace {
 
 const char* Bool(bool b) { return b ? "true" : "false"; }
 
+// Appends field `field`'s tag of wire type `type` and `value` as a varint to `out`.
+void PutTagAndVarint(int field, google::protobuf::internal::WireFormatLite::WireType type,
+                     uint64_t value, std::string* out) {
+  using google::protobuf::internal::WireFormatLite;
+  using google::protobuf::io::CodedOutputStream;
+  uint8_t buffer[5 + 10];  // a tag (at most 5 bytes) and a 64-bit varint (at most 10)
+  uint8_t* end = CodedOutputStream::WriteTagToArray(WireFormatLite::MakeTag(field, type), buffer);
+  end = CodedOutputStream::WriteVarint64ToArray(value, end);
+  out->append(reinterpret_cast<const char*>(buffer), static_cast<size_t>(end - buffer));
+}
+
 }  // namespace
 
 absl::StatusOr<FrameEncoder> FrameEncoder::Create(const FrameEncoderOptions& options) {
   if (options.keyframe_interval < 1) {
-    return absl::InvalidArgumentError(absl::StrCat("frame options.keyframe_interval: ",
-                                                   options.keyframe_interval, " is not >= 1"));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "frame options.keyframe_interval: ", options.keyframe_interval, " is not >= 1"));
   }
   absl::StatusOr<GridEncoder> grid = GridEncoder::Create(options.grid);
   if (!grid.ok()) return grid.status();
@@ -29,7 +43,8 @@ FrameEncoder::FrameEncoder(const FrameEncoderOptions& options, GridEncoder grid,
     : options_(options), grid_(std::move(grid)), particles_(std::move(particles)) {}
 
 absl::Status FrameEncoder::Encode(const FrameInput& input, smoke::v1::Frame* out) {
-  const bool keyframe = force_keyframe_ || frames_since_keyframe_ + 1 >= options_.keyframe_interval ||
+  const bool keyframe = force_keyframe_ ||
+                        frames_since_keyframe_ + 1 >= options_.keyframe_interval ||
                         (input.grid != nullptr && grid_.NeedsKeyframe(*input.grid)) ||
                         (input.particles != nullptr && particles_.NeedsKeyframe(*input.particles));
   out->Clear();
@@ -38,7 +53,9 @@ absl::Status FrameEncoder::Encode(const FrameInput& input, smoke::v1::Frame* out
   out->set_time_s(input.time_s);
   out->set_keyframe(keyframe);
   absl::Status s;
-  if (input.grid != nullptr) s = grid_.Encode(*input.grid, input.tick, keyframe, out->mutable_grid());
+  if (input.grid != nullptr) {
+    s = grid_.Encode(*input.grid, input.tick, keyframe, out->mutable_grid());
+  }
   if (s.ok() && input.particles != nullptr) {
     s = particles_.Encode(*input.particles, input.tick, keyframe, out->mutable_particles());
   }
@@ -52,9 +69,27 @@ absl::Status FrameEncoder::Encode(const FrameInput& input, smoke::v1::Frame* out
   return absl::OkStatus();
 }
 
+SubscribeEnvelope EncodeSubscribeEnvelope(size_t frame_bytes, int64_t tick_time_unix_us,
+                                          uint64_t dropped_frames) {
+  using google::protobuf::internal::WireFormatLite;
+  using smoke::v1::SubscribeResponse;
+  SubscribeEnvelope envelope;
+  PutTagAndVarint(SubscribeResponse::kFrameFieldNumber, WireFormatLite::WIRETYPE_LENGTH_DELIMITED,
+                  frame_bytes, &envelope.header);
+  if (tick_time_unix_us != 0) {  // int64: a negative value is its 64-bit two's complement
+    PutTagAndVarint(SubscribeResponse::kTickTimeUnixUsFieldNumber, WireFormatLite::WIRETYPE_VARINT,
+                    static_cast<uint64_t>(tick_time_unix_us), &envelope.trailer);
+  }
+  if (dropped_frames != 0) {
+    PutTagAndVarint(SubscribeResponse::kDroppedFramesFieldNumber, WireFormatLite::WIRETYPE_VARINT,
+                    dropped_frames, &envelope.trailer);
+  }
+  return envelope;
+}
+
 absl::Status FrameDecoder::Decode(absl::string_view bytes, DecodedFrame* out) {
-  const size_t limit = std::min(limits_.max_frame_bytes,
-                                static_cast<size_t>(std::numeric_limits<int>::max()));
+  const size_t limit =
+      std::min(limits_.max_frame_bytes, static_cast<size_t>(std::numeric_limits<int>::max()));
   if (bytes.size() > limit) {
     return absl::ResourceExhaustedError(
         absl::StrCat("frame: ", bytes.size(), " bytes exceed this decoder's limit of ", limit));
@@ -68,7 +103,8 @@ absl::Status FrameDecoder::Decode(absl::string_view bytes, DecodedFrame* out) {
 absl::Status FrameDecoder::Decode(const smoke::v1::Frame& frame, DecodedFrame* out) {
   if (frame.has_grid() && frame.grid().keyframe() != frame.keyframe()) {
     return absl::DataLossError(absl::StrCat("frame.keyframe: ", Bool(frame.keyframe()),
-                                            " but grid.keyframe is ", Bool(frame.grid().keyframe())));
+                                            " but grid.keyframe is ",
+                                            Bool(frame.grid().keyframe())));
   }
   if (frame.has_particles() && frame.particles().keyframe() != frame.keyframe()) {
     return absl::DataLossError(absl::StrCat("frame.keyframe: ", Bool(frame.keyframe()),

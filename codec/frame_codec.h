@@ -25,6 +25,13 @@
 // particle bounds or soot presence changed. Every other frame is a delta against the last
 // keyframe, so a subscriber that misses frames only needs to hold that keyframe.
 //
+// Subscribe stream: the server serializes each frame once and sends those bytes to every
+// subscriber inside a per-subscriber smoke.v1.SubscribeResponse; EncodeSubscribeEnvelope writes
+// the few bytes around them, so the frame is never copied or parsed again:
+//
+//   SubscribeEnvelope e = EncodeSubscribeEnvelope(bytes.size(), tick_time_unix_us, dropped);
+//   // e.header + bytes + e.trailer is the serialized SubscribeResponse
+//
 // Errors: Encode as the part encoders (grid_codec.h, particle_codec.h). Decode of bytes:
 // ResourceExhausted when they exceed the decoder's max_frame_bytes, DataLoss when they do not
 // parse as a Frame or the frame's keyframe flag contradicts its parts, then whatever the part
@@ -102,6 +109,21 @@ struct DecodedFrame {
   DecodedParticles particles;  // meaningful when has_particles
   smoke::v1::FrameMetrics metrics;
 };
+
+// The bytes a smoke.v1.SubscribeResponse (proto/smoke/v1/service.proto) puts around its frame:
+// `header` is field 1's tag and length, `trailer` fields 2 and 3 (tick_time_unix_us and
+// dropped_frames), each left out when 0, as proto3 leaves out a scalar at its default.
+struct SubscribeEnvelope {
+  std::string header;
+  std::string trailer;
+};
+
+// For a serialized Frame of `frame_bytes` bytes (< 2^31, protobuf's message limit): header +
+// the frame's bytes + trailer is exactly the serialization of the SubscribeResponse with that
+// frame, `tick_time_unix_us` and `dropped_frames` (the bytes SerializeAsString gives for it).
+// Never fails; thread-safe.
+SubscribeEnvelope EncodeSubscribeEnvelope(size_t frame_bytes, int64_t tick_time_unix_us,
+                                          uint64_t dropped_frames);
 
 class FrameDecoder {
  public:

@@ -7,6 +7,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/synchronization/mutex.h"
+#include "codec/frame_codec.h"
 #include "server/service/grpc_status.h"
 #include "server/service/request_validation.h"
 #include "server/service/service_log.h"
@@ -15,15 +16,6 @@ namespace smoke::service {
 namespace {
 
 absl::string_view AsAbsl(grpc::string_ref s) { return absl::string_view(s.data(), s.size()); }
-
-// Appends `value` as a protobuf varint.
-void PutVarint(uint64_t value, std::string* out) {
-  while (value >= 0x80) {
-    out->push_back(static_cast<char>((value & 0x7f) | 0x80));
-    value >>= 7;
-  }
-  out->push_back(static_cast<char>(value));
-}
 
 }  // namespace
 
@@ -138,23 +130,14 @@ class SmokeServiceImpl::SubscribeReactor final : public grpc::ServerWriteReactor
         have_keyframe_ = true;
         keyframe_tick_ = frame->tick;
       }
-      // SubscribeResponse{frame = 1, tick_time_unix_us = 2, dropped_frames = 3}: the shared
-      // frame bytes between a small per-subscriber header and trailer.
-      std::string header;
-      header.push_back(0x0a);
-      PutVarint(frame->bytes.size(), &header);
-      std::string trailer;
-      if (frame->tick_time_unix_us > 0) {
-        trailer.push_back(0x10);
-        PutVarint(static_cast<uint64_t>(frame->tick_time_unix_us), &trailer);
-      }
-      if (dropped_ > 0) {
-        trailer.push_back(0x18);
-        PutVarint(dropped_, &trailer);
-      }
-      const grpc::Slice slices[3] = {grpc::Slice(header), frame->bytes, grpc::Slice(trailer)};
+      // A SubscribeResponse: the shared frame bytes between a small per-subscriber header and
+      // trailer.
+      const codec::SubscribeEnvelope envelope =
+          codec::EncodeSubscribeEnvelope(frame->bytes.size(), frame->tick_time_unix_us, dropped_);
+      const grpc::Slice slices[3] = {grpc::Slice(envelope.header), frame->bytes,
+                                     grpc::Slice(envelope.trailer)};
       buffer_ = grpc::ByteBuffer(slices, 3);
-      current_bytes_ = header.size() + frame->bytes.size() + trailer.size();
+      current_bytes_ = envelope.header.size() + frame->bytes.size() + envelope.trailer.size();
       current_ = std::move(frame);
       writing_ = true;
       StartWrite(&buffer_);

@@ -1,11 +1,13 @@
 #include "codec/frame_codec.h"
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "smoke/v1/service.pb.h"
 #include "tests/codec/codec_test_data.h"
 #include "tests/support/status_matchers.h"
 
@@ -185,6 +187,40 @@ TEST(FrameCodecTest, TruncatedFramesNeverCrash) {
     } else {
       EXPECT_TRUE(absl::IsDataLoss(s) || absl::IsUnimplemented(s) || absl::IsResourceExhausted(s) ||
                   absl::IsFailedPrecondition(s)) << n << ": " << s;
+    }
+  }
+}
+
+TEST(FrameCodecTest, SubscribeEnvelopeIsTheSubscribeResponseOfService) {
+  // Real frames (kilobytes: a multi-byte length), an empty one and a tiny one.
+  FrameEncoder encoder = MakeEncoder(Options(10));
+  std::vector<std::string> frames = EncodeFrames(&encoder, 2);
+  frames.push_back("");
+  smoke::v1::Frame small;
+  small.set_room_id("r");
+  small.set_tick(7);
+  frames.push_back(small.SerializeAsString());
+  const int64_t kTimes[] = {0, 1, 1766347200123456, std::numeric_limits<int64_t>::max(), -5};
+  const uint64_t kDropped[] = {0, 1, 127, 128, std::numeric_limits<uint64_t>::max()};
+  for (const std::string& bytes : frames) {
+    for (int64_t time_us : kTimes) {
+      for (uint64_t dropped : kDropped) {
+        const SubscribeEnvelope e = EncodeSubscribeEnvelope(bytes.size(), time_us, dropped);
+        const std::string wire = e.header + bytes + e.trailer;
+        // What protobuf makes of it (service.proto's SubscribeResponse)...
+        smoke::v1::SubscribeResponse parsed;
+        ASSERT_TRUE(parsed.ParseFromString(wire)) << bytes.size() << " " << time_us;
+        EXPECT_TRUE(parsed.has_frame());
+        EXPECT_EQ(parsed.frame().SerializeAsString(), bytes);
+        EXPECT_EQ(parsed.tick_time_unix_us(), time_us);
+        EXPECT_EQ(parsed.dropped_frames(), dropped);
+        // ... and what it writes for the same message, byte for byte.
+        smoke::v1::SubscribeResponse expected;
+        ASSERT_TRUE(expected.mutable_frame()->ParseFromString(bytes));
+        expected.set_tick_time_unix_us(time_us);
+        expected.set_dropped_frames(dropped);
+        EXPECT_EQ(wire, expected.SerializeAsString()) << bytes.size() << " " << time_us;
+      }
     }
   }
 }
