@@ -239,6 +239,11 @@ absl::Status Room::FillStatusLocked(smoke::v1::RoomStatus* out) const {
     state->set_name(opening.name());
     absl::StatusOr<bool> open = sim_->IsOpen(opening.name());
     state->set_open(open.ok() && *open);
+    for (const smoke::v1::OpeningReading& flow : metrics.openings()) {
+      if (flow.name() != opening.name()) continue;
+      state->set_smoke_out_kg_per_s(flow.smoke_out_kg_per_s());
+      state->set_smoke_in_kg_per_s(flow.smoke_in_kg_per_s());
+    }
   }
   out->set_step_cost_ms(step_cost_ms_);
   out->set_lag_s(paused_ ? 0.0 : lag_s_);

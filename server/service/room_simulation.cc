@@ -294,6 +294,12 @@ absl::Status RoomSimulation::FillMetrics(smoke::v1::FrameMetrics* out) {
     reading->set_lower_temperature_c(space.lower_temperature_c);
     reading->set_soot_kg(space.soot_kg);
   }
+  for (const sim::OpeningFlow& flow : seen->openings) {
+    smoke::v1::OpeningReading* reading = out->add_openings();
+    reading->set_name(flow.name);
+    reading->set_smoke_out_kg_per_s(flow.out_kg_per_s);
+    reading->set_smoke_in_kg_per_s(flow.in_kg_per_s);
+  }
   for (const sim::ProbeObservation& probe : seen->probes) {
     smoke::v1::ProbeReading* reading = out->add_probes();
     reading->set_name(probe.name);

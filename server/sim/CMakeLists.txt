@@ -9,6 +9,7 @@ add_library(smoke_sim STATIC
   emitter.cc
   model_params.cc
   model_tables.cc
+  opening_flow.cc
   reference_solver.cc
   sample_pattern.cc
   simulation.cc

@@ -33,7 +33,7 @@ double MixedRiseK(double mass_rise_sum, double mass_sum, double count, double rh
 
 RoomObserver::RoomObserver(const google::protobuf::RepeatedPtrField<smoke::v1::Probe>& probes,
                            const CellMap& cells)
-    : cells_(cells) {
+    : cells_(cells), opening_flows_(cells) {
   const double h = cells.cell_size_m();
   for (const smoke::v1::Probe& p : probes) {
     // Cell-layer centres are at (j + 1/2) h; clamped to the room's rows.
@@ -139,6 +139,7 @@ absl::StatusOr<RoomObservation> RoomObserver::Observe(const Simulation& sim) {
   out.counters = sim.counters();
   out.soot = sim.soot();
   out.fires = sim.fires();
+  out.openings = opening_flows_.Measure(particles_, out.time_s, sim.soot_per_particle_kg());
 
   // Horizontal sums over the free cells of each layer: of the room, and of each space.
   const size_t space_count = cells_.spaces().size();

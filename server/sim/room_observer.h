@@ -23,6 +23,8 @@
 //     (RoomObservation's own fields; in a one-space room the same as its space's) and of each
 //     space of a building (RoomObservation::spaces, over that space's cells and layers); a
 //     particle cools with the tau_wall of the space it is in, V and A being that space's;
+//   * openings: the smoke through each opening both ways since the previous observation
+//     (opening_flow.h);
 //   * layer_height_m: the soot profile scanned down from the ceiling, where it first falls below
 //     half its maximum (linear between cell centres); the room height until the densest layer
 //     holds kLayerMinSootKgM3; 0 once even the lowest layer is above half;
@@ -49,6 +51,7 @@
 #include "absl/status/statusor.h"
 #include "google/protobuf/repeated_field.h"
 #include "server/sim/cell_map.h"
+#include "server/sim/opening_flow.h"
 #include "server/sim/particle_set.h"
 #include "server/sim/simulation.h"
 #include "smoke/v1/scenario.pb.h"
@@ -101,6 +104,9 @@ struct RoomObservation {
   std::vector<ProfileLayer> profile;  // bottom first
   std::vector<SpaceObservation> spaces;  // CellMap::spaces() order
   std::vector<ProbeObservation> probes;  // scenario order
+  // Smoke through each opening since the previous observation (CellMap::openings() order;
+  // opening_flow.h).
+  std::vector<OpeningFlow> openings;
   std::vector<FireReading> fires;
 };
 
@@ -148,6 +154,7 @@ class RoomObserver {
   std::vector<Probe> probes_;
   std::vector<uint32_t> counts_;  // scratch
   ParticleSet particles_;         // scratch
+  OpeningFlowMeter opening_flows_;
   std::vector<float> heat_sum_;   // scratch: per interior cell, sum of mass * birth rise * warmth
   std::vector<float> mass_sum_;   // scratch: per interior cell, sum of the particles' masses
   std::vector<float> warmth_exponents_;  // per space: heat_decay_s / tau_wall (first Observe)

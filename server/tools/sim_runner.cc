@@ -85,6 +85,11 @@ absl::StatusOr<SimRunner> SimRunner::Create(const SimRunOptions& options) {
       layer_columns.push_back(absl::StrCat(probe.name(), column));
     }
   }
+  // The smoke through each opening, both ways (sim/opening_flow.h).
+  for (const sim::CellMap::OpeningGeometry& opening : (*sim)->cells().openings()) {
+    layer_columns.push_back(absl::StrCat(opening.name, "_smoke_out_kg_per_s"));
+    layer_columns.push_back(absl::StrCat(opening.name, "_smoke_in_kg_per_s"));
+  }
   // A building: a column set per space.
   const std::vector<sim::CellMap::Space>& spaces = (*sim)->cells().spaces();
   if (spaces.size() > 1) {
@@ -147,6 +152,10 @@ absl::Status SimRunner::TakeSample() {
     row.push_back(absl::StrFormat("%.6g", probe.optical_density_per_m));
     row.push_back(absl::StrFormat("%.2f", probe.temperature_c));
     row.push_back(probe.detector_activated ? "1" : "0");
+  }
+  for (const sim::OpeningFlow& flow : seen->openings) {
+    row.push_back(absl::StrFormat("%.6g", flow.out_kg_per_s));
+    row.push_back(absl::StrFormat("%.6g", flow.in_kg_per_s));
   }
   if (seen->spaces.size() > 1) {
     for (const sim::SpaceObservation& space : seen->spaces) {

@@ -52,7 +52,10 @@ Outputs, in DIR:
                lower_temperature_c (Janssens-Tran two-zone reduction of the temperature
                profile, as FDS's LAYER HEIGHT), soot_in_room_kg, soot_exited_kg, then
                <fire>_hrr_kw per fire and <probe>_soot_kg_m3, _visibility_m,
-               _optical_density_per_m, _temperature_c, _detector per probe (docs/physics.md);
+               _optical_density_per_m, _temperature_c, _detector per probe (docs/physics.md),
+               <opening>_smoke_out_kg_per_s, _smoke_in_kg_per_s per opening (the soot that
+               crossed it since the previous sample: out of the room or from its first space
+               into its second, and back);
                a building (room.spaces) adds <space>_layer_height_m, _layer_height_thermal_m,
                _upper_temperature_c, _lower_temperature_c, _soot_kg per space, each read
                over that space's cells alone (the room-wide columns then span every space).

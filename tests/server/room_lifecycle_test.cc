@@ -97,6 +97,11 @@ TEST(RoomLifecycleTest, ABuildingReturnsItsGeometryAndReadingsPerSpace) {
   EXPECT_EQ(g.probes_size(), scenario.probes_size());
   ASSERT_EQ(info.status().spaces_size(), 2);
   EXPECT_EQ(info.status().spaces(0).name(), "west");
+  // The smoke through each opening, both ways (none yet at t = 0).
+  ASSERT_EQ(info.status().openings_size(), 2);
+  EXPECT_EQ(info.status().openings(1).name(), "inner");
+  EXPECT_EQ(info.status().openings(1).smoke_out_kg_per_s(), 0.0);
+  EXPECT_EQ(info.status().openings(1).smoke_in_kg_per_s(), 0.0);
 }
 
 TEST(RoomLifecycleTest, AOneSpaceRoomIsOneSpaceNamedAfterIt) {

@@ -300,6 +300,52 @@ TEST_P(BuildingSimulationTest, AFireOnACellBoundaryKeepsItsSmokeUnderItsOwnCeili
   EXPECT_GT(particles.size(), 0u);
 }
 
+TEST_P(BuildingSimulationTest, TheDoorAndTheWindowPassTheSmokeThatCrossesThem) {
+  smoke::v1::Scenario s = TwoRooms();
+  s.mutable_settings()->set_backend(GetParam());
+  s.mutable_room()->mutable_openings(1)->set_open(true);  // the window out of room b
+  SMOKE_ASSERT_OK_AND_ASSIGN(std::unique_ptr<Simulation> sim, Simulation::Create(s));
+  RoomObserver observer(s.probes(), sim->cells());
+  int64_t door_out = 0, door_in = 0, window_out = 0, window_in = 0;
+  double door_max_kg_per_s = 0.0;
+  for (double t = 1.0; t <= 40.0; t += 1.0) {
+    ASSERT_THAT(sim->RunUntil(t), IsOk());
+    SMOKE_ASSERT_OK_AND_ASSIGN(RoomObservation seen, observer.Observe(*sim));
+    ASSERT_EQ(seen.openings.size(), 2u);
+    EXPECT_EQ(seen.openings[0].name, "door");
+    door_out += seen.openings[0].out_particles;
+    door_in += seen.openings[0].in_particles;
+    window_out += seen.openings[1].out_particles;
+    window_in += seen.openings[1].in_particles;
+    EXPECT_NEAR(seen.openings[0].out_kg_per_s,
+                static_cast<double>(seen.openings[0].out_particles) * sim->soot_per_particle_kg(),
+                1e-15);
+    door_max_kg_per_s = std::max(door_max_kg_per_s, seen.openings[0].out_kg_per_s);
+  }
+  // Smoke goes from the fire room "a" (the door's space_a) into "b", and some of it back.
+  EXPECT_GT(door_out, 0);
+  EXPECT_GT(door_max_kg_per_s, 0.0);
+  EXPECT_LT(door_in, door_out);
+  // Nothing comes in from the outside; what left the room left through the window, which only
+  // "b" has. A particle born and gone within one second is never seen, so a few may be missed.
+  EXPECT_EQ(window_in, 0);
+  const int64_t exited = sim->counters().exited;
+  EXPECT_GT(exited, 0);
+  EXPECT_LE(window_out, exited);
+  EXPECT_GE(window_out, exited * 95 / 100);
+  // Room b holds what came through the door less what went back and out of the window (those
+  // standing in the door's own cells at the last reading still count for the room they left).
+  ParticleSet particles;
+  ASSERT_THAT(sim->solver().ReadParticles(&particles), IsOk());
+  int64_t in_b = 0, in_door = 0;
+  for (size_t p = 0; p < particles.size(); ++p) {
+    const int space = sim->cells().SpaceAt(particles.x[p], particles.y[p], particles.z[p]);
+    in_b += space == 1 ? 1 : 0;
+    in_door += space < 0 ? 1 : 0;
+  }
+  EXPECT_LE(std::abs(door_out - door_in - window_out - in_b), in_door + (exited - window_out));
+}
+
 INSTANTIATE_TEST_SUITE_P(AllBackends, BuildingSimulationTest,
                          ::testing::Values(smoke::v1::BACKEND_REFERENCE, smoke::v1::BACKEND_CPU),
                          [](const ::testing::TestParamInfo<smoke::v1::Backend>& param_info) {

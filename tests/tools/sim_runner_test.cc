@@ -178,7 +178,8 @@ TEST_F(SimRunnerTest, ABuildingGetsAColumnSetProfileRowsAndATablePerSpace) {
   ASSERT_THAT(runner.Run(table, progress), IsOk());
   const std::vector<std::string> layer = Lines(options.out_dir + "/layer.csv");
   ASSERT_EQ(layer.size(), 1u + 3u);
-  EXPECT_NE(layer[0].find(",pan_hrr_kw,fire_room_layer_height_m,fire_room_layer_height_thermal_m,"
+  EXPECT_NE(layer[0].find(",pan_hrr_kw,door_smoke_out_kg_per_s,door_smoke_in_kg_per_s,"
+                          "fire_room_layer_height_m,fire_room_layer_height_thermal_m,"
                           "fire_room_upper_temperature_c,fire_room_lower_temperature_c,"
                           "fire_room_soot_kg,hall_layer_height_m,"),
             std::string::npos)
