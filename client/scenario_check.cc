@@ -8,6 +8,7 @@
 #include "client/scenario_player.h"
 #include "server/scenario/mesh_import.h"
 #include "server/scenario/scenario_loader.h"
+#include "server/scenario/scenario_validator.h"
 #include "server/sim/cell_map.h"
 
 namespace smoke::client {
@@ -77,6 +78,9 @@ ScenarioCheck CheckScenarioFile(const std::string& path) {
     return check;
   }
   check.summary = SummarizeScenario(path, *loaded);
+  for (const std::string& warning : scenario::ScenarioWarnings(*loaded)) {
+    check.warning_lines.push_back(absl::StrCat(path, ": warning: ", warning));
+  }
   if (mesh.had_mesh) absl::StrAppend(&check.summary, SummarizeMesh(mesh));
   check.scenario = *std::move(loaded);
   return check;

@@ -7,7 +7,8 @@
 //   for (const std::string& line : check.error_lines) std::puts(line.c_str());
 //   if (check.ok()) std::puts(check.summary.c_str());
 //
-// Error lines keep the loader's form: "FILE:LINE:COL: message" for a parse problem (the loader
+// A valid scenario may still carry warnings (scenario::ScenarioWarnings: a space no smoke can
+// reach), one line each. Error lines keep the loader's form: "FILE:LINE:COL: message" for a parse problem (the loader
 // reports every one it finds), "FILE: field.path: message" for a validation problem (the
 // validator reports the first), "FILE: ..." for a file that cannot be read.
 //
@@ -29,6 +30,8 @@ struct ScenarioCheck {
   absl::Status status;                           // the loader's status
   std::vector<std::string> error_lines;          // empty when ok()
   std::string summary;  // one line (SummarizeScenario, then "; mesh: ..."); empty unless ok()
+  // "FILE: warning: field.path: ..." per scenario::ScenarioWarnings of a valid scenario.
+  std::vector<std::string> warning_lines;
   bool ok() const { return status.ok(); }
 };
 

@@ -65,7 +65,9 @@ Usage:
 check  loads and validates each FILE with the server's loader and validator and prints every
        problem as FILE:LINE:COL: message (parse errors, all of them) or FILE: field.path: message
        (the first validation error), else one summary line per file (room size, cells, fires,
-       openings, events, default duration). With --preview DIR it also writes, for each valid
+       openings, events, default duration) and a line FILE: warning: field.path: message for
+       what a valid scenario may not mean (a space of a building that no fire burns in and no
+       internal opening or shared face joins to one with a fire). With --preview DIR it also writes, for each valid
        FILE, DIR/<stem>-plan.png (a horizontal slice of the cell map at 1.5 m, or mid-height in a
        lower room, x right, z down) and DIR/<stem>-section.png (a vertical slice at the room's
        middle z, x right, y up), printing a line per image: preview: PATH (W x H px, slice).
@@ -174,6 +176,7 @@ int Check(const std::vector<std::string>& files) {
     smoke::client::ScenarioCheck check = smoke::client::CheckScenarioFile(file);
     if (check.ok()) {
       std::printf("%s\n", check.summary.c_str());
+      for (const std::string& line : check.warning_lines) std::printf("%s\n", line.c_str());
       if (!preview_dir.empty() && !WritePreview(file, *check.scenario, preview_dir)) {
         code = kExitPreview;
       }

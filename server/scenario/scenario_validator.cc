@@ -519,4 +519,60 @@ absl::Status ValidateScenario(const smoke::v1::Scenario& scenario) {
   return absl::OkStatus();
 }
 
+std::vector<std::string> ScenarioWarnings(const smoke::v1::Scenario& scenario) {
+  std::vector<std::string> warnings;
+  const smoke::v1::Room& room = scenario.room();
+  if (room.spaces_size() < 2 || scenario.fires_size() == 0) return warnings;
+  absl::StatusOr<CellMap> map = CellMap::Build(room);
+  if (!map.ok()) return warnings;
+  // The spaces smoke can reach: those with a fire, then every space an internal opening joins
+  // to one already reached.
+  std::vector<bool> reached(map->spaces().size(), false);
+  for (const smoke::v1::Fire& fire : scenario.fires()) {
+    const int space = map->SpaceAt(static_cast<float>(fire.position_m().x()),
+                                   static_cast<float>(fire.position_m().y()),
+                                   static_cast<float>(fire.position_m().z()));
+    if (space >= 0) reached[static_cast<size_t>(space)] = true;
+  }
+  // Spaces join where their free cells touch (an L-shape, a stairwell) or through an internal
+  // opening.
+  std::vector<std::pair<int, int>> joins;
+  for (const CellMap::OpeningGeometry& g : map->openings()) {
+    if (g.internal && g.space_a >= 0 && g.space_b >= 0) joins.emplace_back(g.space_a, g.space_b);
+  }
+  const int64_t steps[3] = {1, map->stride_y(), map->stride_z()};
+  for (int k = 0; k < map->nz(); ++k) {
+    for (int j = 0; j < map->ny(); ++j) {
+      for (int i = 0; i < map->nx(); ++i) {
+        const int64_t at = map->Index(i, j, k);
+        const int a = map->SpaceOf(at);
+        if (a < 0 || map->Type(at) != smoke::sim::CellType::kFree) continue;
+        for (const int64_t step : steps) {
+          const int b = map->SpaceOf(at + step);
+          if (b >= 0 && b != a && map->Type(at + step) == smoke::sim::CellType::kFree) {
+            joins.emplace_back(a, b);
+          }
+        }
+      }
+    }
+  }
+  for (bool grew = true; grew;) {
+    grew = false;
+    for (const auto& [a, b] : joins) {
+      if (reached[static_cast<size_t>(a)] != reached[static_cast<size_t>(b)]) {
+        reached[static_cast<size_t>(a)] = reached[static_cast<size_t>(b)] = true;
+        grew = true;
+      }
+    }
+  }
+  for (size_t s = 0; s < reached.size(); ++s) {
+    if (reached[s]) continue;
+    warnings.push_back(absl::StrCat("room.spaces[", s, "]: \"", map->spaces()[s].name,
+                                    "\": no fire burns in it, and neither an internal opening nor a "
+                                    "shared face joins it to a space with a fire: no smoke will "
+                                    "reach it"));
+  }
+  return warnings;
+}
+
 }  // namespace smoke::scenario

@@ -26,6 +26,9 @@
 #ifndef SMOKE_SERVER_SCENARIO_SCENARIO_VALIDATOR_H_
 #define SMOKE_SERVER_SCENARIO_SCENARIO_VALIDATOR_H_
 
+#include <string>
+#include <vector>
+
 #include "absl/status/status.h"
 #include "smoke/v1/scenario.pb.h"
 
@@ -34,6 +37,14 @@ namespace smoke::scenario {
 // Returns OK when `scenario` satisfies every rule in proto/smoke/v1/scenario.proto and
 // scenarios/README.md; otherwise InvalidArgument describing the first violation.
 absl::Status ValidateScenario(const smoke::v1::Scenario& scenario);
+
+// What a valid scenario may not mean: each a field path and what is odd about it, in the form
+// of an error ("room.spaces[2]: ..."), none of them a reason to refuse the scenario. Today:
+// a space of a building with fires that no fire burns in and nothing joins, directly or through
+// other spaces, to a space with a fire (neither an internal opening, open or closed since an
+// event may open it, nor free cells that touch), so no smoke ever reaches it. Precondition: ValidateScenario(scenario) is OK (it
+// builds the same cell map). Thread-safe.
+std::vector<std::string> ScenarioWarnings(const smoke::v1::Scenario& scenario);
 
 }  // namespace smoke::scenario
 

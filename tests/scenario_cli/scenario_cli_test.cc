@@ -152,6 +152,7 @@ TEST(ScenarioCliCheck, EveryShippedScenarioValidates) {
               HasSubstr("room 4 x 2.5 x 3 m, 32 x 20 x 24 = 15360 cells of 0.125 m, 1 fire, "
                         "2 openings, 2 events (last at 150 s), 3 probes, duration 210 s"));
   EXPECT_THAT(result.output, HasSubstr("room 30 x 8 x 20 m, 60 x 16 x 40 = 38400 cells of 0.5 m"));
+  EXPECT_THAT(result.output, Not(HasSubstr(": warning: "))) << result.output;
 }
 
 TEST(ScenarioCliCheck, ParseErrorsGiveFileLineAndColumnAndExitOne) {
@@ -174,6 +175,35 @@ TEST(ScenarioCliCheck, ValidationErrorGivesTheFieldPath) {
   EXPECT_EQ(result.exit_code, 1) << result.output;
   EXPECT_THAT(result.output, HasSubstr(absl::StrCat(file, ": fires[1].position_m")));
   EXPECT_THAT(result.output, Not(HasSubstr(": ok: ")));
+}
+
+TEST(ScenarioCliCheck, ASpaceNoSmokeCanReachIsAWarningNotAnError) {
+  TempDir dir;
+  smoke::v1::Scenario scenario = SmallScenario();
+  // Two spaces of the 2 m room, x 0-1 and 1.25-2, the cell column between them wall and no
+  // opening through it; the fires and probes in the first.
+  smoke::v1::Room* room = scenario.mutable_room();
+  const auto add_space = [room](const char* name, double x0, double x1) {
+    smoke::v1::Space* space = room->add_spaces();
+    space->set_name(name);
+    space->mutable_box_m()->mutable_min_m()->set_x(x0);
+    space->mutable_box_m()->mutable_max_m()->set_x(x1);
+    space->mutable_box_m()->mutable_max_m()->set_y(room->size_m().y());
+    space->mutable_box_m()->mutable_max_m()->set_z(room->size_m().z());
+  };
+  add_space("west", 0.0, 1.0);
+  add_space("east", 1.25, 2.0);
+  room->clear_openings();
+  for (smoke::v1::Fire& fire : *scenario.mutable_fires()) fire.mutable_position_m()->set_x(0.5);
+  for (smoke::v1::Probe& probe : *scenario.mutable_probes()) probe.mutable_position_m()->set_x(0.5);
+  scenario.clear_events();
+  const std::string file = dir.Write("sealed.textproto", ToText(scenario));
+  const CommandResult result = RunTool({"check", file});
+  EXPECT_EQ(result.exit_code, 0) << result.output;
+  EXPECT_THAT(result.output, HasSubstr(absl::StrCat(file, ": ok: ")));
+  EXPECT_THAT(result.output,
+              HasSubstr(absl::StrCat(file, ": warning: room.spaces[1]: \"east\": no fire")));
+  EXPECT_THAT(result.output, Not(HasSubstr("room.spaces[0]")));
 }
 
 TEST(ScenarioCliCheck, MissingFileIsNamed) {
