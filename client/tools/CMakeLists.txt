@@ -13,7 +13,8 @@ target_link_libraries(smoke-scenario PRIVATE smoke_client_scenario smoke_client_
 
 # smoke-client: watch, record, replay and render a room's frame stream (docs/client.md).
 add_library(smoke_client_commands STATIC
-  record_command.cc render_frames.cc replay_command.cc subscribe_flags.cc watch_command.cc)
+  control_command.cc record_command.cc render_frames.cc replay_command.cc subscribe_flags.cc
+  watch_command.cc)
 target_link_libraries(smoke_client_commands
   PUBLIC smoke_client smoke_render absl::status absl::statusor absl::time
   PRIVATE absl::flags absl::strings absl::str_format smoke_warnings)

@@ -29,6 +29,7 @@
 #include "client/tools/render_frames.h"
 #include "client/tools/replay_command.h"
 #include "client/tools/subscribe_flags.h"
+#include "client/tools/control_command.h"
 #include "client/tools/watch_command.h"
 
 ABSL_FLAG(double, duration_s, 0.0, "Wall seconds to run; 0: until Ctrl-C (or --frames)");
@@ -103,19 +104,24 @@ Image flags:
   --fov_deg F            vertical field of view, degrees in (0, 180) (default 60)
 )";
 
-constexpr char kMainHelp[] = R"(smoke-client: watches, records, replays and renders a smoke-server room's frames.
+constexpr char kMainHelp[] = R"(smoke-client: watches, records, replays and renders a smoke-server room's frames, and
+controls its rooms.
 
 Usage:
   smoke-client watch ROOM [--duration_s T] [--refresh_s S] [stream and connection flags]
   smoke-client record ROOM --out FILE [--duration_s T] [--frames N] [flags]
   smoke-client replay FILE [--table_every_s S] [--render_dir DIR [--every N] [--frames N]]
   smoke-client render ROOM --out_dir DIR [--frames N] [--every N] [flags]
+  smoke-client rooms | status ROOM | pause ROOM | resume ROOM | reset ROOM | delete ROOM
+  smoke-client timescale ROOM FACTOR | ignite ROOM FIRE | extinguish ROOM FIRE
+  smoke-client hrr ROOM FIRE KW | open ROOM OPENING | close ROOM OPENING   [connection flags]
   smoke-client help COMMAND      (or COMMAND --help)
 
 Example, against a local development server (smoke-server --insecure):
   smoke-client watch kitchen --insecure --duration_s 30
   smoke-client record kitchen --insecure --out kitchen.smkrec --duration_s 60
   smoke-client replay kitchen.smkrec --render_dir out/kitchen --every 10
+  smoke-client open kitchen door --insecure
 
 Exit status: 0 success; 1 a server, connection, file or rendering error (the message gives
 the status code, e.g. NOT_FOUND, UNAVAILABLE, INVALID_ARGUMENT from the server, DATA_LOSS
@@ -180,15 +186,35 @@ openings) come from GetRoom at the start, the openings' states from GetRoomStatu
 image; the view from the camera flags (default: from above a corner, framing the building).
 )";
 
+constexpr char kControlHelp[] = R"(smoke-client room controls: one request to the server each.
+
+Usage:
+  smoke-client rooms                       every room, a line each
+  smoke-client status ROOM                 the room's time, layer, particles, fires, openings
+  smoke-client pause ROOM | resume ROOM | reset ROOM | delete ROOM
+  smoke-client timescale ROOM FACTOR       simulated seconds per wall second
+  smoke-client ignite ROOM FIRE | extinguish ROOM FIRE
+  smoke-client hrr ROOM FIRE KW            a physical fire's heat-release rate from now on
+  smoke-client open ROOM OPENING | close ROOM OPENING
+                                           [connection flags]
+
+Each prints the room's status line as the server answered ("ROOM: t 12.5 s, paused no, x1,
+layer 1.84 m, 5123 particles; fires: pan burning 100 kW; openings: door open"); delete prints
+"deleted ROOM". The server's error comes back with its code (NOT_FOUND: no such room, fire or
+opening; PERMISSION_DENIED: an observer's token changes nothing; FAILED_PRECONDITION: hrr on a
+bare model source), exit status 1.
+)";
+
 struct Command {
   std::string name;
   const char* help;
   std::vector<std::string> flags;  // besides the connection and stream flags when `live`
   bool live;
+  bool control = false;  // a room control: connection flags only (control_command.h)
 };
 
 const std::vector<Command>& Commands() {
-  static const std::vector<Command>* const commands = new std::vector<Command>{
+  static std::vector<Command>* const commands = new std::vector<Command>{
       {"watch", kWatchHelp, {"duration_s", "refresh_s"}, true},
       {"record", kRecordHelp, {"out", "duration_s", "frames"}, true},
       {"replay", kReplayHelp,
@@ -200,6 +226,13 @@ const std::vector<Command>& Commands() {
         "full_density", "camera_eye", "camera_target", "fov_deg"},
        true},
   };
+  static const bool with_controls = [] {
+    for (const std::string& line : smoke::client::ControlActions()) {
+      commands->push_back({line.substr(0, line.find(' ')), kControlHelp, {}, false, true});
+    }
+    return true;
+  }();
+  (void)with_controls;
   return *commands;
 }
 
@@ -227,10 +260,8 @@ void PrintHelp(const Command& command) {
   std::fputs(command.help, stdout);
   const bool renders = command.name == "render" || command.name == "replay";
   if (renders) std::fputs(kRenderHelp, stdout);
-  if (command.live) {
-    std::fputs(kStreamHelp, stdout);
-    std::fputs(kConnectionHelp, stdout);
-  }
+  if (command.live) std::fputs(kStreamHelp, stdout);
+  if (command.live || command.control) std::fputs(kConnectionHelp, stdout);
 }
 
 bool IsHelp(absl::string_view arg) {
@@ -243,8 +274,10 @@ bool IsHelp(absl::string_view arg) {
 // checked first with the same parsers.
 absl::Status CheckFlags(const Command& command, const std::vector<char*>& args) {
   std::set<std::string> allowed(command.flags.begin(), command.flags.end());
-  if (command.live) {
+  if (command.live || command.control) {
     allowed.insert(ConnectionFlagNames().begin(), ConnectionFlagNames().end());
+  }
+  if (command.live) {
     allowed.insert(smoke::client::SubscribeFlagNames().begin(),
                    smoke::client::SubscribeFlagNames().end());
   }
@@ -387,6 +420,17 @@ absl::Status RunCommand(const Command& command, const std::vector<std::string>& 
   const std::vector<smoke::v1::Channel> all = {smoke::v1::CHANNEL_GRID,
                                                smoke::v1::CHANNEL_PARTICLES,
                                                smoke::v1::CHANNEL_METRICS};
+  if (command.control) {
+    smoke::client::ControlRequest request;
+    if (absl::Status st = smoke::client::ParseControl(command.name, positional, &request);
+        !st.ok()) {
+      return st;
+    }
+    absl::StatusOr<smoke::client::Connection> connection = smoke::client::ConnectionFromFlags();
+    if (!connection.ok()) return connection.status();
+    *ran = true;
+    return smoke::client::RunControl(*connection, request, stdout);
+  }
   if (command.name == "replay") {
     if (positional.size() != 1) {
       return absl::InvalidArgumentError(
@@ -501,7 +545,8 @@ int main(int argc, char** argv) {
   }
   if (command == nullptr) {
     return Fail(kExitUsage, absl::StrCat("unknown command \"", wanted,
-                                         "\" (want watch, record, replay or render; see --help)"));
+                                         "\" (want watch, record, replay, render or a room control such as rooms, "
+                                         "status, pause, ignite or open; see --help)"));
   }
   if (help_command) {
     PrintHelp(*command);

@@ -51,6 +51,7 @@ TEST(ClientCliTest, HelpForEverySubcommandExitsZero) {
       {"replay --help", {"--render_dir", "--table_every_s", "--width", "DATA_LOSS"}},
       {"render --help", {"--out_dir", "--every", "--noparticles", "--particle_budget"}},
       {"record kitchen --out x --help", {"smoke-client record ROOM"}},
+      {"open --help", {"smoke-client open ROOM OPENING", "FAILED_PRECONDITION", "--token_file"}},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.args);
@@ -237,6 +238,59 @@ TEST(ClientCliTest, WatchPrintsLinesWhenNotATerminalAndStopsOnUnknownRooms) {
   EXPECT_EQ(missing.exit_code, 1) << missing.output;
   EXPECT_TRUE(absl::StrContains(missing.output, "NOT_FOUND")) << missing.output;
   EXPECT_TRUE(absl::StrContains(missing.output, "nope")) << missing.output;
+}
+
+TEST(ClientCliTest, RoomControlsChangeTheRoomAndReportItsStatus) {
+  testing::TestServer server(testing::TestServerOptions{.tokens = false, .queue_frames = 8,
+                                                        .max_rooms = 8});
+  auto stub = server.Stub();
+  testing::CreateRoom(*stub, "kitchen", testing::SmallScenario(), 2.0);
+  const auto control = [&](const std::string& args) {
+    return RunClient(absl::StrCat(args, " --server ", server.address(), " --insecure"));
+  };
+  const Result rooms = control("rooms");
+  ASSERT_EQ(rooms.exit_code, 0) << rooms.output;
+  EXPECT_TRUE(absl::StrContains(rooms.output, "kitchen: t ")) << rooms.output;
+  EXPECT_TRUE(absl::StrContains(rooms.output, "(scenario small, cpu, ")) << rooms.output;
+
+  const Result paused = control("pause kitchen");
+  ASSERT_EQ(paused.exit_code, 0) << paused.output;
+  EXPECT_TRUE(absl::StrContains(paused.output, "paused yes")) << paused.output;
+  const Result ignited = control("ignite kitchen f2");
+  ASSERT_EQ(ignited.exit_code, 0) << ignited.output;
+  EXPECT_TRUE(absl::StrContains(ignited.output, "f2 burning")) << ignited.output;
+  const Result shut = control("close kitchen door");
+  ASSERT_EQ(shut.exit_code, 0) << shut.output;
+  EXPECT_TRUE(absl::StrContains(shut.output, "door shut")) << shut.output;
+  const Result opened = control("open kitchen door");
+  EXPECT_TRUE(absl::StrContains(opened.output, "door open")) << opened.output;
+  const Result out = control("extinguish kitchen f1");
+  EXPECT_TRUE(absl::StrContains(out.output, "f1 out")) << out.output;
+  const Result scaled = control("timescale kitchen 2");
+  EXPECT_TRUE(absl::StrContains(scaled.output, ", x2, ")) << scaled.output;
+  const Result resumed = control("resume kitchen");
+  EXPECT_TRUE(absl::StrContains(resumed.output, "paused no")) << resumed.output;
+  const Result status = control("status kitchen");
+  EXPECT_EQ(status.exit_code, 0) << status.output;
+  EXPECT_TRUE(absl::StrContains(status.output, "f2 burning")) << status.output;
+
+  // The server's errors come back with their code, exit 1; bad arguments are usage, exit 2.
+  const Result bare = control("hrr kitchen f1 100");
+  EXPECT_EQ(bare.exit_code, 1) << bare.output;
+  EXPECT_TRUE(absl::StrContains(bare.output, "FAILED_PRECONDITION")) << bare.output;
+  const Result unknown = control("open kitchen hatch");
+  EXPECT_EQ(unknown.exit_code, 1) << unknown.output;
+  EXPECT_TRUE(absl::StrContains(unknown.output, "hatch")) << unknown.output;
+  EXPECT_EQ(control("hrr kitchen f1 lots").exit_code, 2);
+  EXPECT_EQ(control("open kitchen").exit_code, 2);
+
+  const Result deleted = control("delete kitchen");
+  EXPECT_EQ(deleted.exit_code, 0) << deleted.output;
+  EXPECT_TRUE(absl::StrContains(deleted.output, "deleted kitchen")) << deleted.output;
+  const Result gone = control("status kitchen");
+  EXPECT_EQ(gone.exit_code, 1) << gone.output;
+  EXPECT_TRUE(absl::StrContains(gone.output, "NOT_FOUND")) << gone.output;
+  EXPECT_TRUE(absl::StrContains(control("rooms").output, "no rooms"));
 }
 
 TEST(ClientCliTest, RenderAndReplayRenderWritePngs) {
