@@ -22,7 +22,8 @@ add_subdirectory(render)
 # server (smoke-scenario; client/scenario_player.h, client/scenario_preview.h).
 add_library(smoke_client_scenario STATIC scenario_check.cc scenario_player.cc scenario_preview.cc)
 target_link_libraries(smoke_client_scenario
-  PUBLIC smoke_client_connection smoke_proto smoke_image absl::status absl::statusor absl::time
+  PUBLIC smoke_client_connection smoke_clock smoke_proto smoke_image absl::status absl::statusor
+    absl::time
   PRIVATE smoke_scenario smoke_sim absl::strings absl::str_format smoke_warnings)
 
 add_subdirectory(tools)

@@ -168,7 +168,8 @@ absl::Status ScenarioPlayer::Follow(PlaybackReport& report) {
   PrintRow(status);
   double next_row_s = options_.progress_every_s;
   double last_sim_s = status.sim_time_s();
-  absl::Time last_advance = absl::Now();
+  Clock* const clock = options_.clock;
+  absl::Time last_advance = clock->Now();
   while (true) {
     if (options_.stop != nullptr && options_.stop->load()) {
       return absl::CancelledError(absl::StrFormat("interrupted at sim time %.2f s", last_sim_s));
@@ -199,8 +200,8 @@ absl::Status ScenarioPlayer::Follow(PlaybackReport& report) {
     }
     if (now_s > last_sim_s || status.paused()) {
       last_sim_s = now_s;
-      last_advance = absl::Now();
-    } else if (absl::Now() - last_advance > options_.stall_timeout) {
+      last_advance = clock->Now();
+    } else if (clock->Now() - last_advance > options_.stall_timeout) {
       return absl::DeadlineExceededError(absl::StrFormat(
           "room %s: simulated time stuck at %.3f s for %s while not paused", options_.room_id,
           now_s, absl::FormatDuration(options_.stall_timeout)));
@@ -214,7 +215,7 @@ absl::Status ScenarioPlayer::Follow(PlaybackReport& report) {
     const double scale = status.time_scale() > 0.0 ? status.time_scale() : 1.0;
     absl::Duration wait = absl::Seconds(0.8 * std::max(0.0, target_s - now_s) / scale);
     wait = std::clamp(wait, absl::Milliseconds(1), options_.max_poll_interval);
-    absl::SleepFor(wait);
+    clock->SleepFor(wait);
   }
 }
 

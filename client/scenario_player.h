@@ -42,6 +42,7 @@
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
 #include "client/connection.h"
+#include "server/clock/clock.h"
 #include "grpcpp/grpcpp.h"
 #include "smoke/v1/scenario.pb.h"
 #include "smoke/v1/service.pb.h"
@@ -63,6 +64,9 @@ struct PlaybackOptions {
   // When set, polled between calls: once true, playback stops with Cancelled (the room is still
   // deleted with delete_room). For a signal handler; must outlive Run().
   const std::atomic<bool>* stop = nullptr;
+  // Paces the polls and measures stall_timeout; borrowed, must outlive Run(). The RPC deadlines
+  // are gRPC's (real time).
+  Clock* clock = RealClock();
 };
 
 // One scenario event as played.

@@ -1,3 +1,4 @@
+add_subdirectory(clock)
 add_subdirectory(physics)
 add_subdirectory(sim)
 add_subdirectory(gpu)

@@ -21,7 +21,7 @@ add_library(smoke_service STATIC
 )
 target_include_directories(smoke_service PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(smoke_service
-  PUBLIC smoke_proto smoke_codec smoke_sim gRPC::grpc++ absl::status absl::statusor
+  PUBLIC smoke_clock smoke_proto smoke_codec smoke_sim gRPC::grpc++ absl::status absl::statusor
          absl::strings absl::synchronization absl::flat_hash_map absl::flat_hash_set absl::time
   PRIVATE smoke_backends smoke_scenario gRPC::grpc++_reflection absl::str_format smoke_warnings)
 

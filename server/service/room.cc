@@ -43,13 +43,13 @@ absl::Status Room::Snapshot(smoke::v1::RoomStateFile* out, absl::Duration* locke
   absl::StatusOr<RoomSimulation::SavedCapture> capture;
   {
     absl::MutexLock lock(&mu_);
-    const absl::Time locked = absl::Now();
+    const absl::Time locked = clock_->Now();
     *out->mutable_scenario() = sim_->scenario();
     out->set_paused(paused_);
     out->set_time_scale(time_scale_);
-    out->set_saved_unix_us(absl::ToUnixMicros(locked));
+    out->set_saved_unix_us(absl::ToUnixMicros(absl::Now()));  // a wall-clock stamp for the file
     capture = sim_->CaptureState();
-    if (locked_for != nullptr) *locked_for = absl::Now() - locked;
+    if (locked_for != nullptr) *locked_for = clock_->Now() - locked;
   }
   if (!capture.ok()) return capture.status();
   RoomSimulation::WriteSavedState(*capture, out->mutable_simulation());
@@ -60,6 +60,7 @@ Room::Room(std::string id, std::unique_ptr<RoomSimulation> sim, const RoomClockO
            RoomScheduler* scheduler, ServerMetrics* metrics)
     : id_(std::move(id)),
       scheduler_(scheduler),
+      clock_(scheduler->clock()),
       metrics_(metrics),
       hub_(id_, metrics) {
   cells_ = int64_t{sim->nx()} * sim->ny() * sim->nz();
@@ -74,19 +75,25 @@ Room::Room(std::string id, std::unique_ptr<RoomSimulation> sim, const RoomClockO
 }
 
 void Room::AnchorLocked() {
-  anchor_wall_ = SteadyClock::now();
+  anchor_wall_ = clock_->Now();
   anchor_sim_s_ = sim_->time_s();
   lag_s_ = 0.0;
 }
 
-Room::Wake Room::ArmLocked(SteadyClock::time_point due) { return {due, ++wake_seq_}; }
+Room::Wake Room::ArmLocked(absl::Time due) { return {due, ++wake_seq_}; }
 
-SteadyClock::time_point Room::NextDueLocked() const {
+absl::Time Room::NextDueLocked() const {
   const double wall_s = (sim_->time_s() + dt_s_ - anchor_sim_s_) / time_scale_;
-  // Bounded so that the conversion to the clock's integer nanoseconds cannot overflow, whatever
-  // the time scale (validation keeps it >= kMinTimeScale; a day is far beyond any step).
-  return anchor_wall_ + std::chrono::duration_cast<SteadyClock::duration>(
-                            std::chrono::duration<double>(std::clamp(wall_s, 0.0, 86400.0)));
+  // Bounded, whatever the time scale (validation keeps it >= kMinTimeScale; a day is far beyond
+  // any step). Rounded up to whole nanoseconds so that at the due time the clock has reached
+  // the step's end: a clock that stands still there (a fake one) then steps instead of
+  // re-arming the same instant.
+  return anchor_wall_ +
+         absl::Ceil(absl::Seconds(std::clamp(wall_s, 0.0, 86400.0)), absl::Nanoseconds(1));
+}
+
+double Room::TargetSimSLocked(absl::Time now) const {
+  return anchor_sim_s_ + absl::ToDoubleSeconds(now - anchor_wall_) * time_scale_;
 }
 
 void Room::Start() {
@@ -166,14 +173,12 @@ std::optional<Room::Wake> Room::Tick(uint64_t seq) {
   absl::MutexLock lock(&mu_);
   if (seq != wake_seq_ || paused_ || closed_) return std::nullopt;
   for (int steps = 0; steps < kMaxStepsPerTick; ++steps) {
-    const SteadyClock::time_point now = SteadyClock::now();
-    const double target_s =
-        anchor_sim_s_ + std::chrono::duration<double>(now - anchor_wall_).count() * time_scale_;
+    const absl::Time now = clock_->Now();
+    const double target_s = TargetSimSLocked(now);
     // A step covering [t, t + dt] runs once the clock has reached t + dt.
     if (sim_->time_s() + dt_s_ > target_s + 1e-9) break;
     absl::Status status = sim_->Step();
-    const SteadyClock::time_point stepped = SteadyClock::now();
-    const double cost_s = std::chrono::duration<double>(stepped - now).count();
+    const double cost_s = absl::ToDoubleSeconds(clock_->Now() - now);
     step_cost_ms_ = step_cost_ms_ == 0.0 ? cost_s * 1e3 : 0.9 * step_cost_ms_ + 0.1 * cost_s * 1e3;
     metrics_->steps.fetch_add(1, std::memory_order_relaxed);
     metrics_->step_seconds.Observe(cost_s);
@@ -186,13 +191,10 @@ std::optional<Room::Wake> Room::Tick(uint64_t seq) {
       return std::nullopt;
     }
   }
-  const double target_s =
-      anchor_sim_s_ +
-      std::chrono::duration<double>(SteadyClock::now() - anchor_wall_).count() * time_scale_;
-  lag_s_ = std::max(0.0, target_s - sim_->time_s() - dt_s_);
+  lag_s_ = std::max(0.0, TargetSimSLocked(clock_->Now()) - sim_->time_s() - dt_s_);
   if (lag_s_ > kMaxLagS) {
     // Cannot keep up: drop the lost time rather than spiral.
-    anchor_wall_ = SteadyClock::now();
+    anchor_wall_ = clock_->Now();
     anchor_sim_s_ = sim_->time_s();
   }
   return ArmLocked(NextDueLocked());

@@ -1,6 +1,7 @@
 // Room: one training room on the server. Owns its RoomSimulation and its FrameHub, keeps the
-// room's clock (simulated time runs at time_scale times wall time from an anchor, or stands
-// still while paused), and applies the instructor's controls between steps.
+// room's clock (simulated time runs at time_scale times the time of the scheduler's Clock from
+// an anchor, or stands still while paused), and applies the instructor's controls between
+// steps. Step costs and snapshot lock times are measured on that Clock too.
 //
 // Stepping happens in Tick, called by the RoomScheduler on one of its threads when the room's
 // next step is due: it runs the steps whose simulated time the clock has reached (at most
@@ -15,7 +16,6 @@
 #define SMOKE_SERVER_SERVICE_ROOM_H_
 
 #include <atomic>
-#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -28,6 +28,7 @@
 #include "absl/status/statusor.h"
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
+#include "server/clock/clock.h"
 #include "server/service/frame_hub.h"
 #include "server/service/room_simulation.h"
 #include "server/service/server_metrics.h"
@@ -38,8 +39,6 @@
 namespace smoke::service {
 
 class RoomScheduler;
-
-using SteadyClock = std::chrono::steady_clock;
 
 struct RoomClockOptions {
   double time_scale = 1.0;
@@ -52,7 +51,9 @@ class Room : public std::enable_shared_from_this<Room> {
   static constexpr double kMaxLagS = 1.0;
 
   // Builds the simulation (errors: RoomSimulation::Create). `scheduler` and `metrics` are
-  // borrowed and must outlive the room. Call Start() once the room is registered.
+  // borrowed and must outlive the room. Call Start() once the room is registered. The room
+  // reads time from the scheduler's clock (RoomScheduler::clock()): its wake-ups are points on
+  // that clock, so the two can never disagree.
   static absl::StatusOr<std::shared_ptr<Room>> Create(std::string id,
                                                       const smoke::v1::Scenario& scenario,
                                                       const RoomClockOptions& clock,
@@ -110,7 +111,7 @@ class Room : public std::enable_shared_from_this<Room> {
   void CountDelivery(uint64_t sent, uint64_t dropped);
 
   struct Wake {
-    SteadyClock::time_point due;
+    absl::Time due;  // on the scheduler's clock
     uint64_t seq;
   };
   // The scheduler's entry point. Stale wake-ups (seq no longer current) do nothing.
@@ -121,13 +122,16 @@ class Room : public std::enable_shared_from_this<Room> {
        RoomScheduler* scheduler, ServerMetrics* metrics);
   // Re-anchors the clock at now (keeps simulated time continuous across scale changes).
   void AnchorLocked() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
-  Wake ArmLocked(SteadyClock::time_point due) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
-  SteadyClock::time_point NextDueLocked() const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  Wake ArmLocked(absl::Time due) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  absl::Time NextDueLocked() const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // Simulated time the room's clock has reached at `now`.
+  double TargetSimSLocked(absl::Time now) const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   absl::Status FillStatusLocked(smoke::v1::RoomStatus* out) const
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
 
   const std::string id_;
   RoomScheduler* const scheduler_;
+  Clock* const clock_;  // the scheduler's
   ServerMetrics* const metrics_;
   int64_t cells_ = 0;
   int64_t particle_budget_ = 0;
@@ -140,7 +144,7 @@ class Room : public std::enable_shared_from_this<Room> {
   bool paused_ ABSL_GUARDED_BY(mu_) = false;
   bool closed_ ABSL_GUARDED_BY(mu_) = false;
   double time_scale_ ABSL_GUARDED_BY(mu_) = 1.0;
-  SteadyClock::time_point anchor_wall_ ABSL_GUARDED_BY(mu_);
+  absl::Time anchor_wall_ ABSL_GUARDED_BY(mu_);
   double anchor_sim_s_ ABSL_GUARDED_BY(mu_) = 0.0;
   double lag_s_ ABSL_GUARDED_BY(mu_) = 0.0;
   double step_cost_ms_ ABSL_GUARDED_BY(mu_) = 0.0;  // exponential mean

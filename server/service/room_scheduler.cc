@@ -1,18 +1,19 @@
 #include "server/service/room_scheduler.h"
 
+#include <algorithm>
 #include <utility>
 
 #include "absl/time/time.h"
 
 namespace smoke::service {
 
-RoomScheduler::RoomScheduler(int threads) {
+RoomScheduler::RoomScheduler(int threads, Clock* clock) : clock_(clock) {
   for (int i = 0; i < std::max(1, threads); ++i) threads_.emplace_back([this] { Run(); });
 }
 
 RoomScheduler::~RoomScheduler() { Stop(); }
 
-void RoomScheduler::Wake(std::weak_ptr<Room> room, uint64_t seq, SteadyClock::time_point due) {
+void RoomScheduler::Wake(std::weak_ptr<Room> room, uint64_t seq, absl::Time due) {
   absl::MutexLock lock(&mu_);
   if (stop_) return;
   queue_.push(Entry{due, seq, std::move(room)});
@@ -33,25 +34,29 @@ void RoomScheduler::Stop() {
   while (!queue_.empty()) queue_.pop();
 }
 
+bool RoomScheduler::AwaitDueLocked() {
+  while (true) {
+    if (stop_) return false;
+    const uint64_t seen = pushes_;
+    auto changed = [this, seen]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
+      return stop_ || pushes_ != seen;
+    };
+    const absl::Time now = clock_->Now();
+    absl::Time wake = now + absl::Seconds(1);
+    if (!queue_.empty()) {
+      if (queue_.top().due <= now) return true;
+      wake = std::min(wake, queue_.top().due);
+    }
+    clock_->AwaitWithDeadline(&mu_, absl::Condition(&changed), wake);
+  }
+}
+
 void RoomScheduler::Run() {
   while (true) {
     Entry entry;
     {
       absl::MutexLock lock(&mu_);
-      while (true) {
-        if (stop_) return;
-        const uint64_t seen = pushes_;
-        auto changed = [this, seen]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
-          return stop_ || pushes_ != seen;
-        };
-        absl::Duration wait = absl::Seconds(1);
-        if (!queue_.empty()) {
-          const SteadyClock::time_point now = SteadyClock::now();
-          if (queue_.top().due <= now) break;
-          wait = std::min(wait, absl::FromChrono(queue_.top().due - now));
-        }
-        mu_.AwaitWithTimeout(absl::Condition(&changed), wait);
-      }
+      if (!AwaitDueLocked()) return;
       entry = queue_.top();
       queue_.pop();
     }

@@ -93,7 +93,7 @@ absl::StatusOr<std::unique_ptr<SmokeServer>> SmokeServer::Start(
   if (!credentials.ok()) return credentials.status();
 
   server->metrics_ = std::make_unique<ServerMetrics>();
-  server->scheduler_ = std::make_unique<RoomScheduler>(options.scheduler_threads);
+  server->scheduler_ = std::make_unique<RoomScheduler>(options.scheduler_threads, options.clock);
   server->rooms_ = std::make_unique<RoomRegistry>(options.limits, options.sim,
                                                   server->scheduler_.get(), server->metrics_.get());
   if (!options.state_dir.empty()) {
@@ -106,7 +106,8 @@ absl::StatusOr<std::unique_ptr<SmokeServer>> SmokeServer::Start(
     if (!store.ok()) return store.status();
     server->state_store_ = *std::move(store);
     server->state_saver_ = std::make_unique<StateSaver>(
-        server->state_store_.get(), server->rooms_.get(), options.state_save_interval);
+        server->state_store_.get(), server->rooms_.get(), options.state_save_interval,
+        options.clock);
     StateSaver* saver = server->state_saver_.get();
     server->rooms_->SetOnDelete([saver](const std::string& id) { saver->Forget(id); });
     const StateSaver::RestoreResult restored = saver->RestoreAll();

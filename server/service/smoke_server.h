@@ -32,6 +32,7 @@
 #include "absl/synchronization/mutex.h"
 #include "absl/synchronization/notification.h"
 #include "absl/time/time.h"
+#include "server/clock/clock.h"
 #include "server/service/room_simulation.h"
 #include "server/service/service_limits.h"
 
@@ -68,6 +69,9 @@ struct SmokeServerOptions {
   absl::Duration shutdown_grace = absl::Seconds(5);
   std::string state_dir;  // empty: rooms are not saved
   absl::Duration state_save_interval = absl::Seconds(1);
+  // The time that steps the rooms and paces the saves (RoomScheduler, Room, StateSaver);
+  // borrowed, must outlive the server. Tests set a FakeClock (tests/support/fake_clock.h).
+  Clock* clock = RealClock();
 };
 
 class SmokeServer {

@@ -6,7 +6,6 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
-#include "absl/time/clock.h"
 #include "server/service/service_log.h"
 
 namespace smoke::service {
@@ -61,16 +60,17 @@ void StateSaver::Stop() {
   if (thread_.joinable()) thread_.join();
 }
 
-void StateSaver::Loop() {
-  while (true) {
-    {
-      absl::MutexLock lock(&mu_);
-      const absl::Time deadline = absl::Now() + period_;
-      while (!stop_ && absl::Now() < deadline) mu_.AwaitWithDeadline(absl::Condition(&stop_), deadline);
-      if (stop_) return;
-    }
-    (void)SaveAll();  // errors are logged
+bool StateSaver::AwaitPeriod() {
+  absl::MutexLock lock(&mu_);
+  const absl::Time deadline = clock_->Now() + period_;
+  while (!stop_ && clock_->Now() < deadline) {
+    clock_->AwaitWithDeadline(&mu_, absl::Condition(&stop_), deadline);
   }
+  return !stop_;
+}
+
+void StateSaver::Loop() {
+  while (AwaitPeriod()) (void)SaveAll();  // errors are logged
 }
 
 absl::Status StateSaver::SaveAll() {
@@ -84,12 +84,12 @@ absl::Status StateSaver::SaveAll() {
       // Deleted since List(): its file is gone (or about to go) and must stay gone.
       absl::StatusOr<std::shared_ptr<Room>> current = rooms_->Find(room->id());
       if (!current.ok() || *current != room) continue;
-      const absl::Time start = absl::Now();
+      const absl::Time start = clock_->Now();
       status = store_->Save(state);
       if (status.ok()) {
         ++saves_;
         longest_snapshot_ = std::max(longest_snapshot_, held);
-        longest_write_ = std::max(longest_write_, absl::Now() - start);
+        longest_write_ = std::max(longest_write_, clock_->Now() - start);
       }
     }
     if (!status.ok()) {

@@ -1,6 +1,7 @@
 // StateSaver: smoke-server's persistence (--state_dir). At start-up it brings back every room
 // saved in the StateStore (same ids, same simulation, same clock settings); while the server
-// runs it saves every room every `period` of wall time, and once more on graceful shutdown;
+// runs it saves every room every `period` on `clock` (RealClock() by default), and once more on
+// graceful shutdown;
 // when a room is deleted its file goes too.
 //
 //   StateSaver saver(store.get(), rooms.get(), absl::Seconds(1));
@@ -17,7 +18,8 @@
 // that is unavailable, limits lowered) are reported and their files left for a later start.
 //
 // Thread-safety: thread-safe. Saves and removals are serialised, so a room deleted while it is
-// being saved never leaves a file behind. `store` and `rooms` are borrowed and must outlive it.
+// being saved never leaves a file behind. `store`, `rooms` and `clock` are borrowed and must
+// outlive it.
 #ifndef SMOKE_SERVER_SERVICE_STATE_SAVER_H_
 #define SMOKE_SERVER_SERVICE_STATE_SAVER_H_
 
@@ -29,6 +31,7 @@
 #include "absl/status/status.h"
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
+#include "server/clock/clock.h"
 #include "server/service/room_registry.h"
 #include "server/service/state_store.h"
 
@@ -36,8 +39,9 @@ namespace smoke::service {
 
 class StateSaver {
  public:
-  StateSaver(StateStore* store, RoomRegistry* rooms, absl::Duration period)
-      : store_(store), rooms_(rooms), period_(period) {}
+  StateSaver(StateStore* store, RoomRegistry* rooms, absl::Duration period,
+             Clock* clock = RealClock())
+      : store_(store), rooms_(rooms), period_(period), clock_(clock) {}
   ~StateSaver() { Stop(); }
   StateSaver(const StateSaver&) = delete;
   StateSaver& operator=(const StateSaver&) = delete;
@@ -64,10 +68,13 @@ class StateSaver {
 
  private:
   void Loop() ABSL_LOCKS_EXCLUDED(mu_);
+  // Waits one period on the clock; false once Stop() was called.
+  bool AwaitPeriod() ABSL_LOCKS_EXCLUDED(mu_);
 
   StateStore* const store_;
   RoomRegistry* const rooms_;
   const absl::Duration period_;
+  Clock* const clock_;
 
   absl::Mutex mu_;
   bool started_ ABSL_GUARDED_BY(mu_) = false;

@@ -5,10 +5,11 @@ smoke_add_test(smoke_client_test
     frame_recording_test.cc
     reconnect_backoff_test.cc
     room_replica_test.cc
+    scenario_player_test.cc
     smoke_client_cli_test.cc
     ${PROJECT_SOURCE_DIR}/tests/server/test_server.cc
-  LIBS smoke_client smoke_service smoke_codec gRPC::grpc++ absl::synchronization absl::time
-    absl::strings absl::str_format
+  LIBS smoke_client smoke_client_scenario smoke_service smoke_codec gRPC::grpc++
+    absl::synchronization absl::time absl::strings absl::str_format
   LABELS client)
 add_dependencies(smoke_client_test smoke-client smoke_client_example)
 target_compile_definitions(smoke_client_test PRIVATE

@@ -5,7 +5,6 @@
 
 #include <unistd.h>
 
-#include <cmath>
 #include <memory>
 #include <string>
 
@@ -21,15 +20,18 @@
 namespace smoke::service {
 namespace {
 
+using ::smoke::testing::AdvanceRoomSteps;
 using ::smoke::testing::Context;
 using ::smoke::testing::CreateRoom;
+using ::smoke::testing::FakeClock;
 using ::smoke::testing::IsOk;
 using ::smoke::testing::SmallScenario;
 using ::smoke::testing::TempDir;
 using ::smoke::testing::TestServer;
 
-SmokeServerOptions Options(const std::string& state_dir) {
+SmokeServerOptions Options(const std::string& state_dir, Clock* clock = RealClock()) {
   SmokeServerOptions options;
+  options.clock = clock;
   options.listen_address = "127.0.0.1:0";
   options.insecure = true;
   options.sim.default_backend = smoke::v1::BACKEND_CPU;
@@ -68,15 +70,19 @@ const smoke::v1::FireReading* Fire(const smoke::v1::RoomStatus& status, const st
   return nullptr;
 }
 
+// On a fake clock: the rooms step only when the test moves time, so the restored room must be
+// exactly at the saved step, and step on from there.
 TEST(PersistenceServerTest, RoomComesBackAfterAGracefulShutdown) {
   TempDir dir;
+  FakeClock clock;
   smoke::v1::RoomStatus before;
   {
-    TestServer server(Options(dir.path()));
+    TestServer server(Options(dir.path(), &clock));
     auto stub = server.Stub();
     CreateRoom(*stub, "kept", SmallScenario(), /*time_scale=*/4.0);
     CreateRoom(*stub, "still", SmallScenario(), 1.0, /*paused=*/true);
-    ASSERT_TRUE(WaitFor([&] { return Status(*stub, "kept").sim_time_s() >= 2.0; }));
+    // 2 simulated seconds at 4x: 40 steps of 12.5 ms.
+    AdvanceRoomSteps(clock, *stub, "kept", 40, absl::Microseconds(12500));
     smoke::v1::IgniteFireRequest ignite;
     ignite.set_room_id("kept");
     ignite.set_fire("f2");
@@ -88,6 +94,7 @@ TEST(PersistenceServerTest, RoomComesBackAfterAGracefulShutdown) {
     open.set_open(true);
     ASSERT_TRUE(stub->SetOpening(Context().get(), open, &ignored).ok());
     before = Status(*stub, "kept");
+    EXPECT_EQ(before.tick(), 40u);
     server.Shutdown();  // saves every room a last time, after the last step
   }
   absl::StatusOr<std::unique_ptr<StateStore>> store = StateStore::Open(dir.path());
@@ -95,54 +102,57 @@ TEST(PersistenceServerTest, RoomComesBackAfterAGracefulShutdown) {
   absl::StatusOr<smoke::v1::RoomStateFile> saved = (*store)->Load((*store)->PathOf("kept"));
   ASSERT_THAT(saved.status(), IsOk());
   const uint64_t saved_step = saved->simulation().step();
-  EXPECT_GE(saved_step, before.tick());
-  const absl::Time restart = absl::Now();
-  TestServer again(Options(dir.path()));
+  EXPECT_EQ(saved_step, before.tick());
+  TestServer again(Options(dir.path(), &clock));
   auto stub = again.Stub();
   smoke::v1::ListRoomsResponse list;
   ASSERT_TRUE(stub->ListRooms(Context().get(), smoke::v1::ListRoomsRequest(), &list).ok());
   ASSERT_EQ(list.rooms_size(), 2);
   const smoke::v1::RoomStatus after = Status(*stub, "kept");
-  // From the instant of the final save on (it ran after the last step), and no further than
-  // the restored room can have stepped since the restart began: time scale x wall time / dt,
-  // plus one tick's catch-up. The bound follows the wall clock, so a slow (sanitized) build
-  // that takes longer to get here still checks that the room resumed from the saved step.
-  const double wall_s = absl::ToDoubleSeconds(absl::Now() - restart);
-  const double step_s = SmallScenario().settings().dt_s();
-  ASSERT_GT(step_s, 0.0);
-  const uint64_t steps_since_restart =
-      static_cast<uint64_t>(std::ceil(after.time_scale() * wall_s / step_s)) +
-      Room::kMaxStepsPerTick;
-  EXPECT_GE(after.tick(), saved_step);
-  EXPECT_LE(after.tick(), saved_step + steps_since_restart) << "wall " << wall_s << " s";
+  EXPECT_EQ(after.tick(), saved_step) << "no clock time has passed since the restart";
   EXPECT_EQ(after.time_scale(), 4.0);
   EXPECT_FALSE(after.paused());
-  EXPECT_GE(after.particles().emitted(), before.particles().emitted());
+  EXPECT_EQ(after.particles().emitted(), before.particles().emitted());
   ASSERT_NE(Fire(after, "f2"), nullptr);
   EXPECT_TRUE(Fire(after, "f2")->burning());
   ASSERT_EQ(after.openings_size(), 1);
   EXPECT_TRUE(after.openings(0).open());
-  ASSERT_TRUE(WaitFor([&] { return Status(*stub, "kept").sim_time_s() > after.sim_time_s(); }))
-      << "the restored room does not step";
+  const smoke::v1::RoomStatus stepped =
+      AdvanceRoomSteps(clock, *stub, "kept", 1, absl::Microseconds(12500));
+  EXPECT_EQ(stepped.tick(), saved_step + 1) << "the restored room steps on";
   const smoke::v1::RoomStatus still = Status(*stub, "still");
   EXPECT_TRUE(still.paused());
   EXPECT_EQ(still.sim_time_s(), 0.0);
 }
 
+// On a fake clock: after the delete, save periods pass (a witness room's file, removed by hand,
+// comes back) and the deleted room's file does not.
 TEST(PersistenceServerTest, DeletedRoomLeavesNoFile) {
   TempDir dir;
-  TestServer server(Options(dir.path()));
+  FakeClock clock;
+  TestServer server(Options(dir.path(), &clock));
   auto stub = server.Stub();
-  CreateRoom(*stub, "gone", SmallScenario());
+  CreateRoom(*stub, "gone", SmallScenario(), 1.0, /*paused=*/true);
+  CreateRoom(*stub, "witness", SmallScenario(), 1.0, /*paused=*/true);
   const std::string path = dir.path() + "/room-gone.smokestate";
-  ASSERT_TRUE(WaitFor([&] { return Exists(path); })) << "no periodic save";
+  const std::string witness = dir.path() + "/room-witness.smokestate";
+  // The saver and both scheduler threads wait on the clock: the saver's period has begun.
+  constexpr int kClockUsers = 3;
+  ASSERT_TRUE(clock.AwaitWaiters(kClockUsers));
+  clock.Advance(absl::Milliseconds(200));  // one save period
+  ASSERT_TRUE(WaitFor([&] { return Exists(path) && Exists(witness); })) << "no periodic save";
   smoke::v1::DeleteRoomRequest del;
   del.set_room_id("gone");
   smoke::v1::DeleteRoomResponse deleted;
   ASSERT_TRUE(stub->DeleteRoom(Context().get(), del, &deleted).ok());
   EXPECT_FALSE(Exists(path));
-  absl::SleepFor(absl::Milliseconds(600));  // three save periods
-  EXPECT_FALSE(Exists(path));
+  for (int period = 0; period < 3; ++period) {
+    ASSERT_TRUE(clock.AwaitWaiters(kClockUsers));  // the last save is over
+    ASSERT_EQ(::unlink(witness.c_str()), 0);
+    clock.Advance(absl::Milliseconds(200));
+    ASSERT_TRUE(WaitFor([&] { return Exists(witness); })) << "no save in period " << period;
+    EXPECT_FALSE(Exists(path));
+  }
   server.Shutdown();
   EXPECT_FALSE(Exists(path));
 }

@@ -1,7 +1,6 @@
 // Room lifecycle over a real loopback channel: create, get, list, controls, reset, delete.
-#include <chrono>
-#include <thread>
-
+#include "absl/time/clock.h"
+#include "absl/time/time.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "tests/server/test_server.h"
@@ -126,29 +125,31 @@ TEST(RoomLifecycleTest, CreateFromRoomAlone) {
   EXPECT_EQ(info.particle_budget(), 200000);  // the server's per-room limit when unset
 }
 
+// On a fake clock: the room makes exactly one 0.05 s step per 0.05 s / time_scale of clock
+// time, none while paused (paused time is not caught up on resume), and a new time scale holds
+// from its change on.
 TEST(RoomLifecycleTest, StepsAtScaledRealTimeAndPauses) {
-  TestServer server;
+  FakeClock clock;
+  TestServerOptions options;
+  options.clock = &clock;
+  TestServer server(options);
   auto stub = server.Stub();
   CreateRoom(*stub, "r", SmallScenario(), /*time_scale=*/10.0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  smoke::v1::GetRoomStatusRequest req;
-  req.set_room_id("r");
-  smoke::v1::RoomStatus status;
-  ASSERT_TRUE(stub->GetRoomStatus(Context().get(), req, &status).ok());
-  // 0.3 s wall at 10x is 3 s simulated; allow for a slow, shared machine.
-  EXPECT_GT(status.sim_time_s(), 1.0);
-  EXPECT_LT(status.sim_time_s(), 4.0);
+  // 0.3 s of clock time at 10x is 3 s simulated: 60 steps of 0.05 s, 5 ms each.
+  smoke::v1::RoomStatus status = AdvanceRoomSteps(clock, *stub, "r", 60, absl::Milliseconds(5));
+  EXPECT_EQ(status.tick(), 60u);
+  EXPECT_NEAR(status.sim_time_s(), 3.0, 1e-9);
   EXPECT_GT(status.particles().alive(), 0);
-  EXPECT_GT(status.step_cost_ms(), 0.0);
+  EXPECT_EQ(status.lag_s(), 0.0) << "every step ran when due";
 
   smoke::v1::PauseRoomRequest pause;
   pause.set_room_id("r");
   ASSERT_TRUE(stub->PauseRoom(Context().get(), pause, &status).ok());
   EXPECT_TRUE(status.paused());
   const double paused_at = status.sim_time_s();
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  ASSERT_TRUE(stub->GetRoomStatus(Context().get(), req, &status).ok());
-  EXPECT_EQ(status.sim_time_s(), paused_at);
+  const uint64_t paused_tick = status.tick();
+  clock.Advance(absl::Milliseconds(200));
+  EXPECT_EQ(RoomStatusOf(*stub, "r").sim_time_s(), paused_at);
 
   smoke::v1::SetTimeScaleRequest scale;
   scale.set_room_id("r");
@@ -160,9 +161,10 @@ TEST(RoomLifecycleTest, StepsAtScaledRealTimeAndPauses) {
   smoke::v1::ResumeRoomRequest resume;
   resume.set_room_id("r");
   ASSERT_TRUE(stub->ResumeRoom(Context().get(), resume, &status).ok());
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  ASSERT_TRUE(stub->GetRoomStatus(Context().get(), req, &status).ok());
-  EXPECT_GT(status.sim_time_s(), paused_at + 1.0);
+  // 0.1 s at 20x: 2 s simulated, 40 steps of 2.5 ms; the 200 ms paused are not caught up.
+  status = AdvanceRoomSteps(clock, *stub, "r", 40, absl::Microseconds(2500));
+  EXPECT_EQ(status.tick(), paused_tick + 40);
+  EXPECT_NEAR(status.sim_time_s(), paused_at + 2.0, 1e-9);
 
   smoke::v1::ResetRoomRequest reset;
   reset.set_room_id("r");
@@ -171,6 +173,20 @@ TEST(RoomLifecycleTest, StepsAtScaledRealTimeAndPauses) {
   EXPECT_EQ(status.tick(), 0u);
   EXPECT_EQ(status.particles().alive(), 0);
   EXPECT_TRUE(status.paused());
+}
+
+// The step cost is what a step takes on the server's clock, here the real one.
+TEST(RoomLifecycleTest, ReportsStepCostOnTheRealClock) {
+  TestServer server;
+  auto stub = server.Stub();
+  CreateRoom(*stub, "r", SmallScenario(), /*time_scale=*/10.0);
+  smoke::v1::RoomStatus status = RoomStatusOf(*stub, "r");
+  for (int i = 0; i < 20000 && status.tick() == 0; ++i) {
+    absl::SleepFor(absl::Milliseconds(1));
+    status = RoomStatusOf(*stub, "r");
+  }
+  ASSERT_GT(status.tick(), 0u);
+  EXPECT_GT(status.step_cost_ms(), 0.0);
 }
 
 TEST(RoomLifecycleTest, FireAndOpeningControlsShowInStatus) {
@@ -208,7 +224,10 @@ TEST(RoomLifecycleTest, FireAndOpeningControlsShowInStatus) {
 }
 
 TEST(RoomLifecycleTest, PhysicalFireReportsHrrAndTakesHrrChanges) {
-  TestServer server;
+  FakeClock clock;
+  TestServerOptions options;
+  options.clock = &clock;
+  TestServer server(options);
   auto stub = server.Stub();
   smoke::v1::Scenario scenario = SmallScenario();
   scenario.clear_events();
@@ -216,11 +235,7 @@ TEST(RoomLifecycleTest, PhysicalFireReportsHrrAndTakesHrrChanges) {
   fire->set_emission_particles_per_s(0);
   fire->mutable_hrr()->mutable_steady()->set_hrr_kw(50.0);
   CreateRoom(*stub, "r", scenario, 10.0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  smoke::v1::GetRoomStatusRequest get;
-  get.set_room_id("r");
-  smoke::v1::RoomStatus status;
-  ASSERT_TRUE(stub->GetRoomStatus(Context().get(), get, &status).ok());
+  smoke::v1::RoomStatus status = AdvanceRoomSteps(clock, *stub, "r", 60, absl::Milliseconds(5));
   EXPECT_NEAR(status.fires(0).hrr_kw(), 50.0, 1e-9);
   EXPECT_GT(status.particles().alive(), 0);
   ASSERT_EQ(status.probes_size(), 1);
@@ -231,8 +246,7 @@ TEST(RoomLifecycleTest, PhysicalFireReportsHrrAndTakesHrrChanges) {
   change.set_fire("f1");
   change.set_hrr_kw(80.0);
   ASSERT_TRUE(stub->ChangeFire(Context().get(), change, &status).ok());
-  std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  ASSERT_TRUE(stub->GetRoomStatus(Context().get(), get, &status).ok());
+  status = AdvanceRoomSteps(clock, *stub, "r", 1, absl::Milliseconds(5));
   EXPECT_NEAR(status.fires(0).hrr_kw(), 80.0, 1e-9);
 
   // A particle rate does not fit a fire with an HRR curve.

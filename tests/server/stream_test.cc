@@ -240,9 +240,13 @@ TEST(StreamTest, SameSettingSharesOneEncodingAndTheSameBytes) {
   }
 }
 
+// On a fake clock, so that the room's pace is the test's and not the machine's: a client that
+// stops reading neither holds the room back nor costs the readers a frame; its queue drops.
 TEST(StreamTest, StalledSubscriberDropsFramesWhileOthersKeepFullRate) {
+  FakeClock clock;
   TestServerOptions options;
   options.queue_frames = 4;
+  options.clock = &clock;
   TestServer server(options);
   auto stub = server.Stub();
   smoke::v1::Scenario scenario = SmallScenario();
@@ -257,13 +261,17 @@ TEST(StreamTest, StalledSubscriberDropsFramesWhileOthersKeepFullRate) {
   Subscriber stalled(*other_client, heavy, kObserverToken, /*stalled=*/true);
   Subscriber reader(*stub, heavy);
   Subscriber light(*stub, SubscribeRequest("r", {CHANNEL_METRICS}, 20.0));
-  // 3 s of wall time at 5x: 15 simulated seconds, 300 frames at 20 Hz per reader.
-  std::this_thread::sleep_for(std::chrono::seconds(3));
-  const smoke::v1::RoomStatus status = Status(*stub, "r");
-  EXPECT_GT(status.sim_time_s(), 12.0) << "the stalled client does not slow the room";
-  const double expected = status.sim_time_s() * 20.0;
-  EXPECT_GT(static_cast<double>(light.count()), 0.9 * expected);
-  EXPECT_GT(static_cast<double>(reader.count()), 0.9 * expected);
+  // 12 simulated seconds at 5x: 240 steps of 10 ms, a frame each at 20 Hz. The readers get
+  // each frame before the next step; the stalled client reads nothing meanwhile.
+  const auto readers_keep_up = [&](uint64_t tick) {
+    ASSERT_TRUE(reader.WaitForTick(tick)) << "tick " << tick;
+    ASSERT_TRUE(light.WaitForTick(tick)) << "tick " << tick;
+  };
+  const smoke::v1::RoomStatus status =
+      AdvanceRoomSteps(clock, *stub, "r", 240, absl::Milliseconds(10), readers_keep_up);
+  EXPECT_EQ(status.tick(), 240u) << "the stalled client does not slow the room";
+  EXPECT_GE(light.count(), 240u);
+  EXPECT_GE(reader.count(), 240u);
   EXPECT_EQ(reader.frames().back().dropped_frames(), 0u);
   EXPECT_EQ(light.frames().back().dropped_frames(), 0u);
 
@@ -272,6 +280,9 @@ TEST(StreamTest, StalledSubscriberDropsFramesWhileOthersKeepFullRate) {
   const size_t before = stalled.count();
   EXPECT_LT(before, 5u);
   stalled.Release();
+  for (int i = 0; i < 200 && !stalled.WaitForFrames(before + 20, absl::Milliseconds(1)); ++i) {
+    AdvanceRoomSteps(clock, *stub, "r", 1, absl::Milliseconds(10));
+  }
   ASSERT_TRUE(stalled.WaitForFrames(before + 20));
   const auto frames = stalled.frames();
   EXPECT_GT(frames.back().dropped_frames(), 0u);

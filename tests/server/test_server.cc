@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "absl/strings/str_cat.h"
+#include "absl/time/clock.h"
 #include "gtest/gtest.h"
 #include "server/service/service_log.h"
 
@@ -94,6 +95,7 @@ TestServer::TestServer(const TestServerOptions& options) {
   server_options.limits.max_particles_per_room = 200000;
   server_options.limits.max_time_scale = 50.0;
   server_options.shutdown_grace = absl::Seconds(1);
+  server_options.clock = options.clock;
   Start(server_options);
 }
 
@@ -156,6 +158,49 @@ smoke::v1::RoomInfo CreateRoom(smoke::v1::SmokeService::Stub& stub, const std::s
   return info;
 }
 
+smoke::v1::RoomStatus RoomStatusOf(smoke::v1::SmokeService::Stub& stub, const std::string& id) {
+  smoke::v1::GetRoomStatusRequest request;
+  request.set_room_id(id);
+  smoke::v1::RoomStatus status;
+  const grpc::Status rpc = stub.GetRoomStatus(Context().get(), request, &status);
+  EXPECT_TRUE(rpc.ok()) << rpc.error_code() << " " << rpc.error_message();
+  return status;
+}
+
+namespace {
+
+// Polls the room's status until its tick reaches `tick`; false after 20 s of real time.
+bool AwaitTick(smoke::v1::SmokeService::Stub& stub, const std::string& id, uint64_t tick,
+               smoke::v1::RoomStatus* status) {
+  const absl::Time give_up = absl::Now() + absl::Seconds(20);
+  while (true) {
+    *status = RoomStatusOf(stub, id);
+    if (status->tick() >= tick) return true;
+    if (absl::Now() > give_up) return false;
+    absl::SleepFor(absl::Microseconds(200));
+  }
+}
+
+}  // namespace
+
+smoke::v1::RoomStatus AdvanceRoomSteps(FakeClock& clock, smoke::v1::SmokeService::Stub& stub,
+                                       const std::string& id, int steps, absl::Duration step_wall,
+                                       const std::function<void(uint64_t tick)>& after_each) {
+  smoke::v1::RoomStatus status = RoomStatusOf(stub, id);
+  clock.Advance(absl::Microseconds(1));
+  for (int i = 0; i < steps; ++i) {
+    const uint64_t tick = status.tick() + 1;
+    clock.Advance(step_wall);
+    if (!AwaitTick(stub, id, tick, &status)) {
+      ADD_FAILURE() << "room " << id << " did not reach tick " << tick << " (at " << status.tick()
+                    << ")";
+      return status;
+    }
+    if (after_each) after_each(tick);
+  }
+  return status;
+}
+
 smoke::v1::SubscribeRequest SubscribeRequest(const std::string& room_id,
                                              std::vector<smoke::v1::Channel> channels,
                                              double rate_hz) {
@@ -201,6 +246,15 @@ bool Subscriber::WaitForFrames(size_t n, absl::Duration timeout) {
   };
   mu_.AwaitWithTimeout(absl::Condition(&ready), timeout);
   return frames_.size() >= n;
+}
+
+bool Subscriber::WaitForTick(uint64_t tick, absl::Duration timeout) {
+  absl::MutexLock lock(&mu_);
+  auto reached = [this, tick]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
+    return done_ || (!frames_.empty() && frames_.back().frame().tick() >= tick);
+  };
+  mu_.AwaitWithTimeout(absl::Condition(&reached), timeout);
+  return !frames_.empty() && frames_.back().frame().tick() >= tick;
 }
 
 grpc::Status Subscriber::Finish(absl::Duration timeout) {

@@ -5,6 +5,8 @@
 #define SMOKE_TESTS_SERVER_TEST_SERVER_H_
 
 #include <atomic>
+#include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <thread>
@@ -13,8 +15,10 @@
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
 #include "grpcpp/grpcpp.h"
+#include "server/clock/clock.h"
 #include "server/service/smoke_server.h"
 #include "smoke/v1/service.grpc.pb.h"
+#include "tests/support/fake_clock.h"
 
 namespace smoke::testing {
 
@@ -41,6 +45,7 @@ struct TestServerOptions {
   bool tokens = true;  // write a token file (else every caller is an instructor)
   int queue_frames = 8;
   int max_rooms = 8;
+  Clock* clock = RealClock();  // a FakeClock makes the rooms step only when the test says
 };
 
 class TestServer {
@@ -84,6 +89,8 @@ class Subscriber {
 
   // Waits until `n` frames arrived (true) or `timeout` passed / the stream ended (false).
   bool WaitForFrames(size_t n, absl::Duration timeout = absl::Seconds(20));
+  // Waits until a frame of tick >= `tick` arrived (true) or `timeout` passed / the stream ended.
+  bool WaitForTick(uint64_t tick, absl::Duration timeout = absl::Seconds(20));
   // Waits for the stream's end; the final status.
   grpc::Status Finish(absl::Duration timeout = absl::Seconds(20));
   void Cancel() { context_.TryCancel(); }
@@ -101,6 +108,19 @@ class Subscriber {
   std::atomic<bool> release_{false};
   std::thread thread_;
 };
+
+// Status of room `id` (expects OK).
+smoke::v1::RoomStatus RoomStatusOf(smoke::v1::SmokeService::Stub& stub, const std::string& id);
+
+// Drives room `id` on a server running on `clock` by `steps` steps of `step_wall` of clock time
+// each (the step's dt_s over the room's time scale): advances 1 us first, so that due times
+// rounded up to whole nanoseconds are reached, then for each step advances `step_wall`, waits
+// until the room's status shows the step made and calls `after_each` with the tick reached.
+// The waits are for an event, never a bound: a test fails only when one takes 20 s of real
+// time. Returns the room's last status.
+smoke::v1::RoomStatus AdvanceRoomSteps(
+    FakeClock& clock, smoke::v1::SmokeService::Stub& stub, const std::string& id, int steps,
+    absl::Duration step_wall, const std::function<void(uint64_t tick)>& after_each = nullptr);
 
 smoke::v1::SubscribeRequest SubscribeRequest(const std::string& room_id,
                                              std::vector<smoke::v1::Channel> channels,
