@@ -183,16 +183,8 @@ TEST(ScenarioCliCheck, ASpaceNoSmokeCanReachIsAWarningNotAnError) {
   // Two spaces of the 2 m room, x 0-1 and 1.25-2, the cell column between them wall and no
   // opening through it; the fires and probes in the first.
   smoke::v1::Room* room = scenario.mutable_room();
-  const auto add_space = [room](const char* name, double x0, double x1) {
-    smoke::v1::Space* space = room->add_spaces();
-    space->set_name(name);
-    space->mutable_box_m()->mutable_min_m()->set_x(x0);
-    space->mutable_box_m()->mutable_max_m()->set_x(x1);
-    space->mutable_box_m()->mutable_max_m()->set_y(room->size_m().y());
-    space->mutable_box_m()->mutable_max_m()->set_z(room->size_m().z());
-  };
-  add_space("west", 0.0, 1.0);
-  add_space("east", 1.25, 2.0);
+  testing::AddSpanSpace(room, "west", 0.0, 1.0);
+  testing::AddSpanSpace(room, "east", 1.25, 2.0);
   room->clear_openings();
   for (smoke::v1::Fire& fire : *scenario.mutable_fires()) fire.mutable_position_m()->set_x(0.5);
   for (smoke::v1::Probe& probe : *scenario.mutable_probes()) probe.mutable_position_m()->set_x(0.5);

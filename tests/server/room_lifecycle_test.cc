@@ -53,16 +53,8 @@ TEST(RoomLifecycleTest, ABuildingReturnsItsGeometryAndReadingsPerSpace) {
   // Two spaces on the 8 x 8 x 8 grid of 0.25 m cells: x 0-1 and 1.25-2, the cell column
   // between them wall, an internal door through it.
   smoke::v1::Room* room = scenario.mutable_room();
-  const auto add_space = [room](const char* name, double x0, double x1) {
-    smoke::v1::Space* space = room->add_spaces();
-    space->set_name(name);
-    space->mutable_box_m()->mutable_min_m()->set_x(x0);
-    space->mutable_box_m()->mutable_max_m()->set_x(x1);
-    space->mutable_box_m()->mutable_max_m()->set_y(2.0);
-    space->mutable_box_m()->mutable_max_m()->set_z(2.0);
-  };
-  add_space("west", 0.0, 1.0);
-  add_space("east", 1.25, 2.0);
+  AddSpanSpace(room, "west", 0.0, 1.0);
+  AddSpanSpace(room, "east", 1.25, 2.0);
   smoke::v1::Opening* door = room->add_openings();
   door->set_name("inner");
   door->set_kind(smoke::v1::OPENING_KIND_DOOR);

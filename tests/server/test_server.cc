@@ -28,6 +28,15 @@ std::string TempDir::Write(const std::string& name, const std::string& text) con
   return path;
 }
 
+void AddSpanSpace(smoke::v1::Room* room, const std::string& name, double x0, double x1) {
+  smoke::v1::Space* space = room->add_spaces();
+  space->set_name(name);
+  space->mutable_box_m()->mutable_min_m()->set_x(x0);
+  space->mutable_box_m()->mutable_max_m()->set_x(x1);
+  space->mutable_box_m()->mutable_max_m()->set_y(room->size_m().y());
+  space->mutable_box_m()->mutable_max_m()->set_z(room->size_m().z());
+}
+
 smoke::v1::Scenario SmallScenario() {
   smoke::v1::Scenario s;
   s.set_name("small");

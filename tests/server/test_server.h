@@ -40,6 +40,8 @@ class TempDir {
 // 2 x 2 x 2 m at 0.25 m (512 cells), cpu backend, seed 7: fire "f1" burning at 2000 particles/s,
 // fire "f2" not ignited, door "door" closed, probe "p1"; an event at 1 s sets f1 to 4000/s.
 smoke::v1::Scenario SmallScenario();
+// Adds a space x0..x1 along x, the room's full height and depth, to `room`.
+void AddSpanSpace(smoke::v1::Room* room, const std::string& name, double x0, double x1);
 
 struct TestServerOptions {
   bool tokens = true;  // write a token file (else every caller is an instructor)
