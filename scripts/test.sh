@@ -35,7 +35,7 @@ exclude=$(grep -v '^[[:space:]]*\(#\|$\)' "$root/tests/sanitizers/asan-exclude.t
 # Every test binary, the binaries the tests start and the Python stubs (tests/*/CMakeLists.txt);
 # the benchmarks and fuzzers are not needed. A test binary missing here shows as a failing
 # <target>_NOT_BUILT test.
-SMOKE_SANITIZE_TARGETS=${SMOKE_SANITIZE_TARGETS:-"smoke-server smoke-sim smoke-client smoke-scenario smoke_client_example smoke_python_stubs codec_test e2e_test gpu_test persistence_test physics_test render_test report_test scenario_cli_test scenario_test sim_test smoke_client_test smoke_server_test stress_test tools_test"} \
+SMOKE_SANITIZE_TARGETS=${SMOKE_SANITIZE_TARGETS:-"smoke-server smoke-sim smoke-client smoke-scenario smoke_client_example smoke_python_stubs codec_test e2e_test gpu_test persistence_test physics_test render_test report_test scenario_cli_test scenario_test sim_test smoke_client_test smoke_server_test stress_test tools_test smoke_client_c smoke_client_c_test"} \
   "$root/scripts/sanitize.sh" asan ${exclude:+-E "$exclude"}
 echo "test.sh: ASan + UBSan stage took $((SECONDS - stage_start)) s" >&2
 
