@@ -48,6 +48,8 @@ int OpeningFlowMeter::Crossed(int from, int to, float x, float y, float z, bool*
 
 std::vector<OpeningFlow> OpeningFlowMeter::Measure(const ParticleSet& particles, double time_s,
                                                    double soot_per_particle_kg) {
+  const double interval_s = time_s - time_s_;
+  if (has_reading_ && !(interval_s > 0.0)) return last_;  // the same instant again
   std::vector<Seen> now;
   now.reserve(particles.size());
   for (size_t p = 0; p < particles.size(); ++p) {
@@ -63,14 +65,15 @@ std::vector<OpeningFlow> OpeningFlowMeter::Measure(const ParticleSet& particles,
     OpeningFlow& f = flows[static_cast<size_t>(opening)];
     ++(forward ? f.out_particles : f.in_particles);
   };
+  // A particle of the previous reading that is gone left the room.
+  const auto count_gone = [&](const Seen& gone) {
+    bool forward = true;
+    if (gone.space >= 0) count(Crossed(gone.space, -1, gone.x, gone.y, gone.z, &forward), forward);
+  };
   // Merge the two readings by id.
   size_t a = 0;
   for (Seen& cur : now) {
-    while (a < seen_.size() && seen_[a].id < cur.id) {
-      const Seen& gone = seen_[a++];
-      bool forward = true;
-      if (gone.space >= 0) count(Crossed(gone.space, -1, gone.x, gone.y, gone.z, &forward), forward);
-    }
+    while (a < seen_.size() && seen_[a].id < cur.id) count_gone(seen_[a++]);
     if (a < seen_.size() && seen_[a].id == cur.id) {
       const Seen& before = seen_[a++];
       if (cur.space < 0) {
@@ -81,20 +84,13 @@ std::vector<OpeningFlow> OpeningFlowMeter::Measure(const ParticleSet& particles,
       }
     }
   }
-  for (; a < seen_.size(); ++a) {
-    const Seen& gone = seen_[a];
-    bool forward = true;
-    if (gone.space >= 0) count(Crossed(gone.space, -1, gone.x, gone.y, gone.z, &forward), forward);
-  }
+  for (; a < seen_.size(); ++a) count_gone(seen_[a]);
 
-  const double interval_s = time_s - time_s_;
-  if (has_reading_ && interval_s > 0.0) {
+  if (has_reading_) {
     for (OpeningFlow& f : flows) {
       f.out_kg_per_s = static_cast<double>(f.out_particles) * soot_per_particle_kg / interval_s;
       f.in_kg_per_s = static_cast<double>(f.in_particles) * soot_per_particle_kg / interval_s;
     }
-  } else if (has_reading_) {
-    return last_;  // the same instant again
   }
   seen_ = std::move(now);
   time_s_ = time_s;
