@@ -8,6 +8,7 @@ add_library(smoke_codec STATIC
   grid_codec.cc
   particle_codec.cc
   particle_subset.cc
+  stream_level.cc
   zstd_block.cc
 )
 # The repository root, whichever project includes this directory (the fuzz build is its own).

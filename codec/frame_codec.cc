@@ -31,6 +31,10 @@ absl::StatusOr<FrameEncoder> FrameEncoder::Create(const FrameEncoderOptions& opt
     return absl::InvalidArgumentError(absl::StrCat(
         "frame options.keyframe_interval: ", options.keyframe_interval, " is not >= 1"));
   }
+  if (options.particle_every < 1) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "frame options.particle_every: ", options.particle_every, " is not >= 1"));
+  }
   absl::StatusOr<GridEncoder> grid = GridEncoder::Create(options.grid);
   if (!grid.ok()) return grid.status();
   absl::StatusOr<ParticleEncoder> particles = ParticleEncoder::Create(options.particles);
@@ -52,11 +56,13 @@ absl::Status FrameEncoder::Encode(const FrameInput& input, smoke::v1::Frame* out
   out->set_tick(input.tick);
   out->set_time_s(input.time_s);
   out->set_keyframe(keyframe);
+  const int index = keyframe ? 0 : frames_since_keyframe_ + 1;  // frames since the keyframe
+  const bool with_particles = input.particles != nullptr && index % options_.particle_every == 0;
   absl::Status s;
   if (input.grid != nullptr) {
     s = grid_.Encode(*input.grid, input.tick, keyframe, out->mutable_grid());
   }
-  if (s.ok() && input.particles != nullptr) {
+  if (s.ok() && with_particles) {
     s = particles_.Encode(*input.particles, input.tick, keyframe, out->mutable_particles());
   }
   if (!s.ok()) {
@@ -65,7 +71,7 @@ absl::Status FrameEncoder::Encode(const FrameInput& input, smoke::v1::Frame* out
   }
   if (input.metrics != nullptr) *out->mutable_metrics() = *input.metrics;
   force_keyframe_ = false;
-  frames_since_keyframe_ = keyframe ? 0 : frames_since_keyframe_ + 1;
+  frames_since_keyframe_ = index;
   return absl::OkStatus();
 }
 

@@ -23,7 +23,8 @@
 // Keyframe schedule: the first frame, then every keyframe_interval-th frame, is a keyframe (both
 // parts), and so is any frame after ForceKeyframe() (a new subscriber) or whose grid geometry,
 // particle bounds or soot presence changed. Every other frame is a delta against the last
-// keyframe, so a subscriber that misses frames only needs to hold that keyframe.
+// keyframe, so a subscriber that misses frames only needs to hold that keyframe. With
+// particle_every > 1 the particles skip the frames in between (the grid does not).
 //
 // Subscribe stream: the server serializes each frame once and sends those bytes to every
 // subscriber inside a per-subscriber smoke.v1.SubscribeResponse; EncodeSubscribeEnvelope writes
@@ -56,6 +57,10 @@ namespace smoke::codec {
 
 struct FrameEncoderOptions {
   int keyframe_interval = 10;  // frames from one keyframe to the next, >= 1 (1: all keyframes)
+  // Particles go in every particle_every-th frame counted from the last keyframe (keyframes
+  // always carry them), >= 1; the frames between carry no particle batch. The particle rate
+  // against the grid's, a rung of the bandwidth ladder (codec/stream_level.h).
+  int particle_every = 1;
   GridEncoderOptions grid;
   ParticleEncoderOptions particles;
 };
@@ -72,7 +77,8 @@ struct FrameInput {
 
 class FrameEncoder {
  public:
-  // InvalidArgument for keyframe_interval < 1, and as GridEncoder / ParticleEncoder::Create.
+  // InvalidArgument for keyframe_interval or particle_every < 1, and as GridEncoder /
+  // ParticleEncoder::Create.
   static absl::StatusOr<FrameEncoder> Create(const FrameEncoderOptions& options);
 
   // Overwrites `*out` with the frame of `input`. On error the keyframe schedule is unchanged
