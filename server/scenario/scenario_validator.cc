@@ -8,6 +8,7 @@
 #include <string>
 
 #include "absl/container/flat_hash_map.h"
+#include "absl/container/flat_hash_set.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
@@ -43,6 +44,26 @@ absl::Status Invalid(const Parts&... parts) {
 
 std::string Indexed(absl::string_view field, int index) {
   return absl::StrCat(field, "[", index, "]");
+}
+
+// A name that other fields refer to or that outputs carry: 1 to kMaxNameBytes bytes.
+absl::Status CheckName(absl::string_view path, const std::string& name) {
+  if (name.empty()) return Invalid(path, ": must not be empty");
+  if (name.size() > static_cast<size_t>(kMaxNameBytes)) {
+    return Invalid(path, ": must be at most ", kMaxNameBytes, " bytes, got ", name.size());
+  }
+  return absl::OkStatus();
+}
+
+// A name that may be empty (scenario.name, room.name), at most kMaxNameBytes bytes.
+absl::Status CheckOptionalName(absl::string_view path, const std::string& name) {
+  return name.empty() ? absl::OkStatus() : CheckName(path, name);
+}
+
+// A repeated field's count against its limit.
+absl::Status CheckCount(absl::string_view path, absl::string_view what, int count, int limit) {
+  if (count <= limit) return absl::OkStatus();
+  return Invalid(path, ": at most ", limit, " ", what, ", got ", count);
 }
 
 absl::Status CheckPositive(absl::string_view path, double value) {
@@ -134,11 +155,39 @@ absl::Status CheckBox(const std::string& path, const smoke::v1::Box& box,
   return absl::OkStatus();
 }
 
-absl::Status CheckObstacles(const smoke::v1::Room& room) {
+// How many cell centres (c + 0.5) h, c in [0, n), lie in [lo, hi], give or take the rounding
+// at the ends: a bound on what CellMap::Build fills for a box, not its exact rule.
+double CentresCovered(double lo, double hi, double h, double n) {
+  const double first = std::max(0.0, std::ceil(lo / h - 0.5));
+  const double last = std::min(n - 1.0, std::floor(hi / h - 0.5));
+  return std::max(0.0, last - first + 1.0);
+}
+
+absl::Status CheckObstacles(const smoke::v1::Room& room, const ScenarioLimits& limits) {
+  if (absl::Status st =
+          CheckCount("room.obstacles", "obstacles", room.obstacles_size(), limits.max_obstacles);
+      !st.ok()) {
+    return st;
+  }
+  const double h = room.cell_size_m();
+  const double n[3] = {sim::CellMap::CellsAlong(room.size_m().x(), h),
+                       sim::CellMap::CellsAlong(room.size_m().y(), h),
+                       sim::CellMap::CellsAlong(room.size_m().z(), h)};
+  const double coverage_limit = kMaxObstacleCoverage * n[0] * n[1] * n[2];
+  double covered = 0.0;
   for (int o = 0; o < room.obstacles_size(); ++o) {
-    if (absl::Status st = CheckBox(Indexed("room.obstacles", o), room.obstacles(o), room);
-        !st.ok()) {
-      return st;
+    const smoke::v1::Box& box = room.obstacles(o);
+    if (absl::Status st = CheckBox(Indexed("room.obstacles", o), box, room); !st.ok()) return st;
+    double cells = 1.0;
+    for (int axis = 0; axis < 3; ++axis) {
+      cells *= CentresCovered(Component(box.min_m(), axis), Component(box.max_m(), axis), h,
+                              n[axis]);
+    }
+    covered += cells;
+    if (covered > coverage_limit) {
+      return Invalid(Indexed("room.obstacles", o), ": the obstacles up to here cover ", covered,
+                     " cells, over ", kMaxObstacleCoverage, " times the room's ",
+                     n[0] * n[1] * n[2], " cells (overlapping obstacles count each time)");
     }
   }
   return absl::OkStatus();
@@ -149,8 +198,8 @@ bool CoversCentre(double lo, double hi, double h, double n);
 
 // A name that starts CSV columns: 1-64 characters from [A-Za-z0-9_-].
 absl::Status CheckColumnName(const std::string& path, const std::string& name) {
-  if (name.empty() || name.size() > 64) {
-    return Invalid(path, ": must be 1-64 characters, got ", name.size());
+  if (name.empty() || name.size() > static_cast<size_t>(kMaxNameBytes)) {
+    return Invalid(path, ": must be 1-", kMaxNameBytes, " characters, got ", name.size());
   }
   for (const char c : name) {
     const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
@@ -223,13 +272,18 @@ bool CoversCentre(double lo, double hi, double h, double n) {
   return false;
 }
 
-absl::Status CheckOpenings(const smoke::v1::Room& room) {
+absl::Status CheckOpenings(const smoke::v1::Room& room, const ScenarioLimits& limits) {
+  if (absl::Status st =
+          CheckCount("room.openings", "openings", room.openings_size(), limits.max_openings);
+      !st.ok()) {
+    return st;
+  }
   absl::flat_hash_map<absl::string_view, int> first_with_name;
   const double h = room.cell_size_m();
   for (int o = 0; o < room.openings_size(); ++o) {
     const smoke::v1::Opening& op = room.openings(o);
     const std::string path = Indexed("room.openings", o);
-    if (op.name().empty()) return Invalid(path, ".name: must not be empty");
+    if (absl::Status st = CheckName(path + ".name", op.name()); !st.ok()) return st;
     if (auto [it, inserted] = first_with_name.emplace(op.name(), o); !inserted) {
       return Invalid(path, ".name: duplicate name \"", op.name(), "\" (also room.openings[",
                      it->second, "])");
@@ -341,12 +395,17 @@ absl::Status CheckPointInFreeCell(const std::string& path, const Vec3& p, const 
   return Invalid(path, ": in a cell of unknown type");
 }
 
-absl::Status CheckFires(const smoke::v1::Scenario& scenario, const CellMap& map) {
+absl::Status CheckFires(const smoke::v1::Scenario& scenario, const CellMap& map,
+                        const ScenarioLimits& limits) {
+  if (absl::Status st = CheckCount("fires", "fires", scenario.fires_size(), limits.max_fires);
+      !st.ok()) {
+    return st;
+  }
   absl::flat_hash_map<absl::string_view, int> first_with_name;
   for (int f = 0; f < scenario.fires_size(); ++f) {
     const smoke::v1::Fire& fire = scenario.fires(f);
     const std::string path = Indexed("fires", f);
-    if (fire.name().empty()) return Invalid(path, ".name: must not be empty");
+    if (absl::Status st = CheckName(path + ".name", fire.name()); !st.ok()) return st;
     if (auto [it, inserted] = first_with_name.emplace(fire.name(), f); !inserted) {
       return Invalid(path, ".name: duplicate name \"", fire.name(), "\" (also fires[", it->second,
                      "])");
@@ -361,6 +420,10 @@ absl::Status CheckFires(const smoke::v1::Scenario& scenario, const CellMap& map)
         !st.ok()) {
       return st;
     }
+    if (fire.hrr().table().points_size() > kMaxHrrTablePoints) {
+      return Invalid(path, ".hrr.table.points: at most ", kMaxHrrTablePoints, " points, got ",
+                     fire.hrr().table().points_size());
+    }
     if (absl::StatusOr<std::optional<physics::FireSpec>> spec = physics::FireSpecFromProto(fire);
         !spec.ok()) {
       return Invalid(path, ".", spec.status().message());
@@ -369,13 +432,19 @@ absl::Status CheckFires(const smoke::v1::Scenario& scenario, const CellMap& map)
   return absl::OkStatus();
 }
 
-template <typename Named>
-bool HasNamed(const google::protobuf::RepeatedPtrField<Named>& items, const std::string& name) {
-  return std::any_of(items.begin(), items.end(),
-                     [&name](const Named& item) { return item.name() == name; });
-}
-
-absl::Status CheckEvents(const smoke::v1::Scenario& scenario) {
+absl::Status CheckEvents(const smoke::v1::Scenario& scenario, const ScenarioLimits& limits) {
+  if (absl::Status st = CheckCount("events", "events", scenario.events_size(), limits.max_events);
+      !st.ok()) {
+    return st;
+  }
+  // Hashed once, so that the events are checked in time linear in their count (a search of
+  // the fires per event made 40,000 fires and events cost seconds).
+  absl::flat_hash_map<absl::string_view, bool> fire_has_hrr;  // by name
+  for (const smoke::v1::Fire& fire : scenario.fires()) {
+    fire_has_hrr.emplace(fire.name(), fire.has_hrr());
+  }
+  absl::flat_hash_set<absl::string_view> openings;
+  for (const smoke::v1::Opening& op : scenario.room().openings()) openings.insert(op.name());
   double previous_time_s = 0.0;
   for (int e = 0; e < scenario.events_size(); ++e) {
     const smoke::v1::Event& event = scenario.events(e);
@@ -388,8 +457,9 @@ absl::Status CheckEvents(const smoke::v1::Scenario& scenario) {
     previous_time_s = event.time_s();
 
     auto check_fire = [&](absl::string_view action, const std::string& fire) {
-      if (HasNamed(scenario.fires(), fire)) return absl::OkStatus();
-      return Invalid(path, ".", action, ".fire: unknown fire \"", fire, "\"");
+      if (fire_has_hrr.contains(fire)) return absl::OkStatus();
+      return Invalid(path, ".", action, ".fire: unknown fire \"", fire.substr(0, kMaxNameBytes),
+                     "\"");
     };
     switch (event.action_case()) {
       case smoke::v1::Event::kIgniteFire:
@@ -400,9 +470,7 @@ absl::Status CheckEvents(const smoke::v1::Scenario& scenario) {
       case smoke::v1::Event::kChangeFire: {
         const smoke::v1::ChangeFire& change = event.change_fire();
         if (absl::Status st = check_fire("change_fire", change.fire()); !st.ok()) return st;
-        const bool physical = std::any_of(
-            scenario.fires().begin(), scenario.fires().end(),
-            [&](const smoke::v1::Fire& f) { return f.name() == change.fire() && f.has_hrr(); });
+        const bool physical = fire_has_hrr.at(change.fire());
         if (physical) {
           if (!change.has_hrr_kw()) {
             return Invalid(path, ".change_fire.hrr_kw: required for fire \"", change.fire(),
@@ -443,9 +511,9 @@ absl::Status CheckEvents(const smoke::v1::Scenario& scenario) {
         }
         break;
       case smoke::v1::Event::kSetOpening:
-        if (!HasNamed(scenario.room().openings(), event.set_opening().opening())) {
+        if (!openings.contains(event.set_opening().opening())) {
           return Invalid(path, ".set_opening.opening: unknown opening \"",
-                         event.set_opening().opening(), "\"");
+                         event.set_opening().opening().substr(0, kMaxNameBytes), "\"");
         }
         break;
       case smoke::v1::Event::ACTION_NOT_SET:
@@ -457,12 +525,17 @@ absl::Status CheckEvents(const smoke::v1::Scenario& scenario) {
   return absl::OkStatus();
 }
 
-absl::Status CheckProbes(const smoke::v1::Scenario& scenario, const CellMap& map) {
+absl::Status CheckProbes(const smoke::v1::Scenario& scenario, const CellMap& map,
+                         const ScenarioLimits& limits) {
+  if (absl::Status st = CheckCount("probes", "probes", scenario.probes_size(), limits.max_probes);
+      !st.ok()) {
+    return st;
+  }
   absl::flat_hash_map<absl::string_view, int> first_with_name;
   for (int p = 0; p < scenario.probes_size(); ++p) {
     const smoke::v1::Probe& probe = scenario.probes(p);
     const std::string path = Indexed("probes", p);
-    if (probe.name().empty()) return Invalid(path, ".name: must not be empty");
+    if (absl::Status st = CheckName(path + ".name", probe.name()); !st.ok()) return st;
     if (auto [it, inserted] = first_with_name.emplace(probe.name(), p); !inserted) {
       return Invalid(path, ".name: duplicate name \"", probe.name(), "\" (also probes[",
                      it->second, "])");
@@ -490,16 +563,22 @@ absl::Status CheckProbes(const smoke::v1::Scenario& scenario, const CellMap& map
 
 }  // namespace
 
-absl::Status ValidateScenario(const smoke::v1::Scenario& scenario) {
+absl::Status ValidateScenario(const smoke::v1::Scenario& scenario, const ScenarioLimits& limits) {
+  if (absl::Status st = CheckOptionalName("name", scenario.name()); !st.ok()) return st;
+  if (scenario.description().size() > static_cast<size_t>(kMaxDescriptionBytes)) {
+    return Invalid("description: must be at most ", kMaxDescriptionBytes, " bytes, got ",
+                   scenario.description().size());
+  }
   const smoke::v1::Room& room = scenario.room();
+  if (absl::Status st = CheckOptionalName("room.name", room.name()); !st.ok()) return st;
   if (room.has_mesh()) {
     return Invalid("room.mesh: not resolved; load the scenario with LoadScenarioFile or call "
                    "ResolveMesh");
   }
   if (absl::Status st = CheckRoomGrid(room); !st.ok()) return st;
-  if (absl::Status st = CheckObstacles(room); !st.ok()) return st;
+  if (absl::Status st = CheckObstacles(room, limits); !st.ok()) return st;
   if (absl::Status st = CheckSpaces(room); !st.ok()) return st;
-  if (absl::Status st = CheckOpenings(room); !st.ok()) return st;
+  if (absl::Status st = CheckOpenings(room, limits); !st.ok()) return st;
   // The checks above cover CellMap::Build's own; should it still refuse, its message already
   // carries a "room." field path.
   absl::StatusOr<CellMap> map = CellMap::Build(room);
@@ -513,9 +592,9 @@ absl::Status ValidateScenario(const smoke::v1::Scenario& scenario) {
   if (!settings.ok()) {
     return absl::Status(settings.code(), absl::StrCat("settings.", settings.message()));
   }
-  if (absl::Status st = CheckFires(scenario, *map); !st.ok()) return st;
-  if (absl::Status st = CheckEvents(scenario); !st.ok()) return st;
-  if (absl::Status st = CheckProbes(scenario, *map); !st.ok()) return st;
+  if (absl::Status st = CheckFires(scenario, *map, limits); !st.ok()) return st;
+  if (absl::Status st = CheckEvents(scenario, limits); !st.ok()) return st;
+  if (absl::Status st = CheckProbes(scenario, *map, limits); !st.ok()) return st;
   return absl::OkStatus();
 }
 

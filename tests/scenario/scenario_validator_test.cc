@@ -218,6 +218,64 @@ smoke::v1::ChangeFire& ChangePhysicalSofa(Scenario& s, double hrr_kw) {
   return change;
 }
 
+TEST(ScenarioValidatorTest, NamesAndCountsAtTheirLimitsAreValid) {
+  Scenario scenario = Base();
+  scenario.set_name(std::string(kMaxNameBytes, 'n'));
+  scenario.set_description(std::string(kMaxDescriptionBytes, 'd'));
+  RoomOf(scenario).set_name(std::string(kMaxNameBytes, 'r'));
+  scenario.mutable_fires(0)->set_name(std::string(kMaxNameBytes, 'f'));
+  scenario.mutable_events(2)->mutable_change_fire()->set_fire(std::string(kMaxNameBytes, 'f'));
+  scenario.mutable_events(3)->mutable_extinguish_fire()->set_fire(std::string(kMaxNameBytes, 'f'));
+  while (scenario.probes_size() < ScenarioLimits::kDefaultMaxProbes) {
+    *scenario.add_probes() = scenario.probes(0);
+    scenario.mutable_probes(scenario.probes_size() - 1)
+        ->set_name(absl::StrCat("p", scenario.probes_size()));
+  }
+  EXPECT_THAT(ValidateScenario(scenario), IsOk());
+}
+
+TEST(ScenarioValidatorTest, LimitsArePassedIn) {
+  Scenario scenario = Base();
+  ScenarioLimits limits;
+  limits.max_fires = 1;
+  EXPECT_THAT(ValidateScenario(scenario, limits),
+              StatusIs(absl::StatusCode::kInvalidArgument, "fires: at most 1 fires, got 2"));
+  limits = ScenarioLimits();
+  limits.max_probes = 1;
+  EXPECT_THAT(ValidateScenario(scenario, limits),
+              StatusIs(absl::StatusCode::kInvalidArgument, "probes: at most 1 probes, got 2"));
+  limits = ScenarioLimits();
+  limits.max_obstacles = 0;
+  EXPECT_THAT(ValidateScenario(scenario, limits),
+              StatusIs(absl::StatusCode::kInvalidArgument, "room.obstacles: at most 0 obstacles"));
+}
+
+// 40,000 fires and 40,000 events cost 3.4 s of CPU per CreateRoom when every event searched the
+// fires; with the names hashed the same scenario is checked in linear time. (No timing is
+// asserted: the test shows that raised limits admit it and every event is still resolved.)
+TEST(ScenarioValidatorTest, ManyFiresAndEventsAreResolvedByName) {
+  Scenario scenario = Base();
+  scenario.clear_events();
+  ScenarioLimits limits;
+  limits.max_fires = 40'000;
+  limits.max_events = 40'000;
+  while (scenario.fires_size() < limits.max_fires) {
+    smoke::v1::Fire* fire = scenario.add_fires();
+    *fire = scenario.fires(0);
+    fire->set_name(absl::StrCat("fire", scenario.fires_size()));
+  }
+  for (int e = 0; e < limits.max_events; ++e) {
+    smoke::v1::Event* event = scenario.add_events();
+    event->set_time_s(1.0);
+    event->mutable_ignite_fire()->set_fire(scenario.fires(limits.max_fires - 1 - e).name());
+  }
+  EXPECT_THAT(ValidateScenario(scenario, limits), IsOk());
+  scenario.mutable_events(limits.max_events - 1)->mutable_ignite_fire()->set_fire("nope");
+  EXPECT_THAT(ValidateScenario(scenario, limits),
+              StatusIs(absl::StatusCode::kInvalidArgument,
+                       "events[39999].ignite_fire.fire: unknown fire \"nope\""));
+}
+
 TEST(ScenarioValidatorTest, FirePhysicsFieldsAtTheirLimitsAreValid) {
   Scenario scenario = Base();
   smoke::v1::Fire& sofa = MakePhysical(scenario, 1);
@@ -469,6 +527,73 @@ const MutationCase kMutations[] = {
     {"ProbeDetectorThresholdHundred",
      [](Scenario& s) { s.mutable_probes(1)->set_detector_obscuration_percent_per_m(100); },
      "probes[1].detector_obscuration_percent_per_m: must be in (0, 100), got 100"},
+    // Sizes (issue #22): every name, count and table is bounded.
+    {"ScenarioNameTooLong", [](Scenario& s) { s.set_name(std::string(65, 'n')); },
+     "name: must be at most 64 bytes, got 65"},
+    {"DescriptionTooLong",
+     [](Scenario& s) { s.set_description(std::string(kMaxDescriptionBytes + 1, 'd')); },
+     "description: must be at most 16384 bytes, got 16385"},
+    {"RoomNameMegabytes",  // a 3 MB room name rode in every frame
+     [](Scenario& s) { RoomOf(s).set_name(std::string(3 << 20, 'r')); },
+     "room.name: must be at most 64 bytes, got 3145728"},
+    {"FireNameTooLong", [](Scenario& s) { s.mutable_fires(1)->set_name(std::string(2 << 20, 'f')); },
+     "fires[1].name: must be at most 64 bytes, got 2097152"},
+    {"OpeningNameTooLong",
+     [](Scenario& s) { RoomOf(s).mutable_openings(0)->set_name(std::string(65, 'o')); },
+     "room.openings[0].name: must be at most 64 bytes, got 65"},
+    {"ProbeNameTooLong", [](Scenario& s) { s.mutable_probes(0)->set_name(std::string(65, 'p')); },
+     "probes[0].name: must be at most 64 bytes, got 65"},
+    {"SpaceNameTooLong",
+     [](Scenario& s) {
+       smoke::v1::Space* space = RoomOf(s).add_spaces();
+       space->set_name(std::string(65, 's'));
+       *space->mutable_box_m()->mutable_max_m() = RoomOf(s).size_m();
+     },
+     "room.spaces[0].name: must be 1-64 characters, got 65"},
+    {"TooManyFires",
+     [](Scenario& s) {
+       for (int i = 0; i <= ScenarioLimits::kDefaultMaxFires; ++i) {
+         *s.add_fires() = s.fires(0);
+         s.mutable_fires(s.fires_size() - 1)->set_name(absl::StrCat("extra", i));
+       }
+     },
+     "fires: at most 256 fires, got 259"},
+    {"TooManyProbes",  // 40,000 probes made GetRoomStatus 6.6 MB
+     [](Scenario& s) {
+       for (int i = 0; i < 40'000; ++i) *s.add_probes() = s.probes(0);
+     },
+     "probes: at most 1024 probes, got 40002"},
+    {"TooManyEvents",
+     [](Scenario& s) {
+       for (int i = 0; i < ScenarioLimits::kDefaultMaxEvents; ++i) *s.add_events() = s.events(3);
+     },
+     "events: at most 10000 events, got 10004"},
+    {"TooManyOpenings",
+     [](Scenario& s) {
+       for (int i = 0; i < ScenarioLimits::kDefaultMaxOpenings; ++i) {
+         *RoomOf(s).add_openings() = RoomOf(s).openings(0);
+       }
+     },
+     "room.openings: at most 1024 openings, got 1026"},
+    {"ObstaclesCoverTheGridManyTimes",  // their cells, not their count, are CellMap::Build's cost
+     [](Scenario& s) {
+       smoke::v1::Box whole;
+       *whole.mutable_max_m() = RoomOf(s).size_m();
+       RoomOf(s).clear_obstacles();
+       for (int i = 0; i < 5; ++i) *RoomOf(s).add_obstacles() = whole;
+     },
+     "room.obstacles[4]: the obstacles up to here cover 15360 cells, over 4 times the room's "
+     "3072 cells"},
+    {"HrrTableTooLong",
+     [](Scenario& s) {
+       smoke::v1::HrrTable* table = MakePhysical(s, 1).mutable_hrr()->mutable_table();
+       for (int i = 0; i <= kMaxHrrTablePoints; ++i) {
+         smoke::v1::HrrPoint* point = table->add_points();
+         point->set_t_s(i);
+         point->set_hrr_kw(10);
+       }
+     },
+     "fires[1].hrr.table.points: at most 10000 points, got 10001"},
 };
 
 INSTANTIATE_TEST_SUITE_P(EveryRule, ScenarioValidatorMutationTest, ::testing::ValuesIn(kMutations),
