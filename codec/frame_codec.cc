@@ -132,6 +132,7 @@ absl::Status FrameDecoder::Decode(const smoke::v1::Frame& frame, DecodedFrame* o
   out->time_s = frame.time_s();
   out->keyframe = frame.keyframe();
   out->metrics = frame.metrics();
+  out->stream = frame.stream();
   return absl::OkStatus();
 }
 

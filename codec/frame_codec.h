@@ -114,6 +114,8 @@ struct DecodedFrame {
   bool has_particles = false;
   DecodedParticles particles;  // meaningful when has_particles
   smoke::v1::FrameMetrics metrics;
+  // What the server chose to fit the stream's bandwidth budget (absent: a default message).
+  smoke::v1::StreamChoice stream;
 };
 
 // The bytes a smoke.v1.SubscribeResponse (proto/smoke/v1/service.proto) puts around its frame:

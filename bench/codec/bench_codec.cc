@@ -2,6 +2,7 @@
 // scenarios (scenarios/closed-room.textproto, scenarios/door-room.textproto).
 //
 //   bench_codec [--warmup_s 30] [--frames 60] [--repeat 3] [--csv FILE] [--png FILE]
+//               [--budget_csv FILE] [--budget_only]
 //
 // Each scenario runs for warmup_s of simulated time, then `frames` frames are recorded at 10 Hz
 // (the density grid and every particle). Each setting then encodes the recorded frames in order
@@ -26,6 +27,18 @@
 //   encode_mb_s,decode_mb_s,decode_ms,density_error_rel,position_error_cm,heat_error,
 //   sent_particles
 // (errors empty where the setting sends no grid or no particles).
+// The bandwidth budget (codec/stream_level.h): for closed-room, door-room and flat, the full
+// setting (grid 1/255 at lod 0, 10k particles on the 0.99 cm lattice, 5-bit heat, K10) is
+// encoded as the frame hub does for a subscriber at each budget of 250, 500, 1000, 2000 and
+// 4000 kbit/s (a StreamLevelController picking the level from the room, then from the bytes it
+// encodes), and once without a budget ("full"). Printed per scenario and budget: the rate
+// measured from the encoded bytes (the mean, and the largest 10-frame window), the levels
+// used, the density error (mean over full-resolution cells of |decoded - true density|, over
+// the largest true density: what the level of detail costs included), particles sent per frame
+// and the largest position error. --budget_csv FILE writes them:
+//   scenario,budget_kbit_s,kbit_s,max_window_kbit_s,first_level,last_level,last_lod,
+//   density_error_mean_rel,particles_sent,position_error_cm
+// (budget_kbit_s 0: the full setting as asked). --budget_only skips the settings table.
 // --png FILE draws the rate-distortion plot: rate (kbit/s, log scale) across, error up; left
 // panel density error / max (grid settings), right panel position error in cm (particle
 // settings); closed-room in blue, door-room in orange, filled squares for whole frames; dashed
@@ -51,6 +64,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "codec/frame_codec.h"
+#include "codec/stream_level.h"
 #include "image/png_encoder.h"
 #include "image/rgb_image.h"
 #include "server/report/csv_writer.h"
@@ -65,6 +79,8 @@ ABSL_FLAG(int, frames, 60, "frames recorded at 10 Hz per scenario");
 ABSL_FLAG(int, repeat, 3, "times each setting's frames are decoded (the decode time is the mean)");
 ABSL_FLAG(std::string, csv, "", "write one row per scenario and setting to this CSV file");
 ABSL_FLAG(std::string, png, "", "write the rate-distortion plot to this PNG file");
+ABSL_FLAG(std::string, budget_csv, "", "write the quality-versus-budget rows to this CSV file");
+ABSL_FLAG(bool, budget_only, false, "only the bandwidth-budget curve, not the settings table");
 
 namespace {
 
@@ -82,6 +98,8 @@ struct Flags {
   int repeat = 3;
   std::string csv;
   std::string png;
+  std::string budget_csv;
+  bool budget_only = false;
 };
 
 struct RecordedFrame {
@@ -297,15 +315,9 @@ ParticleErrors ParticleErrorsOf(const DecodedFrame& d, const RecordedFrame& trut
   return e;
 }
 
-// Encodes every recorded frame with `setting` into serialized frames; `keyframe` gets the
-// frames' keyframe flags.
-absl::Status EncodeAll(const Recording& rec, const Setting& setting, std::vector<std::string>* bytes,
-                       std::vector<bool>* keyframe) {
-  absl::StatusOr<FrameEncoder> encoder = FrameEncoder::Create(setting.options);
-  if (!encoder.ok()) return encoder.status();
-  const bool with_grid = setting.family != Family::kParticles;
-  const bool with_particles = setting.family != Family::kGrid;
-  smoke::v1::FrameMetrics metrics;  // what every frame carries besides the parts
+// What every frame carries besides the parts.
+smoke::v1::FrameMetrics BenchMetrics() {
+  smoke::v1::FrameMetrics metrics;
   metrics.set_layer_height_m(1.5);
   for (const char* probe : {"head_loc1", "head_loc2"}) {
     smoke::v1::ProbeReading* r = metrics.add_probes();
@@ -314,6 +326,18 @@ absl::Status EncodeAll(const Recording& rec, const Setting& setting, std::vector
     r->set_visibility_m(3.0);
   }
   metrics.add_fires()->set_name("burner");
+  return metrics;
+}
+
+// Encodes every recorded frame with `setting` into serialized frames; `keyframe` gets the
+// frames' keyframe flags.
+absl::Status EncodeAll(const Recording& rec, const Setting& setting, std::vector<std::string>* bytes,
+                       std::vector<bool>* keyframe) {
+  absl::StatusOr<FrameEncoder> encoder = FrameEncoder::Create(setting.options);
+  if (!encoder.ok()) return encoder.status();
+  const bool with_grid = setting.family != Family::kParticles;
+  const bool with_particles = setting.family != Family::kGrid;
+  const smoke::v1::FrameMetrics metrics = BenchMetrics();
 
   bytes->resize(rec.frames.size());
   keyframe->resize(rec.frames.size());
@@ -446,6 +470,179 @@ absl::StatusOr<Result> Run(const Recording& rec, const Setting& setting, int rep
   return r;
 }
 
+
+// ---------------------------------------------------------------------------------------------
+// The bandwidth budget: the full setting fitted to a budget as the frame hub does.
+
+struct BudgetResult {
+  std::string scenario;
+  uint32_t budget_kbit_s = 0;  // 0: the full setting as asked
+  double kbit_s = 0.0;  // mean over the run, from the encoded bytes
+  double max_window_kbit_s = 0.0;  // the largest rate over 10 consecutive frames
+  int first_level = 0;
+  int last_level = 0;
+  int last_lod = 0;
+  double density_error_mean_rel = 0.0;
+  double particles_sent = 0.0;  // per frame, frames without particles included
+  double position_error_cm = 0.0;
+};
+
+FrameEncoderOptions FullSetting() {
+  FrameEncoderOptions o;
+  o.keyframe_interval = 10;
+  o.grid.max_error_fraction = 1.0 / 255.0;
+  o.particles.budget = 10000;
+  o.particles.max_position_error_m = 0.0099;
+  o.particles.heat_bits = 5;
+  return o;
+}
+
+// Mean over the full-resolution cells of |decoded - true density|, over the largest true one.
+double DensityErrorMean(const DecodedFrame& d, const Recording& rec, const RecordedFrame& truth) {
+  const smoke::codec::GridGeometry& g = d.grid.geometry;
+  const int f = g.factor();
+  double max_density = 0.0, sum = 0.0;
+  for (uint32_t c : truth.counts) max_density = std::max(max_density, static_cast<double>(c));
+  for (int z = 0; z < rec.nz; ++z) {
+    for (int y = 0; y < rec.ny; ++y) {
+      for (int x = 0; x < rec.nx; ++x) {
+        const double t = truth.counts[static_cast<size_t>((z * rec.ny + y) * rec.nx + x)];
+        sum += std::abs(static_cast<double>(d.grid.Density(x / f, y / f, z / f)) - t);
+      }
+    }
+  }
+  const double cells = static_cast<double>(rec.nx) * rec.ny * rec.nz;
+  return max_density > 0.0 ? sum / cells / max_density : 0.0;
+}
+
+smoke::codec::ParticleInput ParticlesOf(const Recording& rec, const RecordedFrame& in) {
+  smoke::codec::ParticleInput p;
+  p.bounds = rec.bounds;
+  p.x = in.particles.x;
+  p.y = in.particles.y;
+  p.z = in.particles.z;
+  p.heat = in.particles.heat;
+  p.id = in.particles.id;
+  p.kick = in.kick;
+  return p;
+}
+
+// Adds the decoded frame's errors and counts to `r` (sums, divided by the caller).
+void ScoreFrame(const DecodedFrame& d, const Recording& rec, const RecordedFrame& truth,
+                BudgetResult* r, double* density_sum) {
+  *density_sum += DensityErrorMean(d, rec, truth);
+  if (!d.has_particles) return;
+  std::unordered_map<uint32_t, size_t> index;
+  r->position_error_cm = std::max(r->position_error_cm,
+                                  100.0 * ParticleErrorsOf(d, truth, &index).position_m);
+  r->particles_sent += static_cast<double>(d.particles.size());
+}
+
+// budget 0: the full setting at its top level throughout.
+absl::StatusOr<BudgetResult> RunBudget(const Recording& rec, uint32_t budget_kbit_s) {
+  using smoke::codec::StreamLevelController;
+  const FrameEncoderOptions requested = FullSetting();
+  StreamLevelController controller(budget_kbit_s == 0 ? 1 : budget_kbit_s);
+  smoke::codec::EstimateInputs inputs;
+  inputs.nx = rec.nx;
+  inputs.ny = rec.ny;
+  inputs.nz = rec.nz;
+  inputs.bounds = rec.bounds;
+  inputs.alive = rec.frames.front().particles.size();
+  inputs.rate_hz = kFrameRateHz;
+  controller.Start(requested, inputs);
+  auto level = [&] { return budget_kbit_s == 0 ? smoke::codec::kTopLevel : controller.level(); };
+  BudgetResult r;
+  r.scenario = rec.scenario;
+  r.budget_kbit_s = budget_kbit_s;
+  r.first_level = level();
+  const smoke::v1::FrameMetrics metrics = BenchMetrics();
+  std::optional<FrameEncoder> encoder;
+  int encoder_level = -1;
+  FrameDecoder decoder;
+  DecodedFrame d;
+  smoke::v1::Frame frame;
+  std::string bytes;
+  std::vector<double> sizes;
+  double density_sum = 0.0;
+  for (const RecordedFrame& in : rec.frames) {
+    if (level() != encoder_level) {
+      absl::StatusOr<FrameEncoder> e =
+          FrameEncoder::Create(smoke::codec::ApplyLevel(requested, level(), rec.bounds));
+      if (!e.ok()) return e.status();
+      encoder.emplace(*std::move(e));
+      encoder_level = level();
+      r.last_lod = smoke::codec::ApplyLevel(requested, level(), rec.bounds).grid.lod;
+    }
+    const smoke::codec::GridInput grid{rec.nx, rec.ny, rec.nz, rec.cell_size_m, in.counts};
+    const smoke::codec::ParticleInput particles = ParticlesOf(rec, in);
+    smoke::codec::FrameInput input;
+    input.room_id = rec.scenario;
+    input.tick = in.tick;
+    input.time_s = in.time_s;
+    input.grid = &grid;
+    input.particles = &particles;
+    input.metrics = &metrics;
+    if (absl::Status s = encoder->Encode(input, &frame); !s.ok()) return s;
+    frame.SerializeToString(&bytes);
+    sizes.push_back(static_cast<double>(bytes.size()));
+    if (budget_kbit_s != 0) controller.Observe(bytes.size(), 1.0 / kFrameRateHz);
+    if (absl::Status s = decoder.Decode(bytes, &d); !s.ok()) return s;
+    ScoreFrame(d, rec, in, &r, &density_sum);
+  }
+  const double n = static_cast<double>(sizes.size());
+  const double to_kbit_s = 8.0 * kFrameRateHz / 1000.0;
+  double total = 0.0;
+  for (size_t i = 0; i < sizes.size(); ++i) {
+    total += sizes[i];
+    if (i + 1 >= 10) {
+      double window = 0.0;
+      for (size_t j = i + 1 - 10; j <= i; ++j) window += sizes[j];
+      r.max_window_kbit_s = std::max(r.max_window_kbit_s, window / 10.0 * to_kbit_s);
+    }
+  }
+  r.kbit_s = total / n * to_kbit_s;
+  r.last_level = level();
+  r.density_error_mean_rel = density_sum / n;
+  r.particles_sent /= n;
+  return r;
+}
+
+absl::Status WriteBudgetCsv(const std::vector<BudgetResult>& results, const std::string& path) {
+  absl::StatusOr<smoke::report::CsvWriter> csv = smoke::report::CsvWriter::Open(
+      path, {"scenario", "budget_kbit_s", "kbit_s", "max_window_kbit_s", "first_level",
+             "last_level", "last_lod", "density_error_mean_rel", "particles_sent",
+             "position_error_cm"});
+  if (!csv.ok()) return csv.status();
+  for (const BudgetResult& r : results) {
+    absl::Status s = csv->WriteRow(
+        {r.scenario, absl::StrCat(r.budget_kbit_s), absl::StrFormat("%.2f", r.kbit_s),
+         absl::StrFormat("%.2f", r.max_window_kbit_s), absl::StrCat(r.first_level),
+         absl::StrCat(r.last_level), absl::StrCat(r.last_lod),
+         absl::StrFormat("%.6f", r.density_error_mean_rel), absl::StrFormat("%.0f", r.particles_sent),
+         absl::StrFormat("%.4f", r.position_error_cm)});
+    if (!s.ok()) return s;
+  }
+  return csv->Close();
+}
+
+// The budget curve of `rec`, printed, appended to `out`.
+absl::Status BudgetCurve(const Recording& rec, std::vector<BudgetResult>* out) {
+  std::printf("  %-12s %9s %11s %7s %5s %11s %9s %7s\n", "budget", "kbit/s", "max 10 fr",
+              "levels", "lod", "dens err", "sent/fr", "pos cm");
+  for (uint32_t budget : {250u, 500u, 1000u, 2000u, 4000u, 0u}) {
+    absl::StatusOr<BudgetResult> r = RunBudget(rec, budget);
+    if (!r.ok()) return r.status();
+    const std::string name = budget == 0 ? "full" : absl::StrCat(budget, " kbit/s");
+    std::printf("  %-12s %9.1f %11.1f %3d->%-3d %5d %11.5f %9.0f %7.3f\n", name.c_str(), r->kbit_s,
+                r->max_window_kbit_s, r->first_level, r->last_level, r->last_lod,
+                r->density_error_mean_rel, r->particles_sent, r->position_error_cm);
+    out->push_back(*r);
+  }
+  std::fflush(stdout);
+  return absl::OkStatus();
+}
+
 std::string Opt(const std::optional<double>& v, const char* fmt) {
   return v.has_value() ? absl::StrFormat(fmt, *v) : std::string("-");
 }
@@ -539,7 +736,8 @@ absl::Status WritePlot(const std::vector<Result>& results, const std::string& pa
 absl::StatusOr<Flags> ParseFlags(int argc, char** argv) {
   absl::SetProgramUsageMessage(
       "Rate and distortion of the wire codec on frames recorded from the example scenarios.\n"
-      "  bench_codec [--warmup_s 30] [--frames 60] [--repeat 3] [--csv FILE] [--png FILE]");
+      "  bench_codec [--warmup_s 30] [--frames 60] [--repeat 3] [--csv FILE] [--png FILE]\n"
+      "              [--budget_csv FILE] [--budget_only]");
   const std::vector<char*> positional = absl::ParseCommandLine(argc, argv);
   if (positional.size() > 1) {
     return absl::InvalidArgumentError(absl::StrCat("unexpected argument ", positional[1]));
@@ -550,6 +748,8 @@ absl::StatusOr<Flags> ParseFlags(int argc, char** argv) {
   flags.repeat = absl::GetFlag(FLAGS_repeat);
   flags.csv = absl::GetFlag(FLAGS_csv);
   flags.png = absl::GetFlag(FLAGS_png);
+  flags.budget_csv = absl::GetFlag(FLAGS_budget_csv);
+  flags.budget_only = absl::GetFlag(FLAGS_budget_only);
   if (!(flags.warmup_s >= 0.0) || flags.frames < 1 || flags.repeat < 1) {
     return absl::InvalidArgumentError("--warmup_s must be >= 0, --frames and --repeat >= 1");
   }
@@ -571,14 +771,19 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::vector<Result> results;
-  for (const char* name : {"closed-room", "door-room"}) {
+  std::vector<BudgetResult> budget_results;
+  for (const char* name : {"closed-room", "door-room", "flat"}) {
     absl::StatusOr<Recording> rec = Record(name, *flags);
     if (!rec.ok()) return Fail(rec.status());
+    const bool table = !flags->budget_only && std::string(name) != "flat";
     size_t alive = 0;
     for (const RecordedFrame& f : rec->frames) alive += f.particles.size();
     std::printf("%s: %d x %d x %d cells, %d frames at 10 Hz from t = %.1f s, %.0f particles alive on average\n",
                 name, rec->nx, rec->ny, rec->nz, flags->frames, flags->warmup_s,
                 static_cast<double>(alive) / static_cast<double>(rec->frames.size()));
+    std::printf("bandwidth budget, full setting (grid 1/255, 10k 1cm h5 K10) fitted as the frame hub does:\n");
+    if (absl::Status s = BudgetCurve(*rec, &budget_results); !s.ok()) return Fail(s);
+    if (!table) continue;
     std::printf("  %-30s %9s %9s %9s %8s %8s %8s %7s %9s %7s %8s\n", "setting", "bytes/fr", "key B",
                 "delta B", "kbit/s", "enc MB/s", "dec MB/s", "dec ms", "dens err", "pos cm",
                 "heat err");
@@ -613,6 +818,10 @@ int main(int argc, char** argv) {
       if (!s.ok()) return Fail(s);
     }
     absl::Status s = csv->Close();
+    if (!s.ok()) return Fail(s);
+  }
+  if (!flags->budget_csv.empty()) {
+    absl::Status s = WriteBudgetCsv(budget_results, flags->budget_csv);
     if (!s.ok()) return Fail(s);
   }
   if (!flags->png.empty()) {

@@ -1,5 +1,9 @@
-// FrameHub: one room's fan-out. Subscribers with the same FrameSetting share one FrameStream:
-// one encoder, and the same serialized frame bytes for every subscriber of the stream. The hub
+// FrameHub: one room's fan-out. Subscribers with the same FrameSetting (once Snapped) share one
+// FrameStream: one encoder, and the same serialized frame bytes for every subscriber of the
+// stream. Each stream fits its bandwidth budget: a codec::StreamLevelController picks its level
+// from the room's size at its first frame, then from the bytes it encodes, and every frame says
+// what it chose (Frame.stream). Distinct streams and subscribers are capped (FrameHubLimits),
+// per room and per token in the room: over a cap Add answers ResourceExhausted. The hub
 // is the only place that decides what is read back and encoded: on a step where no stream is
 // due nothing is; otherwise the density grid is read only when a due stream wants the grid, the
 // particles only when one wants particles, the metrics (RoomSimulation::FillMetrics) only when
@@ -20,6 +24,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -32,6 +37,7 @@
 #include "server/service/frame_setting.h"
 #include "server/service/room_simulation.h"
 #include "server/service/server_metrics.h"
+#include "codec/stream_level.h"
 #include "server/sim/particle_set.h"
 
 namespace smoke::service {
@@ -56,6 +62,13 @@ class FrameSink {
   virtual void Close(const absl::Status& status) = 0;
 };
 
+// Caps per room. A token's streams are those it has a subscriber in.
+struct FrameHubLimits {
+  int max_streams = 16;  // distinct encoders in the room
+  int max_streams_per_owner = 8;  // distinct encoders one token's subscribers use
+  int max_subscribers_per_owner = 128;  // subscribers of one token in the room
+};
+
 class FrameStream {
  public:
   const FrameSetting& setting() const { return setting_; }
@@ -65,22 +78,38 @@ class FrameStream {
 
  private:
   friend class FrameHub;
-  FrameStream(const FrameSetting& setting, codec::FrameEncoder encoder)
-      : setting_(setting), encoder_(std::move(encoder)) {}
+  struct Subscriber {
+    FrameSink* sink;
+    std::string owner;
+  };
+  FrameStream(const FrameSetting& setting, const codec::FrameEncoderOptions& requested,
+              codec::FrameEncoder encoder)
+      : setting_(setting),
+        requested_(requested),
+        encoder_(std::move(encoder)),
+        controller_(setting.max_kbit_per_s) {}
+  bool HasOwner(const std::string& owner) const;
 
   FrameSetting setting_;
+  codec::FrameEncoderOptions requested_;  // the top level: the setting as asked
+  codec::FrameEncoderOptions options_;  // at the controller's level, once started
   codec::FrameEncoder encoder_;
-  std::vector<FrameSink*> sinks_;
+  codec::StreamLevelController controller_;
+  bool started_ = false;  // the controller has made its first guess
+  // Simulated time of the last frame encoded; NaN before the first.
+  double last_time_s_ = std::numeric_limits<double>::quiet_NaN();
+  std::vector<Subscriber> sinks_;
   std::atomic<bool> keyframe_wanted_{true};
 };
 
 class FrameHub {
  public:
-  FrameHub(std::string room_id, ServerMetrics* metrics)
-      : room_id_(std::move(room_id)), metrics_(metrics) {}
+  FrameHub(std::string room_id, ServerMetrics* metrics, const FrameHubLimits& limits = {})
+      : room_id_(std::move(room_id)), metrics_(metrics), limits_(limits) {}
 
-  // Adds `sink` to the stream of `setting` (created on first use); the stream's next frame is
-  // a keyframe. InvalidArgument when the codec rejects the setting.
+  // Adds `sink`, subscribed by token `setting.owner`, to the stream of Snapped(setting) (created
+  // on first use); the stream's next frame is a keyframe. InvalidArgument when the codec rejects
+  // the setting; ResourceExhausted over a FrameHubLimits cap (the message names it).
   absl::StatusOr<std::shared_ptr<FrameStream>> Add(const FrameSetting& setting, FrameSink* sink);
   // Removes `sink` from `stream`; a stream without sinks is dropped. No-op when absent.
   void Remove(FrameStream* stream, FrameSink* sink);
@@ -97,8 +126,18 @@ class FrameHub {
   size_t streams() const { return streams_.size(); }
 
  private:
+  absl::Status CheckLimits(const std::string& key, const std::string& owner) const;
+  absl::StatusOr<std::shared_ptr<FrameStream>> NewStream(const FrameSetting& setting) const;
+  // Starts the stream's controller, or moves it to the level its controller chose.
+  absl::Status FitLevel(FrameStream& stream, const RoomSimulation& sim);
+  absl::Status EncodeStream(FrameStream& stream, const RoomSimulation& sim,
+                            const codec::GridInput& grid, const codec::ParticleInput& particles,
+                            int64_t tick_time_unix_us);
+  void FillChoice(const FrameStream& stream, smoke::v1::StreamChoice* out) const;
+
   std::string room_id_;
   ServerMetrics* metrics_;
+  FrameHubLimits limits_;
   absl::flat_hash_map<std::string, std::shared_ptr<FrameStream>> streams_;
   // Read-back buffers, reused.
   std::vector<uint32_t> counts_;

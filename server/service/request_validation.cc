@@ -223,6 +223,7 @@ absl::StatusOr<FrameSetting> SettingFromRequest(const smoke::v1::SubscribeReques
     }
     setting.heat_bits = static_cast<int>(request.heat_bits());
   }
+  setting.max_kbit_per_s = request.max_kbit_per_s();  // 0: the default; FrameHub snaps it
   return setting;
 }
 

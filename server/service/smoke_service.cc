@@ -437,6 +437,7 @@ grpc::ServerWriteReactor<grpc::ByteBuffer>* SmokeServiceImpl::Subscribe(
     absl::StatusOr<FrameSetting> setting =
         SettingFromRequest(request, (*found)->dt_s(), (*found)->bounds(), limits);
     if (!setting.ok()) return setting.status();
+    setting->owner = caller->name;  // for the frame hub's per-token caps
     if (metrics_->subscribers.load() > limits.max_subscribers) {
       return absl::ResourceExhaustedError(absl::StrCat("the server has its limit of ",
                                                        limits.max_subscribers,

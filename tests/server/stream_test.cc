@@ -368,5 +368,115 @@ TEST(StreamTest, StreamDeadlineIsHonoured) {
   EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
 }
 
+// SmallScenario on a 1/16 m grid: 32^3 cells, so that the grid alone costs about 1 Mbit/s at
+// full resolution and the bandwidth budget has something to decide.
+smoke::v1::Scenario FineScenario() {
+  smoke::v1::Scenario s = SmallScenario();
+  s.mutable_room()->set_cell_size_m(0.0625);
+  return s;
+}
+
+smoke::v1::SubscribeRequest BudgetRequest(const std::string& room, uint32_t kbit_s) {
+  smoke::v1::SubscribeRequest r =
+      SubscribeRequest(room, {CHANNEL_GRID, CHANNEL_PARTICLES, CHANNEL_METRICS}, 10.0);
+  r.set_max_kbit_per_s(kbit_s);
+  return r;
+}
+
+TEST(StreamTest, BudgetPicksTheLevelAndTheFrameSaysWhich) {
+  TestServer server;
+  auto stub = server.Stub();
+  CreateRoom(*stub, "r", FineScenario(), 10.0);
+  Subscriber low(*stub, BudgetRequest("r", 250));
+  Subscriber high(*stub, BudgetRequest("r", 4000));
+  Subscriber unset(*stub, BudgetRequest("r", 0));
+  ASSERT_TRUE(low.WaitForFrames(3));
+  ASSERT_TRUE(high.WaitForFrames(3));
+  ASSERT_TRUE(unset.WaitForFrames(3));
+  const smoke::v1::Frame first_low = low.frames()[0].frame();
+  const smoke::v1::Frame first_high = high.frames()[0].frame();
+  ASSERT_TRUE(first_low.has_stream());
+  EXPECT_EQ(first_low.stream().budget_kbit_per_s(), 250u);
+  EXPECT_EQ(first_high.stream().budget_kbit_per_s(), 4000u);
+  EXPECT_EQ(unset.frames()[0].frame().stream().budget_kbit_per_s(), 1000u) << "the default";
+  EXPECT_LT(first_low.stream().level(), first_high.stream().level());
+  EXPECT_EQ(first_high.stream().levels(), first_low.stream().levels());
+  // The level is what the frame carries.
+  EXPECT_EQ(first_low.grid().lod(), first_low.stream().lod());
+  EXPECT_GT(first_low.grid().lod(), first_high.grid().lod());
+  codec::FrameDecoder decoder;
+  codec::DecodedFrame decoded;
+  for (const auto& r : low.frames()) {
+    ASSERT_TRUE(decoder.Decode(r.frame(), &decoded).ok());
+    EXPECT_EQ(decoded.stream.level(), r.frame().stream().level());
+  }
+  // A metrics-only stream has nothing to fit.
+  Subscriber metrics(*stub, SubscribeRequest("r", {CHANNEL_METRICS}, 10.0));
+  ASSERT_TRUE(metrics.WaitForFrames(1));
+  EXPECT_FALSE(metrics.frames()[0].frame().has_stream());
+}
+
+TEST(StreamTest, NearbyBudgetsShareOneEncoder) {
+  TestServer server;
+  auto stub = server.Stub();
+  CreateRoom(*stub, "r", FineScenario(), 10.0, /*paused=*/true);
+  smoke::v1::SubscribeRequest a = BudgetRequest("r", 900);
+  smoke::v1::SubscribeRequest b = BudgetRequest("r", 999);
+  b.set_particle_budget(9999);  // 9999 and 8500 both snap down to 8000
+  a.set_particle_budget(8500);
+  Subscriber sa(*stub, a);
+  Subscriber sb(*stub, b);
+  for (int i = 0; i < 200 && Status(*stub, "r").subscribers() < 2; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  Resume(*stub, "r");
+  ASSERT_TRUE(sa.WaitForFrames(5));
+  ASSERT_TRUE(sb.WaitForFrames(5));
+  std::map<uint64_t, std::string> by_tick;
+  for (const auto& r : sa.frames()) by_tick[r.frame().tick()] = r.frame().SerializeAsString();
+  int same = 0;
+  for (const auto& r : sb.frames()) {
+    EXPECT_EQ(r.frame().stream().budget_kbit_per_s(), 500u);
+    auto it = by_tick.find(r.frame().tick());
+    if (it == by_tick.end()) continue;
+    EXPECT_EQ(it->second, r.frame().SerializeAsString()) << "one encoder, the same bytes";
+    ++same;
+  }
+  EXPECT_GT(same, 0);
+}
+
+TEST(StreamTest, DistinctStreamCapsAnswerResourceExhausted) {
+  TestServer server;
+  auto stub = server.Stub();
+  CreateRoom(*stub, "r", SmallScenario(), 10.0, /*paused=*/true);
+  // Eight distinct settings (one per budget class, and a coarser grid) fill the observer
+  // token's cap of distinct encoders in the room.
+  std::vector<std::unique_ptr<Subscriber>> subs;
+  for (uint32_t kbit_s : {250u, 500u, 1000u, 2000u, 4000u, 8000u, 16000u}) {
+    subs.push_back(std::make_unique<Subscriber>(*stub, BudgetRequest("r", kbit_s)));
+  }
+  smoke::v1::SubscribeRequest coarse = BudgetRequest("r", 1000);
+  coarse.set_lod(1);
+  subs.push_back(std::make_unique<Subscriber>(*stub, coarse));
+  for (int i = 0; i < 500 && Status(*stub, "r").subscribers() < 8; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_EQ(Status(*stub, "r").subscribers(), 8u);
+  smoke::v1::SubscribeRequest ninth = BudgetRequest("r", 1000);
+  ninth.set_lod(2);
+  Subscriber over(*stub, ninth);
+  const grpc::Status status = over.Finish();
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_THAT(status.error_message(), ::testing::HasSubstr("distinct stream settings"));
+  EXPECT_THAT(status.error_message(), ::testing::HasSubstr("token"));
+  // A setting already streamed still joins, and so does another token's new one.
+  Subscriber shared(*stub, BudgetRequest("r", 1500));  // snaps to 1000
+  Subscriber other(*stub, ninth, kInstructorToken);
+  for (int i = 0; i < 500 && Status(*stub, "r").subscribers() < 10; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_EQ(Status(*stub, "r").subscribers(), 10u);
+}
+
 }  // namespace
 }  // namespace smoke::testing
