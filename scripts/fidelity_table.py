@@ -20,12 +20,15 @@ COLUMNS = [
     ("upper layer rise", "upper-layer rise"),
     ("temperature inversion", "inversion (cells)"),
     ("speed", "speed (x real time)"),
+    ("particle-steps per wall s", "M particle-steps/s"),
 ]
 
 
 def cell(row):
     """One score as the table shows it: the error in % (the speed as is), and a mark if failed."""
     metric = row["metric"]
+    if metric.startswith("throughput"):
+        return "%.1f" % float(row["ours"])  # reported, no target
     error = float(row["error"])
     if metric.startswith("speed") or metric.startswith("temperature inversion"):
         text = "%.0f" % error
@@ -52,8 +55,8 @@ def table(rows):
         lines.append("| %s | %s | %s |" % (name, split, " | ".join(
             cell(scores[p]) if p in scores else "-" for p, _ in COLUMNS)))
     for split in ("train", "test"):
-        chosen = [r for r in rows if r["split"] == split and not r["metric"].startswith("speed")
-                  and not r["metric"].startswith("temperature inversion")]
+        chosen = [r for r in rows if r["split"] == split
+                  and not r["metric"].startswith(("speed", "temperature inversion", "throughput"))]
         passed = sum(r["pass"] == "1" for r in chosen)
         n_cases = len({r["case"] for r in chosen})
         lines.append("")
@@ -63,8 +66,9 @@ def table(rows):
     lines.append("Errors against FDS (nfpa92-*: the NFPA 92 correlation) as each target states "
                  "it (layer RMSE in %% of the room height, target 10; visibility times 15 %%; soot "
                  "25 %%; rise 20 %%); the deepest temperature inversion in the layer from 30 s on, "
-                 "in cell layers (target 1); speed on one thread (target 100x up to 100 m3, 20x up "
-                 "to 1000 m3); medians over %s seeds; ✗ fails." % "/".join(sorted(seeds)))
+                 "in cell layers (target 1); speed on one thread at 0.25 m cells (target 100x up to "
+                 "100 m3, 20x up to 1000 m3; a larger space at its own cells, 20x) and the "
+                 "particle-steps per wall second of that run; medians over %s seeds; ✗ fails." % "/".join(sorted(seeds)))
     return "\n".join(lines)
 
 

@@ -1,5 +1,6 @@
 # bench_fidelity: our model against the FDS reference cases (shared/reference/fds).
-add_library(smoke_fidelity STATIC fds_reference.cc fidelity_case.cc nfpa92_family.cc)
+add_library(smoke_fidelity STATIC fds_reference.cc fidelity_case.cc nfpa92_family.cc
+            validation_matrix.cc)
 target_include_directories(smoke_fidelity PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(smoke_fidelity
   PUBLIC smoke_proto absl::status absl::statusor

@@ -3,7 +3,9 @@
 // it runs the case's scenario and prints the layer height every 15 s against FDS, the RMSE over
 // the run, the time visibility at 1.8 m falls below 10 m and stays there for 10 s, the soot
 // density at 1.8 m at the end, the upper layer's temperature rise and the speed, each against its
-// target; it writes <png_dir>/<case>-layer.png, -visibility.png, -temperature.png (our curves
+// target (the speed at 0.25 m cells, where its target holds: a case at another cell size up to
+// 1000 m3 gets a run of its own there, whose cell-steps and particle-steps per second the report
+// and the CSV give beside it); it writes <png_dir>/<case>-layer.png, -visibility.png, -temperature.png (our curves
 // over FDS's) and <case>-samples.csv (our run, one row per second), and, with --csv, one row per
 // score. A summary per split closes the report. With --convergence each case also runs at twice
 // and half its cell size (where the grid stays under --max_cells) and the report gives the layer
@@ -41,6 +43,7 @@
 #include "bench/fidelity/fds_reference.h"
 #include "bench/fidelity/fidelity_case.h"
 #include "bench/fidelity/nfpa92_family.h"
+#include "bench/fidelity/validation_matrix.h"
 #include "server/report/line_chart.h"
 #include "server/scenario/scenario_loader.h"
 #include "server/tools/sim_runner.h"
@@ -80,6 +83,7 @@ namespace {
 using smoke::bench::FdsReference;
 using smoke::bench::FidelityResult;
 using smoke::bench::FidelitySample;
+using smoke::bench::MatrixCase;
 
 struct Score {
   std::string metric;
@@ -144,11 +148,32 @@ std::vector<Score> Scores(const FidelityResult& r) {
   scores.push_back({"temperature inversion in the layer (cells)",
                     static_cast<double>(r.inversion_cells), 0.0,
                     static_cast<double>(r.inversion_cells), "<= 1 cell", r.inversion_cells <= 1});
-  // The targets: >= 100x real time up to 100 m3, >= 20x up to 1000 m3.
-  const double target = r.room_volume_m3 <= 100.0 ? 100.0 : 20.0;
-  scores.push_back({"speed (simulated s per wall s)", r.speed, 0.0, r.speed,
-                    absl::StrCat(">= ", target), r.speed >= target});
   return scores;
+}
+
+// The speed targets hold at 0.25 m cells on one core: >= 100x real time for rooms up to 100 m3,
+// >= 20x for halls up to 1000 m3. A larger space is timed at its own cell size against 20x.
+inline constexpr double kSpeedCellM = 0.25;
+inline constexpr double kSpeedMaxVolumeM3 = 1000.0;
+
+// How fast a case ran at the cell size its speed target names.
+struct SpeedRun {
+  double cell_m = 0.0;
+  double speed = 0.0;  // simulated s per wall s (the median over the seeds' runs where timed so)
+  double speed_min = 0.0, speed_max = 0.0;  // over those runs
+  double cell_steps_per_s = 0.0;
+  double particle_steps_per_s = 0.0;
+};
+
+SpeedRun SpeedOf(const FidelityResult& r, double cell_m) {
+  return {cell_m, r.speed, r.speed, r.speed, r.cell_steps_per_s, r.particle_steps_per_s};
+}
+
+Score SpeedScore(const SpeedRun& run, double volume_m3) {
+  const double target = volume_m3 <= 100.0 ? 100.0 : 20.0;
+  return {"speed (simulated s per wall s)", run.speed, 0.0, run.speed,
+          absl::StrFormat(">= %.0f at %.3g m", target, run.cell_m), run.speed >= target,
+          run.speed_min, run.speed_max};
 }
 
 absl::Status WritePlots(const std::string& name, const FidelityResult& r, const FdsReference& fds,
@@ -216,48 +241,6 @@ absl::Status WritePlots(const std::string& name, const FidelityResult& r, const 
 
 
 // One line of the matrix.
-struct MatrixCase {
-  std::string name;
-  std::string split;
-  std::string reference_dir;
-  std::string scenario_path;
-  double duration_s = 180.0;
-};
-
-// Reads the matrix CSV (# comments; a header line). Paths "shared/X" resolve to
-// --reference_dir/X, any other to --repo_dir.
-absl::StatusOr<std::vector<MatrixCase>> ReadMatrix(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot open"));
-  std::vector<MatrixCase> cases;
-  std::string line;
-  bool header = true;
-  for (int line_no = 1; std::getline(in, line); ++line_no) {
-    if (line.empty() || line[0] == '#') continue;
-    const std::vector<std::string> cells = absl::StrSplit(line, ',');
-    if (header) {
-      header = false;
-      continue;
-    }
-    MatrixCase c;
-    if (cells.size() != 5 || !absl::SimpleAtod(cells[4], &c.duration_s) || !(c.duration_s > 0.0) ||
-        (cells[1] != "train" && cells[1] != "test")) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          path, ":", line_no, ": want case,train|test,reference,scenario,duration_s > 0"));
-    }
-    c.name = cells[0];
-    c.split = cells[1];
-    const std::string shared = "shared/";
-    c.reference_dir = absl::StartsWith(cells[2], shared)
-                          ? absl::StrCat(absl::GetFlag(FLAGS_reference_dir), "/",
-                                         cells[2].substr(shared.size()))
-                          : absl::StrCat(absl::GetFlag(FLAGS_repo_dir), "/", cells[2]);
-    c.scenario_path = absl::StrCat(absl::GetFlag(FLAGS_repo_dir), "/", cells[3]);
-    cases.push_back(std::move(c));
-  }
-  return cases;
-}
-
 // The matrix cases the flags select; a named case that is not in the matrix is an error.
 absl::StatusOr<std::vector<MatrixCase>> SelectCases(const std::vector<MatrixCase>& matrix) {
   const std::string split = absl::GetFlag(FLAGS_split);
@@ -269,12 +252,9 @@ absl::StatusOr<std::vector<MatrixCase>> SelectCases(const std::vector<MatrixCase
   if (!names.empty()) {
     for (absl::string_view name : absl::StrSplit(names, ',')) {
       if (absl::StartsWith(name, "nfpa92")) continue;  // the analytic family (RunNfpa92Case)
-      const auto it = std::find_if(matrix.begin(), matrix.end(),
-                                   [&](const MatrixCase& c) { return c.name == name; });
-      if (it == matrix.end()) {
-        return absl::NotFoundError(absl::StrCat("--cases: no case \"", name, "\" in the matrix"));
-      }
-      out.push_back(*it);
+      absl::StatusOr<MatrixCase> c = smoke::bench::FindCase(matrix, name);
+      if (!c.ok()) return absl::NotFoundError(absl::StrCat("--cases: ", c.status().message()));
+      out.push_back(*std::move(c));
     }
   } else {
     out = matrix;
@@ -346,6 +326,7 @@ struct CaseOutcome {
   std::string name;
   std::string split;
   std::vector<Score> scores;  // medians over the seeds
+  SpeedRun speed;
   const char* skipped = nullptr;  // why it did not run
   double convergence_pct[2] = {std::nan(""), std::nan("")};  // 2h vs h, h/2 vs h
 };
@@ -356,6 +337,32 @@ absl::StatusOr<FidelityResult> RunAtCellSize(smoke::v1::Scenario scenario, doubl
                                              const smoke::bench::FidelityOptions& options) {
   scenario.mutable_room()->set_cell_size_m(cell_m);
   return smoke::bench::RunFidelityCase(scenario, fds, options);
+}
+
+// The case's speed at the cell size of its target (kSpeedCellM up to kSpeedMaxVolumeM3): the
+// median of the seeds' runs when they ran at that size, else a run of its own there (the first
+// seed; the scenario's seed as set). `speeds` are the seeds' runs' speeds, `first` the first's.
+absl::StatusOr<SpeedRun> MeasureSpeed(const smoke::v1::Scenario& scenario,
+                                      const FidelityResult& first, std::vector<double> speeds,
+                                      const FdsReference& fds,
+                                      const smoke::bench::FidelityOptions& options) {
+  const double h = scenario.room().cell_size_m();
+  if (std::abs(h - kSpeedCellM) < 1e-9 || first.room_volume_m3 > kSpeedMaxVolumeM3) {
+    SpeedRun run = SpeedOf(first, h);
+    std::sort(speeds.begin(), speeds.end());
+    run.speed = speeds[(speeds.size() - 1) / 2];
+    run.speed_min = speeds.front();
+    run.speed_max = speeds.back();
+    return run;
+  }
+  std::cerr << "bench_fidelity: " << scenario.name() << ": speed run at " << kSpeedCellM
+            << " m...\n";
+  absl::StatusOr<FidelityResult> r = RunAtCellSize(scenario, kSpeedCellM, fds, options);
+  if (!r.ok()) {
+    return absl::Status(r.status().code(), absl::StrCat("speed run at ", kSpeedCellM, " m: ",
+                                                        r.status().message()));
+  }
+  return SpeedOf(*r, kSpeedCellM);
 }
 
 // Runs one matrix case over the seeds, prints its report and plots; the outcome for the summary.
@@ -389,6 +396,7 @@ absl::StatusOr<CaseOutcome> RunCase(const MatrixCase& c, const smoke::v1::SimSet
   const uint64_t first_seed =
       scenario->settings().has_seed() ? scenario->settings().seed() : uint64_t{1};
   std::vector<std::vector<Score>> runs;
+  std::vector<double> speeds;
   std::optional<FidelityResult> first;
   for (int k = 0; k < seeds; ++k) {
     const uint64_t seed = first_seed + static_cast<uint64_t>(k);
@@ -399,10 +407,16 @@ absl::StatusOr<CaseOutcome> RunCase(const MatrixCase& c, const smoke::v1::SimSet
     absl::StatusOr<FidelityResult> r = smoke::bench::RunFidelityCase(*scenario, *fds, options);
     if (!r.ok()) return absl::Status(r.status().code(), absl::StrCat(c.name, ": ", r.status().message()));
     runs.push_back(Scores(*r));
+    speeds.push_back(r->speed);
     if (k == 0) first = *std::move(r);
   }
   outcome.scores = MedianScores(runs);
   const FidelityResult& r = *first;
+  scenario->mutable_settings()->set_seed(first_seed);
+  absl::StatusOr<SpeedRun> speed = MeasureSpeed(*scenario, r, speeds, *fds, options);
+  if (!speed.ok()) return absl::Status(speed.status().code(), absl::StrCat(c.name, ": ", speed.status().message()));
+  outcome.speed = *speed;
+  outcome.scores.push_back(SpeedScore(outcome.speed, r.room_volume_m3));
   std::cout << absl::StreamFormat(
       "\n== %s [%s] (backend %s, %.0f s simulated in %.2f s wall at %.3g m cells; seed %d of %d "
       "seeds; %.3g M cell-steps/s, %.3g M particle-steps/s, compression solve <= %d iterations)\n",
@@ -461,14 +475,16 @@ absl::StatusOr<CaseOutcome> RunNfpa92Case(const smoke::bench::Nfpa92Case& c,
   options.duration_s = smoke::bench::Nfpa92DurationS(c, scenario);
   options.threads = absl::GetFlag(FLAGS_threads);
   std::vector<std::vector<Score>> runs;
+  std::vector<double> speeds;
+  std::optional<FidelityResult> first;
   for (int k = 0; k < seeds; ++k) {
     scenario.mutable_settings()->set_seed(1 + static_cast<uint64_t>(k));
     std::cerr << "bench_fidelity: " << c.name << " (NFPA 92): " << options.duration_s << " s at "
               << scenario.room().cell_size_m() << " m, seed " << k + 1 << " of " << seeds << "...\n";
     absl::StatusOr<FidelityResult> r = smoke::bench::RunFidelityCase(scenario, reference, options);
     if (!r.ok()) return absl::Status(r.status().code(), absl::StrCat(c.name, ": ", r.status().message()));
-    std::vector<Score> all = Scores(*r);
-    runs.push_back({all.front(), all.back()});  // the layer height and the speed
+    runs.push_back({Scores(*r).front()});  // the layer height only
+    speeds.push_back(r->speed);
     if (k == 0) {
       std::cout << absl::StreamFormat(
           "\n== %s [test, NFPA 92: H %.3g m, A/H^2 %.3g, %s] (%.0f s at %.3g m cells, %.2f s "
@@ -478,9 +494,15 @@ absl::StatusOr<CaseOutcome> RunNfpa92Case(const smoke::bench::Nfpa92Case& c,
                                   : absl::StrFormat("%.0f kW", c.hrr_kw),
           options.duration_s, scenario.room().cell_size_m(), r->wall_s);
       PrintTable(*r, reference);
+      first = *std::move(r);
     }
   }
   outcome.scores = MedianScores(runs);
+  scenario.mutable_settings()->set_seed(1);
+  absl::StatusOr<SpeedRun> speed = MeasureSpeed(scenario, *first, speeds, reference, options);
+  if (!speed.ok()) return absl::Status(speed.status().code(), absl::StrCat(c.name, ": ", speed.status().message()));
+  outcome.speed = *speed;
+  outcome.scores.push_back(SpeedScore(outcome.speed, first->room_volume_m3));
   return outcome;
 }
 
@@ -500,6 +522,19 @@ void PrintScores(const CaseOutcome& outcome, int seeds, std::vector<std::string>
                                         outcome.split, score.metric, score.ours, score.fds,
                                         score.error, score.target, score.pass ? 1 : 0,
                                         score.ours_min, score.ours_max, seeds));
+  }
+  // The throughput of the speed run: reported, no target (not a score).
+  const SpeedRun& run = outcome.speed;
+  std::cout << absl::StreamFormat("  %-46s %.3g M cell-steps/s, %.3g M particle-steps/s at %.3g m\n",
+                                  "throughput of the speed run", run.cell_steps_per_s * 1e-6,
+                                  run.particle_steps_per_s * 1e-6, run.cell_m);
+  const std::pair<const char*, double> rates[2] = {
+      {"throughput: M cell-steps per wall s", run.cell_steps_per_s * 1e-6},
+      {"throughput: M particle-steps per wall s", run.particle_steps_per_s * 1e-6}};
+  for (const auto& [metric, value] : rates) {
+    csv_rows->push_back(absl::StrFormat("%s,%s,%s,%.6g,0,%.6g,at %.3g m,1,%.6g,%.6g,%d", outcome.name,
+                                        outcome.split, metric, value, value, run.cell_m, value,
+                                        value, seeds));
   }
 }
 
@@ -578,7 +613,8 @@ int main(int argc, char** argv) {
                  "is above)\n";
     return 2;
   }
-  absl::StatusOr<std::vector<MatrixCase>> matrix = ReadMatrix(absl::GetFlag(FLAGS_matrix));
+  absl::StatusOr<std::vector<MatrixCase>> matrix = smoke::bench::ReadMatrix(
+      absl::GetFlag(FLAGS_matrix), absl::GetFlag(FLAGS_reference_dir), absl::GetFlag(FLAGS_repo_dir));
   if (!matrix.ok()) {
     std::cerr << "bench_fidelity: " << matrix.status().message() << "\n";
     return 2;

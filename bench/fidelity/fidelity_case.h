@@ -24,7 +24,8 @@
 //   * temperature inversion: the deepest inversion in the layer (above the soot-50 % interface)
 //     from kTemperatureFromS on, in cell layers: the largest m such that some cell layer is
 //     more than kInversionK warmer than the one m layers above it [<= 1 cell];
-//   * speed: simulated seconds per wall second of stepping and observing [>= 100 up to 100 m3,
+//   * speed: simulated seconds per wall second of stepping and observing (bench_fidelity times
+//     each case at 0.25 m cells, where its target holds) [>= 100 up to 100 m3,
 //     >= 20 up to 1000 m3], with cell-steps and particle-steps per wall second.
 #ifndef SMOKE_BENCH_FIDELITY_FIDELITY_CASE_H_
 #define SMOKE_BENCH_FIDELITY_FIDELITY_CASE_H_

@@ -9,7 +9,8 @@ target_link_libraries(smoke_pareto
 add_executable(bench_pareto bench_pareto.cc)
 target_compile_definitions(bench_pareto PRIVATE
   SMOKE_FDS_REFERENCE_DIR="${PROJECT_SOURCE_DIR}/../shared/reference/fds"
-  SMOKE_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+  SMOKE_FIDELITY_MATRIX="${PROJECT_SOURCE_DIR}/bench/fidelity/matrix.csv"
+  SMOKE_REPO_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(bench_pareto
   PRIVATE smoke_pareto smoke_fidelity smoke_scenario smoke_sim_runner smoke_report absl::flags
           absl::flags_parse absl::flags_usage absl::strings absl::str_format smoke_warnings)

@@ -9,11 +9,17 @@
 // The default sweep is bounded for a 2-core machine: the closed room, 60 s, the default and the
 // settings one factor at a time (cheaper ones: only a cheaper run can dominate the default; and
 // one finer step of each), plus a few combined cheap points. --full adds a grid of combinations.
+// Cases are those of the validation matrix (bench/fidelity/matrix.csv, --cases matrix for all);
+// each sweeps round its own grid (cell sizes relative to the case's), and with several cases the
+// report closes with one front over all of them (costs summed, errors averaged), which says
+// whether the defaults are on it. A configuration whose grid does not fit a case is left out.
+// --converged none skips the converged reference (beyond the small rooms it costs hours).
 //
 //   build-pareto/bench/pareto/bench_pareto                   # default sweep: 10.5 min here with
 //                                                            # the converged run, 4 min cached
 //   build-pareto/bench/pareto/bench_pareto --seeds 1,2,3     # means over 3 seeds (7.5 min cached)
 //   build-pareto/bench/pareto/bench_pareto --full --cases closed-room,door --duration_s 90
+//   build/bench/pareto/bench_pareto --cases matrix --converged none    # every matrix case
 //
 // Cost is CPU seconds per simulated second by default (--cost cpu) with --threads 1: on a shared
 // machine wall time measures the neighbours; on an idle one the two agree. --cost wall plots
@@ -25,6 +31,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -38,6 +46,7 @@
 #include "absl/strings/str_split.h"
 #include "bench/fidelity/fds_reference.h"
 #include "bench/fidelity/fidelity_case.h"
+#include "bench/fidelity/validation_matrix.h"
 #include "bench/pareto/pareto_sweep.h"
 #include "image/png_encoder.h"
 #include "image/rgb_image.h"
@@ -46,11 +55,13 @@
 #include "server/tools/sim_runner.h"
 
 ABSL_FLAG(std::string, cases, "closed-room",
-          "Comma-separated FDS cases (folder names under --reference_dir; the scenario is "
-          "--scenario_dir/fds-<case>.textproto).");
+          "Comma-separated cases of --matrix, or \"matrix\" for all of them.");
+ABSL_FLAG(std::string, matrix, SMOKE_FIDELITY_MATRIX,
+          "The validation matrix (bench/fidelity/matrix.csv): each case's FDS folder and scenario.");
 ABSL_FLAG(std::string, reference_dir, SMOKE_FDS_REFERENCE_DIR,
-          "Folder of the FDS reference cases.");
-ABSL_FLAG(std::string, scenario_dir, SMOKE_SCENARIO_DIR, "Folder holding fds-<case>.textproto.");
+          "Folder of the shared FDS reference cases (the matrix's shared/...).");
+ABSL_FLAG(std::string, repo_dir, SMOKE_REPO_DIR,
+          "The repository root (the matrix's other paths are relative to it).");
 ABSL_FLAG(double, duration_s, 60.0, "Simulated seconds per run.");
 ABSL_FLAG(std::string, backends, "cpu",
           "Comma-separated backends to sweep: cpu, reference, gpu, auto (reference is slow: "
@@ -109,8 +120,12 @@ struct Row {
 
 double Cost(const Row& r, bool wall) { return (wall ? r.wall_s : r.cpu_s) / r.simulated_s; }
 
-std::vector<SweepConfig> SweepConfigs(bool full) {
-  const SweepConfig d = smoke::bench::DefaultSweepConfig();
+// The sweep round the defaults on a case whose grid is `cell_m` (the absolute cell sizes below
+// are for the 0.25 m reference rooms and scale with it).
+std::vector<SweepConfig> SweepConfigs(bool full, double cell_m) {
+  SweepConfig d = smoke::bench::DefaultSweepConfig();
+  const double scale = cell_m / d.cell_size_m;
+  d.cell_size_m = cell_m;
   std::vector<SweepConfig> out = {d};
   auto with = [&](auto set) {
     SweepConfig c = d;
@@ -135,7 +150,7 @@ std::vector<SweepConfig> SweepConfigs(bool full) {
   // A few combined points round it.
   auto add = [&](double h, double dt, double rho, int levels) {
     SweepConfig c = d;
-    c.cell_size_m = h;
+    c.cell_size_m = h * scale;
     c.dt_s = dt;
     c.rho0 = rho;
     c.sample_levels = levels;
@@ -200,8 +215,8 @@ void MarkFronts(std::vector<Row>& rows, bool wall) {
   }
   for (size_t i = 0; i < rows.size(); ++i) {
     rows[i].front_fds = smoke::bench::Dominators(fds, static_cast<int>(i)).empty();
-    rows[i].front_converged =
-        !rows[i].is_converged && smoke::bench::Dominators(conv, static_cast<int>(i)).empty();
+    rows[i].front_converged = !rows[i].is_converged && !std::isnan(conv[i].error) &&
+                              smoke::bench::Dominators(conv, static_cast<int>(i)).empty();
   }
 }
 
@@ -271,7 +286,12 @@ void PrintTable(const std::string& case_name, const std::vector<Row>& rows, bool
                "end soot error the fidelity target checks (not in err); fFDS/fCnv: on that "
                "Pareto front)\n";
   std::cout << "  default vs FDS:       " << DefaultVerdict(rows, wall, true) << "\n";
-  std::cout << "  default vs converged: " << DefaultVerdict(rows, wall, false) << "\n";
+  const bool converged = std::any_of(rows.begin(), rows.end(), [](const Row& r) {
+    return !r.is_converged && !std::isnan(r.vs_converged.Combined());
+  });
+  std::cout << "  default vs converged: "
+            << (converged ? DefaultVerdict(rows, wall, false) : "no converged run (--converged none)")
+            << "\n";
 }
 
 absl::Status WriteCsv(const std::vector<Row>& rows, const std::string& path) {
@@ -373,150 +393,280 @@ int Fail(const absl::Status& s, int code = 1) {
   return code;
 }
 
+// What a sweep needs of the flags, parsed once.
+struct SweepPlan {
+  std::vector<smoke::v1::Backend> backends;
+  std::optional<SweepConfig> converged;  // none: --converged none
+  std::vector<uint64_t> seeds;
+  smoke::bench::FidelityOptions options;
+  bool full = false;
+  bool default_only = false;
+  bool wall = false;
+};
+
+// The case's default configuration: the model defaults on the case's own grid.
+SweepConfig CaseDefault(double cell_m) {
+  SweepConfig d = smoke::bench::DefaultSweepConfig();
+  d.cell_size_m = cell_m;
+  return d;
+}
+
+// The converged reference's curves for `c`: from the cache, or run once and cached (then also
+// returned as a row in *rows).
+absl::StatusOr<RunCurves> ConvergedCurves(const smoke::bench::MatrixCase& c,
+                                          const smoke::v1::Scenario& base, const FdsReference& fds,
+                                          const SweepPlan& plan, std::vector<Row>* rows) {
+  absl::StatusOr<smoke::v1::Scenario> scenario = smoke::bench::ApplySweepConfig(base, *plan.converged);
+  if (!scenario.ok()) return scenario.status();
+  const std::string cache = smoke::bench::ConvergedCachePath(
+      absl::GetFlag(FLAGS_out_dir), c.name, *scenario, *plan.converged, plan.options.duration_s);
+  absl::StatusOr<RunCurves> converged = absl::NotFoundError("not read");
+  if (!absl::GetFlag(FLAGS_recompute_converged)) converged = smoke::bench::ReadCurves(cache);
+  if (converged.ok()) {
+    std::cerr << "bench_pareto: " << c.name << ": converged reference from " << cache << "\n";
+    return converged;
+  }
+  if (!absl::IsNotFound(converged.status())) {
+    std::cerr << "bench_pareto: " << converged.status().message() << "; recomputing\n";
+  }
+  std::cerr << "bench_pareto: " << c.name << ": converged reference " << plan.converged->Label()
+            << " for " << plan.options.duration_s << " s (run once, then cached)...\n";
+  absl::StatusOr<Timed> t = RunTimed(*scenario, fds, plan.options);
+  if (!t.ok()) return t.status();
+  converged = smoke::bench::CurvesOf(t->result);
+  if (absl::Status s = smoke::bench::WriteCurves(*converged, cache); !s.ok()) return s;
+  Row r;
+  r.case_name = c.name;
+  r.config = *plan.converged;
+  r.is_converged = true;
+  r.simulated_s = t->result.samples.back().t_s;
+  r.wall_s = t->wall_s;
+  r.cpu_s = t->cpu_s;
+  r.vs_fds = smoke::bench::ErrorAgainst(t->result, smoke::bench::CurvesOf(fds));
+  r.end_soot_error = smoke::bench::EndSootError(t->result);
+  r.particles = t->result.samples.back().particles;
+  r.fds_range[0] = r.fds_range[1] = r.vs_fds.Combined();
+  rows->push_back(r);
+  std::cerr << absl::StreamFormat("bench_pareto: converged: %.1f s wall, %.1f s CPU -> %s\n",
+                                  t->wall_s, t->cpu_s, cache);
+  return converged;
+}
+
+// One configuration over the seeds: errors are the means, times the sums. Without a converged
+// reference (`converged` null) the errors against it are NaN.
+absl::StatusOr<Row> RunConfig(const std::string& case_name, const smoke::v1::Scenario& base,
+                              const FdsReference& fds, const RunCurves* converged,
+                              const SweepConfig& config, const SweepPlan& plan, double cell_m,
+                              const std::string& progress) {
+  absl::StatusOr<smoke::v1::Scenario> scenario = smoke::bench::ApplySweepConfig(base, config);
+  if (!scenario.ok()) return scenario.status();
+  const RunCurves fds_curves = smoke::bench::CurvesOf(fds);
+  const double n = static_cast<double>(plan.seeds.size());
+  Row r;
+  r.case_name = case_name;
+  r.config = config;
+  r.is_default = config.SameModel(CaseDefault(cell_m));
+  r.seeds = static_cast<int>(plan.seeds.size());
+  r.fds_range[0] = r.conv_range[0] = HUGE_VAL;
+  r.fds_range[1] = r.conv_range[1] = -HUGE_VAL;
+  for (const uint64_t seed : plan.seeds) {
+    scenario->mutable_settings()->set_seed(seed);
+    std::cerr << absl::StreamFormat("bench_pareto: %s %s %s seed %d\n", case_name, progress,
+                                    config.Label(), seed);
+    absl::StatusOr<Timed> t = RunTimed(*scenario, fds, plan.options);
+    if (!t.ok()) return t.status();
+    const ErrorParts f = smoke::bench::ErrorAgainst(t->result, fds_curves);
+    const double nan = std::nan("");
+    const ErrorParts c = converged != nullptr ? smoke::bench::ErrorAgainst(t->result, *converged)
+                                              : ErrorParts{nan, nan, nan};
+    r.simulated_s += t->result.samples.back().t_s;
+    r.wall_s += t->wall_s;
+    r.cpu_s += t->cpu_s;
+    for (auto [sum, add] : {std::pair{&r.vs_fds, &f}, std::pair{&r.vs_converged, &c}}) {
+      sum->layer += add->layer / n;
+      sum->soot += add->soot / n;
+      sum->vis10 += add->vis10 / n;
+    }
+    r.fds_range[0] = std::min(r.fds_range[0], f.Combined());
+    r.fds_range[1] = std::max(r.fds_range[1], f.Combined());
+    r.conv_range[0] = std::min(r.conv_range[0], c.Combined());
+    r.conv_range[1] = std::max(r.conv_range[1], c.Combined());
+    r.end_soot_error += smoke::bench::EndSootError(t->result) / n;
+    r.particles = t->result.samples.back().particles;
+    std::cerr << absl::StreamFormat("bench_pareto:   %.1f s wall, %.1f s CPU, error fds %.3f conv %.3f\n",
+                                    t->wall_s, t->cpu_s, f.Combined(), c.Combined());
+  }
+  return r;
+}
+
+// Every configuration of the sweep on one case. A configuration whose grid does not fit the
+// case's geometry (a grid more than half a cell off the room, an opening that covers no cell
+// centre) is left out with a note.
+absl::StatusOr<std::vector<Row>> SweepCase(const smoke::bench::MatrixCase& c, const SweepPlan& plan) {
+  absl::StatusOr<smoke::v1::Scenario> base = smoke::scenario::LoadScenarioFile(c.scenario_path);
+  if (!base.ok()) return base.status();
+  absl::StatusOr<FdsReference> fds =
+      FdsReference::Load(c.reference_dir, smoke::bench::ScoredDevices(*base));
+  if (!fds.ok()) return fds.status();
+  std::vector<Row> rows;
+  std::optional<RunCurves> converged;
+  if (plan.converged.has_value()) {
+    absl::StatusOr<RunCurves> curves = ConvergedCurves(c, *base, *fds, plan, &rows);
+    if (!curves.ok()) return curves.status();
+    converged = *std::move(curves);
+  }
+  const double cell_m = base->room().cell_size_m();
+  std::vector<SweepConfig> configs = SweepConfigs(plan.full, cell_m);
+  if (plan.default_only) configs.resize(1);
+  const size_t total = configs.size() * plan.backends.size();
+  size_t done = 0;
+  for (const smoke::v1::Backend backend : plan.backends) {
+    for (SweepConfig config : configs) {
+      config.backend = backend;
+      ++done;
+      absl::StatusOr<Row> r =
+          RunConfig(c.name, *base, *fds, converged.has_value() ? &*converged : nullptr, config,
+                    plan, cell_m, absl::StrFormat("[%d/%d]", done, total));
+      if (absl::IsInvalidArgument(r.status())) {
+        std::cerr << "bench_pareto: " << c.name << ": left out: " << r.status().message() << "\n";
+        continue;
+      }
+      if (!r.ok()) return r.status();
+      rows.push_back(*std::move(r));
+    }
+  }
+  MarkFronts(rows, plan.wall);
+  return rows;
+}
+
+// The sweep over several cases as one front: per configuration (its cell size relative to each
+// case's grid, dt, rho0, levels, backend) the cost summed over the cases and the FDS error
+// averaged over them, for the configurations every case ran; where the defaults sit on it.
+void PrintMatrixFront(const std::vector<std::pair<std::string, std::vector<Row>>>& by_case,
+                      bool wall) {
+  struct Total {
+    std::string label;
+    bool is_default = false;
+    int cases = 0;
+    double cost = 0.0;
+    double error = 0.0;
+  };
+  std::map<std::string, Total> totals;
+  for (const auto& [name, rows] : by_case) {
+    const double cell_m = rows.empty() ? 0.0 : std::find_if(rows.begin(), rows.end(), [](const Row& r) {
+                                                  return r.is_default;
+                                                })->config.cell_size_m;
+    for (const Row& r : rows) {
+      if (r.is_converged || !(cell_m > 0.0)) continue;
+      const std::string label =
+          absl::StrFormat("h=%.3gx dt=%g rho0=%g L%d %s", r.config.cell_size_m / cell_m, r.config.dt_s,
+                          r.config.rho0, r.config.sample_levels, smoke::bench::BackendName(r.config.backend));
+      Total& t = totals[label];
+      t.label = label;
+      t.is_default = r.is_default && r.config.backend == smoke::v1::BACKEND_CPU;
+      ++t.cases;
+      t.cost += Cost(r, wall);
+      t.error += r.vs_fds.Combined();
+    }
+  }
+  std::vector<Total> full;
+  for (auto& [label, t] : totals) {
+    if (t.cases != static_cast<int>(by_case.size())) continue;
+    t.error /= t.cases;
+    full.push_back(t);
+  }
+  std::vector<CostError> points;
+  for (const Total& t : full) points.push_back({t.cost, t.error});
+  std::cout << absl::StreamFormat(
+      "\n== the whole sweep as one front (%d cases): cost = %s s per simulated s summed over the "
+      "cases, error = the FDS error (mean of layer, soot, vis10 fractions) averaged over them; "
+      "h relative to each case's grid\n",
+      by_case.size(), wall ? "wall" : "CPU");
+  std::cout << absl::StreamFormat("%-40s %9s %8s %6s\n", "config", "cost", "F:err", "front");
+  for (size_t i = 0; i < full.size(); ++i) {
+    const bool front = smoke::bench::Dominators(points, static_cast<int>(i)).empty();
+    std::cout << absl::StreamFormat("%-40s %9.4f %8.3f %6s\n", full[i].label + (full[i].is_default ? " *" : ""),
+                                    full[i].cost, full[i].error, front ? "yes" : "-");
+  }
+  const auto def = std::find_if(full.begin(), full.end(), [](const Total& t) { return t.is_default; });
+  if (def == full.end()) {
+    std::cout << "  default: not run on every case\n";
+    return;
+  }
+  const std::vector<int> by = smoke::bench::Dominators(points, static_cast<int>(def - full.begin()));
+  std::cout << "  default over the whole sweep: "
+            << (by.empty() ? std::string("ON the front")
+                           : absl::StrFormat("DOMINATED by %d configuration(s)", by.size()))
+            << "\n";
+  for (int j : by) {
+    const Total& o = full[static_cast<size_t>(j)];
+    std::cout << absl::StreamFormat("      %-40s %.2fx cheaper, error %.3f (%.3f lower)\n", o.label,
+                                    def->cost / o.cost, o.error, def->error - o.error);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   absl::SetProgramUsageMessage(
-      "Sweeps cell size, dt, rho0, sample levels and backend on the FDS reference cases and "
+      "Sweeps cell size, dt, rho0, sample levels and backend on the validation matrix's cases and "
       "prints cost per simulated second against error (vs FDS and vs a converged run of our "
-      "model), with the Pareto fronts.\n"
-      "  bench_pareto [--cases closed-room] [--duration_s 60] [--backends cpu,reference] "
+      "model), with the Pareto fronts, per case and over all of them.\n"
+      "  bench_pareto [--cases closed-room|matrix] [--duration_s 60] [--backends cpu,reference] "
       "[--full]\n"
-      "               [--csv out/pareto/pareto.csv] [--png out/pareto/pareto.png]");
+      "               [--converged none] [--csv out/pareto/pareto.csv] [--png out/pareto/pareto.png]");
   absl::ParseCommandLine(argc, argv);
+  SweepPlan plan;
   const std::string cost_flag = absl::GetFlag(FLAGS_cost);
   if (cost_flag != "cpu" && cost_flag != "wall") {
     return Fail(absl::InvalidArgumentError("--cost: cpu or wall"), 2);
   }
-  const bool wall = cost_flag == "wall";
-  std::vector<smoke::v1::Backend> backends;
+  plan.wall = cost_flag == "wall";
   for (absl::string_view name : absl::StrSplit(absl::GetFlag(FLAGS_backends), ',')) {
     absl::StatusOr<smoke::v1::Backend> b = smoke::tools::ParseBackend(name);
     if (!b.ok()) return Fail(b.status(), 2);
-    backends.push_back(*b);
+    plan.backends.push_back(*b);
   }
-  absl::StatusOr<SweepConfig> converged_config = ParseConverged(absl::GetFlag(FLAGS_converged));
-  if (!converged_config.ok()) return Fail(converged_config.status(), 2);
-  const double duration_s = absl::GetFlag(FLAGS_duration_s);
-  smoke::bench::FidelityOptions options;
-  options.duration_s = duration_s;
-  options.threads = absl::GetFlag(FLAGS_threads);
-  std::vector<SweepConfig> configs = SweepConfigs(absl::GetFlag(FLAGS_full));
-  if (absl::GetFlag(FLAGS_default_only)) configs.resize(1);
-  std::vector<uint64_t> seeds;
+  if (absl::GetFlag(FLAGS_converged) != "none") {
+    absl::StatusOr<SweepConfig> converged = ParseConverged(absl::GetFlag(FLAGS_converged));
+    if (!converged.ok()) return Fail(converged.status(), 2);
+    plan.converged = *converged;
+  }
+  plan.options.duration_s = absl::GetFlag(FLAGS_duration_s);
+  plan.options.threads = absl::GetFlag(FLAGS_threads);
+  plan.full = absl::GetFlag(FLAGS_full);
+  plan.default_only = absl::GetFlag(FLAGS_default_only);
   for (absl::string_view text : absl::StrSplit(absl::GetFlag(FLAGS_seeds), ',')) {
     uint64_t seed = 0;
     if (!absl::SimpleAtoi(text, &seed)) {
       return Fail(absl::InvalidArgumentError(absl::StrCat("--seeds: not a number: ", text)), 2);
     }
-    seeds.push_back(seed);
+    plan.seeds.push_back(seed);
+  }
+  absl::StatusOr<std::vector<smoke::bench::MatrixCase>> matrix = smoke::bench::ReadMatrix(
+      absl::GetFlag(FLAGS_matrix), absl::GetFlag(FLAGS_reference_dir), absl::GetFlag(FLAGS_repo_dir));
+  if (!matrix.ok()) return Fail(matrix.status(), 2);
+  std::vector<smoke::bench::MatrixCase> cases;
+  if (absl::GetFlag(FLAGS_cases) == "matrix") {
+    cases = *matrix;
+  } else {
+    for (absl::string_view name : absl::StrSplit(absl::GetFlag(FLAGS_cases), ',')) {
+      absl::StatusOr<smoke::bench::MatrixCase> c = smoke::bench::FindCase(*matrix, name);
+      if (!c.ok()) return Fail(absl::NotFoundError(absl::StrCat("--cases: ", c.status().message())), 2);
+      cases.push_back(*std::move(c));
+    }
   }
   const auto start = std::chrono::steady_clock::now();
-
   std::vector<std::pair<std::string, std::vector<Row>>> by_case;
   std::vector<Row> all_rows;
-  for (const std::string& case_name :
-       std::vector<std::string>(absl::StrSplit(absl::GetFlag(FLAGS_cases), ','))) {
-    absl::StatusOr<FdsReference> fds =
-        FdsReference::Load(absl::StrCat(absl::GetFlag(FLAGS_reference_dir), "/", case_name));
-    if (!fds.ok()) return Fail(fds.status(), 2);
-    const std::string scenario_path =
-        absl::StrCat(absl::GetFlag(FLAGS_scenario_dir), "/fds-", case_name, ".textproto");
-    absl::StatusOr<smoke::v1::Scenario> base = smoke::scenario::LoadScenarioFile(scenario_path);
-    if (!base.ok()) return Fail(base.status(), 2);
-    const RunCurves fds_curves = smoke::bench::CurvesOf(*fds);
-
-    // The converged reference: from the cache, or run once and cached.
-    std::vector<Row> rows;
-    absl::StatusOr<smoke::v1::Scenario> conv_scenario =
-        smoke::bench::ApplySweepConfig(*base, *converged_config);
-    if (!conv_scenario.ok()) return Fail(conv_scenario.status(), 2);
-    const std::string cache = smoke::bench::ConvergedCachePath(
-        absl::GetFlag(FLAGS_out_dir), case_name, *conv_scenario, *converged_config, duration_s);
-    absl::StatusOr<RunCurves> converged = absl::NotFoundError("not read");
-    if (!absl::GetFlag(FLAGS_recompute_converged)) converged = smoke::bench::ReadCurves(cache);
-    if (converged.ok()) {
-      std::cerr << "bench_pareto: " << case_name << ": converged reference from " << cache
-                << "\n";
-    } else {
-      if (!absl::IsNotFound(converged.status())) {
-        std::cerr << "bench_pareto: " << converged.status().message() << "; recomputing\n";
-      }
-      std::cerr << "bench_pareto: " << case_name << ": converged reference "
-                << converged_config->Label() << " for " << duration_s
-                << " s (run once, then cached)...\n";
-      smoke::bench::FidelityOptions conv_options = options;
-      absl::StatusOr<Timed> t = RunTimed(*conv_scenario, *fds, conv_options);
-      if (!t.ok()) return Fail(t.status());
-      converged = smoke::bench::CurvesOf(t->result);
-      if (absl::Status s = smoke::bench::WriteCurves(*converged, cache); !s.ok()) return Fail(s);
-      Row r;
-      r.case_name = case_name;
-      r.config = *converged_config;
-      r.is_converged = true;
-      r.simulated_s = t->result.samples.back().t_s;
-      r.wall_s = t->wall_s;
-      r.cpu_s = t->cpu_s;
-      r.vs_fds = smoke::bench::ErrorAgainst(t->result, fds_curves);
-      r.end_soot_error = smoke::bench::EndSootError(t->result);
-      r.particles = t->result.samples.back().particles;
-      r.fds_range[0] = r.fds_range[1] = r.vs_fds.Combined();
-      rows.push_back(r);
-      std::cerr << absl::StreamFormat("bench_pareto: converged: %.1f s wall, %.1f s CPU -> %s\n",
-                                      t->wall_s, t->cpu_s, cache);
-    }
-
-    const size_t total = configs.size() * backends.size();
-    size_t done = 0;
-    for (const smoke::v1::Backend backend : backends) {
-      for (SweepConfig config : configs) {
-        config.backend = backend;
-        ++done;
-        absl::StatusOr<smoke::v1::Scenario> scenario =
-            smoke::bench::ApplySweepConfig(*base, config);
-        if (!scenario.ok()) return Fail(scenario.status(), 2);
-        Row r;
-        r.case_name = case_name;
-        r.config = config;
-        r.is_default = config.SameModel(smoke::bench::DefaultSweepConfig());
-        r.seeds = static_cast<int>(seeds.size());
-        r.fds_range[0] = r.conv_range[0] = HUGE_VAL;
-        r.fds_range[1] = r.conv_range[1] = -HUGE_VAL;
-        for (const uint64_t seed : seeds) {
-          scenario->mutable_settings()->set_seed(seed);
-          std::cerr << absl::StreamFormat("bench_pareto: %s [%d/%d] %s seed %d\n", case_name,
-                                          done, total, config.Label(), seed);
-          absl::StatusOr<Timed> t = RunTimed(*scenario, *fds, options);
-          if (!t.ok()) return Fail(t.status());
-          const ErrorParts f = smoke::bench::ErrorAgainst(t->result, fds_curves);
-          const ErrorParts c = smoke::bench::ErrorAgainst(t->result, *converged);
-          r.simulated_s += t->result.samples.back().t_s;
-          r.wall_s += t->wall_s;
-          r.cpu_s += t->cpu_s;
-          for (auto [sum, add] : {std::pair{&r.vs_fds, &f}, std::pair{&r.vs_converged, &c}}) {
-            sum->layer += add->layer / static_cast<double>(seeds.size());
-            sum->soot += add->soot / static_cast<double>(seeds.size());
-            sum->vis10 += add->vis10 / static_cast<double>(seeds.size());
-          }
-          r.fds_range[0] = std::min(r.fds_range[0], f.Combined());
-          r.fds_range[1] = std::max(r.fds_range[1], f.Combined());
-          r.conv_range[0] = std::min(r.conv_range[0], c.Combined());
-          r.conv_range[1] = std::max(r.conv_range[1], c.Combined());
-          r.end_soot_error +=
-              smoke::bench::EndSootError(t->result) / static_cast<double>(seeds.size());
-          r.particles = t->result.samples.back().particles;
-          std::cerr << absl::StreamFormat(
-              "bench_pareto:   %.1f s wall, %.1f s CPU, error fds %.3f conv %.3f\n", t->wall_s,
-              t->cpu_s, f.Combined(), c.Combined());
-        }
-        rows.push_back(r);
-      }
-    }
-    MarkFronts(rows, wall);
-    PrintTable(case_name, rows, wall, duration_s);
-    all_rows.insert(all_rows.end(), rows.begin(), rows.end());
-    by_case.emplace_back(case_name, std::move(rows));
+  for (const smoke::bench::MatrixCase& c : cases) {
+    absl::StatusOr<std::vector<Row>> rows = SweepCase(c, plan);
+    if (!rows.ok()) return Fail(absl::Status(rows.status().code(), absl::StrCat(c.name, ": ", rows.status().message())));
+    PrintTable(c.name, *rows, plan.wall, plan.options.duration_s);
+    all_rows.insert(all_rows.end(), rows->begin(), rows->end());
+    by_case.emplace_back(c.name, *std::move(rows));
   }
+  if (by_case.size() > 1) PrintMatrixFront(by_case, plan.wall);
   std::cout << absl::StreamFormat(
       "\nsweep took %.0f s wall\n",
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
@@ -525,7 +675,7 @@ int main(int argc, char** argv) {
     std::cout << "wrote " << path << "\n";
   }
   if (const std::string path = absl::GetFlag(FLAGS_png); !path.empty()) {
-    if (absl::Status s = WritePng(by_case, wall, path); !s.ok()) return Fail(s);
+    if (absl::Status s = WritePng(by_case, plan.wall, path); !s.ok()) return Fail(s);
     std::cout << "wrote " << path << "\n";
   }
   return 0;

@@ -91,10 +91,11 @@ absl::StatusOr<smoke::v1::Scenario> ApplySweepConfig(const smoke::v1::Scenario& 
   const smoke::v1::Vec3& size = s.room().size_m();
   for (const double extent : {size.x(), size.y(), size.z()}) {
     const double cells = sim::CellMap::CellsAlong(extent, h);
-    if (std::abs(cells * h - extent) > 1e-6 * extent) {
+    // Within half a cell of every extent, as a scenario's own grid may be (CellMap's rule).
+    if (std::abs(cells * h - extent) > 0.5 * h + 1e-6 * extent) {
       return absl::InvalidArgumentError(absl::StrCat(
-          "cell size ", h, " m does not divide the room extent ", extent, " m (the grid of ",
-          cells, " cells would cover ", cells * h, " m)"));
+          "cell size ", h, " m does not fit the room extent ", extent, " m (the grid of ",
+          cells, " cells would cover ", cells * h, " m, more than half a cell off)"));
     }
   }
   s.mutable_room()->set_cell_size_m(h);

@@ -58,8 +58,9 @@ SweepConfig DefaultSweepConfig();
 const char* BackendName(smoke::v1::Backend backend);
 
 // `base` with `config`'s settings (and particle_budget raised to 20 M, so that no run pauses its
-// emission at the default 1 M cap). InvalidArgument when the cell size does not divide every room
-// extent (the grid would silently cut the room short) or the settings fail validation.
+// emission at the default 1 M cap). InvalidArgument when the grid of that cell size misses a room
+// extent by more than half a cell (it would silently cut the room short) or the settings fail
+// validation.
 absl::StatusOr<smoke::v1::Scenario> ApplySweepConfig(const smoke::v1::Scenario& base,
                                                      const SweepConfig& config);
 
