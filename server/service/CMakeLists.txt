@@ -20,10 +20,13 @@ add_library(smoke_service STATIC
   token_store.cc
 )
 target_include_directories(smoke_service PUBLIC ${PROJECT_SOURCE_DIR})
+# OpenSSL (a dependency of libgrpc-dev) to check that the TLS key matches its certificate.
+find_package(OpenSSL REQUIRED)
 target_link_libraries(smoke_service
   PUBLIC smoke_clock smoke_proto smoke_codec smoke_sim gRPC::grpc++ absl::status absl::statusor
          absl::strings absl::synchronization absl::flat_hash_map absl::flat_hash_set absl::time
-  PRIVATE smoke_backends smoke_scenario gRPC::grpc++_reflection absl::str_format smoke_warnings)
+  PRIVATE smoke_backends smoke_scenario gRPC::grpc++_reflection OpenSSL::Crypto absl::str_format
+          smoke_warnings)
 
 add_executable(smoke-server smoke_server_main.cc)
 target_link_libraries(smoke-server

@@ -7,8 +7,10 @@
 #include "absl/strings/str_cat.h"
 #include "server/scenario/mesh_import.h"
 #include "server/scenario/scenario_validator.h"
+#include "server/service/room.h"
 #include "server/service/room_simulation.h"
 #include "server/sim/emitter.h"
+#include "server/sim/model_params.h"
 
 namespace smoke::service {
 namespace {
@@ -41,6 +43,51 @@ absl::Status ResolveRequestMesh(smoke::v1::Room* room) {
   return scenario::ResolveMesh(room, "").status();
 }
 
+// A repeated field's count against the server's flag for it: cheap, so checked before the
+// mesh and the validation, which are the expensive part of a request to refuse.
+absl::Status CheckCount(absl::string_view path, int count, int limit, absl::string_view flag) {
+  if (count <= limit) return absl::OkStatus();
+  return absl::ResourceExhaustedError(absl::StrCat(path, ": ", count,
+                                                   " is over this server's per-room limit of ",
+                                                   limit, " (--", flag, ")"));
+}
+
+absl::Status CheckCounts(const smoke::v1::Scenario& scenario, const std::string& prefix,
+                         const ServiceLimits& limits) {
+  const smoke::v1::Room& room = scenario.room();
+  const struct {
+    const char* path;
+    int count;
+    int limit;
+    const char* flag;
+  } counts[] = {
+      {"room.obstacles", room.obstacles_size(), limits.max_obstacles_per_room,
+       "max_obstacles_per_room"},
+      {"room.openings", room.openings_size(), limits.max_openings_per_room,
+       "max_openings_per_room"},
+      {"fires", scenario.fires_size(), limits.max_fires_per_room, "max_fires_per_room"},
+      {"events", scenario.events_size(), limits.max_events_per_room, "max_events_per_room"},
+      {"probes", scenario.probes_size(), limits.max_probes_per_room, "max_probes_per_room"},
+  };
+  for (const auto& c : counts) {
+    if (absl::Status s = CheckCount(absl::StrCat(prefix, c.path), c.count, c.limit, c.flag);
+        !s.ok()) {
+      return s;
+    }
+  }
+  return absl::OkStatus();
+}
+
+scenario::ScenarioLimits ValidatorLimits(const ServiceLimits& limits) {
+  scenario::ScenarioLimits out;
+  out.max_fires = limits.max_fires_per_room;
+  out.max_events = limits.max_events_per_room;
+  out.max_probes = limits.max_probes_per_room;
+  out.max_openings = limits.max_openings_per_room;
+  out.max_obstacles = limits.max_obstacles_per_room;
+  return out;
+}
+
 }  // namespace
 
 absl::Status ValidateRoomId(absl::string_view room_id) {
@@ -54,7 +101,10 @@ absl::Status ValidateRoomId(absl::string_view room_id) {
 
 absl::Status ValidateName(absl::string_view field, absl::string_view name) {
   if (name.empty()) return Invalid(field, "is required");
-  if (name.size() > 256) return Invalid(field, "is longer than 256 bytes");
+  if (name.size() > static_cast<size_t>(scenario::kMaxNameBytes)) {
+    return Invalid(field, absl::StrCat("must be at most ", scenario::kMaxNameBytes,
+                                       " bytes, got ", name.size()));
+  }
   return absl::OkStatus();
 }
 
@@ -111,11 +161,23 @@ absl::StatusOr<smoke::v1::Scenario> ScenarioFromRequest(
           limits.max_cells_per_room, " (--max_cells_per_room)"));
     }
   }
+  if (absl::Status s = CheckCounts(scenario, prefix, limits); !s.ok()) return s;
   if (absl::Status s = ResolveRequestMesh(scenario.mutable_room()); !s.ok()) {
     return absl::Status(s.code(), absl::StrCat(prefix, s.message()));
   }
-  if (absl::Status s = scenario::ValidateScenario(scenario); !s.ok()) {
+  // Again for the obstacles a mesh added.
+  if (absl::Status s = CheckCounts(scenario, prefix, limits); !s.ok()) return s;
+  if (absl::Status s = scenario::ValidateScenario(scenario, ValidatorLimits(limits)); !s.ok()) {
     return absl::InvalidArgumentError(absl::StrCat(prefix, s.message()));
+  }
+  // The validator allows any positive dt_s (smoke-sim may study tiny steps); a room on the
+  // server must make progress (Room::kMinDtS).
+  if (absl::StatusOr<sim::ModelParams> params = sim::ModelParams::FromSettings(scenario.settings());
+      params.ok() && params->dt_s < Room::kMinDtS) {
+    return Invalid(absl::StrCat(prefix, "settings.dt_s"),
+                   absl::StrCat("must be >= ", Room::kMinDtS, " s on a server (a room's step "
+                                "budget is ", Room::kMaxStepsPerTick, " steps per wake-up), got ",
+                                params->dt_s));
   }
   if (request.has_time_scale()) {
     if (absl::Status s = ValidateTimeScale("time_scale", request.time_scale(), limits.max_time_scale);

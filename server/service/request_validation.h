@@ -20,7 +20,8 @@ namespace smoke::service {
 
 // [A-Za-z0-9_.-]{1,64}.
 absl::Status ValidateRoomId(absl::string_view room_id);
-// A fire or opening name: non-empty, at most 256 bytes (existence is the room's NotFound).
+// A fire or opening name: non-empty, at most scenario::kMaxNameBytes (existence is the room's
+// NotFound).
 absl::Status ValidateName(absl::string_view field, absl::string_view name);
 // The slowest a room may run: a thousandth of real time.
 inline constexpr double kMinTimeScale = 0.001;
@@ -28,10 +29,12 @@ inline constexpr double kMinTimeScale = 0.001;
 absl::Status ValidateTimeScale(absl::string_view field, double time_scale, double max);
 absl::Status ValidateRate(absl::string_view field, double particles_per_s);
 
-// The scenario a CreateRoom request describes, validated (scenario::ValidateScenario, field
-// paths prefixed "scenario." for a whole scenario; a room alone is checked as "room...."), its
-// particle budget set to the per-room limit when unset. ResourceExhausted when its grid or
-// particle budget is over the per-room limits.
+// The scenario a CreateRoom request describes, validated (scenario::ValidateScenario with this
+// server's limits, field paths prefixed "scenario." for a whole scenario; a room alone is
+// checked as "room...."), its particle budget set to the per-room limit when unset.
+// ResourceExhausted when its grid, particle budget or a count of obstacles, openings, fires,
+// events or probes is over the per-room limits (checked first: they are cheap). InvalidArgument
+// "scenario.settings.dt_s" for a time step under Room::kMinDtS.
 absl::StatusOr<smoke::v1::Scenario> ScenarioFromRequest(const smoke::v1::CreateRoomRequest& request,
                                                         const ServiceLimits& limits);
 

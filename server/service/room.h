@@ -49,6 +49,14 @@ class Room : public std::enable_shared_from_this<Room> {
  public:
   static constexpr int kMaxStepsPerTick = 8;
   static constexpr double kMaxLagS = 1.0;
+  // The shortest time step a room accepts (CreateRoom answers INVALID_ARGUMENT below it). A
+  // room's step budget is kMaxStepsPerTick steps per wake-up and at most kMaxLagS of lag before
+  // it drops time; a step must make progress against both. At 1 ms a tick's budget covers 8 ms
+  // of simulated time, a second of lag is 125 ticks, a 10 Hz frame comes every 100 steps, and
+  // at time scale 1 a room asks for 1000 steps per wall second: about the most one scheduler
+  // thread gives a room it shares with others. Far below it (dt_s 1e-9) a room is all steps
+  // and no progress: each tick drops its lag, a frame needs 1e8 steps, and a core stays busy.
+  static constexpr double kMinDtS = 1e-3;
 
   // Builds the simulation (errors: RoomSimulation::Create). `scheduler` and `metrics` are
   // borrowed and must outlive the room. Call Start() once the room is registered. The room

@@ -5,6 +5,8 @@
 
 #include <cstdint>
 
+#include "server/scenario/scenario_validator.h"
+
 namespace smoke::service {
 
 struct ServiceLimits {
@@ -17,6 +19,18 @@ struct ServiceLimits {
   int max_subscribers_per_room = 500;
   double max_time_scale = 100.0;
   int subscriber_queue_frames = 8;  // latest-wins queue depth per subscriber
+  // The most entries of a CreateRoom scenario (proto/smoke/v1/scenario.proto documents each
+  // beside its field); the defaults are scenario::ScenarioLimits'. Names and tables have fixed
+  // limits (scenario_validator.h).
+  int max_fires_per_room = scenario::ScenarioLimits::kDefaultMaxFires;
+  int max_events_per_room = scenario::ScenarioLimits::kDefaultMaxEvents;
+  int max_probes_per_room = scenario::ScenarioLimits::kDefaultMaxProbes;
+  int max_openings_per_room = scenario::ScenarioLimits::kDefaultMaxOpenings;
+  int max_obstacles_per_room = scenario::ScenarioLimits::kDefaultMaxObstacles;
+  // The largest request message, in bytes (gRPC's default, 4 MiB); a bigger one gets
+  // RESOURCE_EXHAUSTED from gRPC before it is parsed. Raise it for meshes sent in
+  // CreateRoom.room.mesh.data.
+  int max_request_bytes = 4 << 20;
 };
 
 }  // namespace smoke::service

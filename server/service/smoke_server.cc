@@ -1,14 +1,23 @@
 #include "server/service/smoke_server.h"
 
+#include <openssl/bio.h>
+#include <openssl/evp.h>
+#include <openssl/pem.h>
+#include <openssl/x509.h>
+
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 #include <utility>
+#include <vector>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "grpcpp/ext/proto_server_reflection_plugin.h"
 #include "grpcpp/grpcpp.h"
 #include "grpcpp/health_check_service_interface.h"
+#include "grpcpp/impl/server_builder_option.h"
+#include "grpcpp/impl/server_builder_plugin.h"
 #include "grpcpp/security/server_credentials.h"
 #include "server/service/metrics_http_server.h"
 #include "server/service/room_registry.h"
@@ -31,6 +40,72 @@ absl::StatusOr<std::string> ReadFile(absl::string_view flag, const std::string& 
   return text.str();
 }
 
+// OpenSSL objects, freed on every path out.
+struct BioFree {
+  void operator()(BIO* bio) const { BIO_free(bio); }
+};
+struct X509Free {
+  void operator()(X509* x509) const { X509_free(x509); }
+};
+struct KeyFree {
+  void operator()(EVP_PKEY* key) const { EVP_PKEY_free(key); }
+};
+
+std::unique_ptr<BIO, BioFree> PemBio(const std::string& pem) {
+  return std::unique_ptr<BIO, BioFree>(BIO_new_mem_buf(pem.data(), static_cast<int>(pem.size())));
+}
+
+// gRPC reports a key that does not fit its certificate only as a port it cannot listen on;
+// checked here first, each file named. (The first certificate of the chain is the server's.)
+absl::Status CheckKeyPair(const SmokeServerOptions& options, const std::string& cert_pem,
+                          const std::string& key_pem) {
+  auto cert_bio = PemBio(cert_pem);
+  std::unique_ptr<X509, X509Free> cert(
+      cert_bio ? PEM_read_bio_X509(cert_bio.get(), nullptr, nullptr, nullptr) : nullptr);
+  if (cert == nullptr) {
+    return absl::InvalidArgumentError(absl::StrCat("--tls_cert_file: \"", options.tls_cert_file,
+                                                   "\" holds no PEM certificate"));
+  }
+  auto key_bio = PemBio(key_pem);
+  std::unique_ptr<EVP_PKEY, KeyFree> key(
+      key_bio ? PEM_read_bio_PrivateKey(key_bio.get(), nullptr, nullptr, nullptr) : nullptr);
+  if (key == nullptr) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--tls_key_file: \"", options.tls_key_file,
+        "\" holds no PEM private key (or an encrypted one, which the server cannot read)"));
+  }
+  if (X509_check_private_key(cert.get(), key.get()) != 1) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--tls_key_file: the private key in \"", options.tls_key_file,
+        "\" does not match the certificate in \"", options.tls_cert_file, "\""));
+  }
+  return absl::OkStatus();
+}
+
+// Server reflection on or off for one server. Linking grpc++_reflection registers its plugin
+// for every ServerBuilder of the process (a static initialiser), so the option removes it, or
+// adds it when asked.
+class ReflectionOption final : public grpc::ServerBuilderOption {
+ public:
+  explicit ReflectionOption(bool on) : on_(on) {}
+  void UpdateArguments(grpc::ChannelArguments*) override {}
+  void UpdatePlugins(std::vector<std::unique_ptr<grpc::ServerBuilderPlugin>>* plugins) override {
+    auto reflection = std::make_unique<grpc::reflection::ProtoServerReflectionPlugin>();
+    const std::string name = reflection->name();
+    plugins->erase(std::remove_if(plugins->begin(), plugins->end(),
+                                  [&name](const auto& plugin) { return plugin->name() == name; }),
+                   plugins->end());
+    if (on_) plugins->push_back(std::move(reflection));
+  }
+
+ private:
+  const bool on_;
+};
+
+bool StopRequested(const SmokeServerOptions& options) {
+  return options.stop_requested != nullptr && options.stop_requested->load();
+}
+
 bool IsLoopback(absl::string_view address) {
   return absl::StartsWith(address, "127.") || absl::StartsWith(address, "[::1]:") ||
          absl::StartsWith(address, "localhost:");
@@ -43,6 +118,7 @@ absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> Credentials(
   if (!cert.ok()) return cert.status();
   absl::StatusOr<std::string> key = ReadFile("tls_key_file", options.tls_key_file);
   if (!key.ok()) return key.status();
+  if (absl::Status s = CheckKeyPair(options, *cert, *key); !s.ok()) return s;
   grpc::SslServerCredentialsOptions ssl;
   ssl.pem_key_cert_pairs.push_back({*key, *cert});
   if (!options.tls_client_ca_file.empty()) {
@@ -110,18 +186,29 @@ absl::StatusOr<std::unique_ptr<SmokeServer>> SmokeServer::Start(
         options.clock);
     StateSaver* saver = server->state_saver_.get();
     server->rooms_->SetOnDelete([saver](const std::string& id) { saver->Forget(id); });
-    const StateSaver::RestoreResult restored = saver->RestoreAll();
+    const StateSaver::RestoreResult restored = saver->RestoreAll(options.stop_requested);
+    if (StopRequested(options)) {
+      // A signal during the restore: nothing was served, so nothing is saved (the files are as
+      // they were, less any moved aside).
+      LogEvent(absl::StrCat("state: stopped by a signal after restoring ", restored.restored,
+                            " rooms"));
+      server->state_saver_.reset();
+      server->scheduler_->Stop();
+      return absl::CancelledError("stopped by a signal while restoring rooms");
+    }
     LogEvent(absl::StrCat("state: ", restored.restored, " rooms restored, ", restored.skipped,
                           " skipped, from \"", options.state_dir, "\"; saving every ",
                           absl::FormatDuration(options.state_save_interval)));
     saver->Start();
   }
   server->service_ = std::make_unique<SmokeServiceImpl>(
-      server->rooms_.get(), server->tokens_.get(), server->metrics_.get());
+      server->rooms_.get(), server->tokens_.get(), server->metrics_.get(), options.clock);
 
   grpc::EnableDefaultHealthCheckService(true);
-  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
+  builder.SetOption(
+      std::make_unique<ReflectionOption>(options.reflection.value_or(options.insecure)));
+  builder.SetMaxReceiveMessageSize(options.limits.max_request_bytes);
   builder.AddListeningPort(options.listen_address, *credentials, &server->port_);
   builder.RegisterService(server->service_.get());
   builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS, options.keepalive_time_ms);
@@ -146,8 +233,11 @@ absl::StatusOr<std::unique_ptr<SmokeServer>> SmokeServer::Start(
   if (options.metrics_port >= 0) {
     ServerMetrics* metrics = server->metrics_.get();
     RoomRegistry* rooms = server->rooms_.get();
+    MetricsHttpServer::Options http_options;
+    http_options.read_deadline = options.metrics_read_deadline;
+    http_options.max_connections = options.metrics_max_connections;
     absl::StatusOr<std::unique_ptr<MetricsHttpServer>> http = MetricsHttpServer::Start(
-        options.metrics_address, options.metrics_port, [metrics, rooms] {
+        options.metrics_address, options.metrics_port, http_options, [metrics, rooms] {
           int64_t paused = 0;
           const auto list = rooms->List();
           for (const auto& room : list) paused += room->paused() ? 1 : 0;
@@ -161,6 +251,7 @@ absl::StatusOr<std::unique_ptr<SmokeServer>> SmokeServer::Start(
   }
   LogEvent(absl::StrCat("listening on ", server->address_,
                         options.insecure ? " (insecure, loopback only)" : " (TLS)",
+                        options.reflection.value_or(options.insecure) ? ", reflection on" : "",
                         options.tls_client_ca_file.empty() ? "" : ", client certificates required",
                         server->tokens_->allow_all()
                             ? ", no token file: every caller is an instructor"

@@ -1,6 +1,7 @@
 // SmokeServer: a running smoke-server: the SmokeService with its rooms and scheduler, the
-// grpc.health.v1 health service, server reflection, keepalive, TLS or explicit insecure loopback,
-// bearer-token auth and the Prometheus metrics endpoint.
+// grpc.health.v1 health service, server reflection (only when asked, or by default with
+// --insecure), keepalive, TLS or explicit insecure loopback, bearer-token auth and the
+// Prometheus metrics endpoint.
 //
 //   SmokeServerOptions options;
 //   options.insecure = true;                        // loopback only, for local development
@@ -11,21 +12,28 @@
 // Security rules (checked by Start, InvalidArgument naming the flag):
 //   * without --insecure, --tls_cert_file, --tls_key_file and --token_file are required;
 //   * with --insecure the listen address must be a loopback one (127.0.0.1, [::1], localhost),
-//     and without a token file every caller is an anonymous instructor.
+//     and without a token file every caller is an anonymous instructor;
+//   * the TLS private key must match the certificate (InvalidArgument naming both files, not a
+//     failure to listen);
+//   * the token file must not be readable or writable by others nor writable by its group, and
+//     every token must be at least 16 printable characters (TokenStore::LoadFile).
 //
 // Shutdown: health turns NOT_SERVING, new calls get UNAVAILABLE, every open stream ends with
 // UNAVAILABLE, then the gRPC server shuts down with a grace period and the scheduler stops;
 // with a state directory every room is saved a last time.
 //
 // Persistence (state_dir set, docs/server.md "Persistence"): Start brings back the rooms saved
-// there before it takes calls, rooms are saved every state_save_interval and on shutdown, and a
+// there before it takes calls (and stops, Cancelled, once *stop_requested is set: a signal
+// during a long restore), rooms are saved every state_save_interval and on shutdown, and a
 // deleted room's file is removed (StateSaver, StateStore).
 //
 // Thread-safety: Shutdown may be called from any thread (a signal watcher), once or more.
 #ifndef SMOKE_SERVER_SERVICE_SMOKE_SERVER_H_
 #define SMOKE_SERVER_SERVICE_SMOKE_SERVER_H_
 
+#include <atomic>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "absl/status/statusor.h"
@@ -69,6 +77,16 @@ struct SmokeServerOptions {
   absl::Duration shutdown_grace = absl::Seconds(5);
   std::string state_dir;  // empty: rooms are not saved
   absl::Duration state_save_interval = absl::Seconds(1);
+  // grpc.reflection.v1alpha.ServerReflection, which hands the whole schema to any caller.
+  // Unset: on with --insecure (local development), off with TLS.
+  std::optional<bool> reflection;
+  // Set by a signal watcher while Start runs (borrowed; may be null): Start stops restoring
+  // rooms, saves nothing and returns Cancelled.
+  const std::atomic<bool>* stop_requested = nullptr;
+  // The metrics endpoint's per-request read deadline and most open connections
+  // (MetricsHttpServer::Options).
+  absl::Duration metrics_read_deadline = absl::Seconds(2);
+  int metrics_max_connections = 8;
   // The time that steps the rooms and paces the saves (RoomScheduler, Room, StateSaver);
   // borrowed, must outlive the server. Tests set a FakeClock (tests/support/fake_clock.h).
   Clock* clock = RealClock();
@@ -78,7 +96,7 @@ class SmokeServer {
  public:
   // Errors: InvalidArgument for options breaking the rules above, NotFound / PermissionDenied
   // for unreadable files, FailedPrecondition for a state directory that cannot be used,
-  // Unavailable when the address cannot be bound.
+  // Unavailable when the address cannot be bound, Cancelled when *stop_requested was set.
   static absl::StatusOr<std::unique_ptr<SmokeServer>> Start(const SmokeServerOptions& options);
   ~SmokeServer();
 

@@ -1,11 +1,15 @@
 // smoke-server: serves smoke.v1.SmokeService. Parses flags, starts the server, prints where it
-// listens, and shuts down gracefully on SIGTERM or SIGINT. See docs/server.md.
+// listens, and shuts down gracefully on SIGTERM or SIGINT. The signals are taken from the start
+// of the process: one during start-up (a long restore of saved rooms) ends the start and the
+// process, exit status 0. See docs/server.md.
 #include <signal.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 #include <thread>
 
 #include "absl/flags/flag.h"
@@ -14,6 +18,8 @@
 #include "absl/flags/usage_config.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "absl/synchronization/mutex.h"
+#include "server/scenario/scenario_validator.h"
 #include "server/service/smoke_server.h"
 
 ABSL_FLAG(std::string, listen, "127.0.0.1:50051", "gRPC listen address host:port (port 0: any)");
@@ -48,6 +54,24 @@ ABSL_FLAG(std::string, state_dir, "",
           "empty: rooms are not saved");
 ABSL_FLAG(double, state_save_interval_s, 1.0,
           "Wall seconds between two saves of every room (with --state_dir; also on shutdown)");
+ABSL_FLAG(std::optional<bool>, reflection, std::nullopt,
+          "Serve grpc.reflection (the whole schema, to any caller); default on with --insecure, "
+          "off with TLS");
+ABSL_FLAG(int, max_request_bytes, 4 << 20,
+          "Largest request message in bytes (raise it for meshes sent in CreateRoom)");
+ABSL_FLAG(int, max_fires_per_room, smoke::scenario::ScenarioLimits::kDefaultMaxFires,
+          "Most fires in one room's scenario");
+ABSL_FLAG(int, max_events_per_room, smoke::scenario::ScenarioLimits::kDefaultMaxEvents,
+          "Most events in one room's scenario");
+ABSL_FLAG(int, max_probes_per_room, smoke::scenario::ScenarioLimits::kDefaultMaxProbes,
+          "Most probes in one room's scenario (each is in every GetRoomStatus)");
+ABSL_FLAG(int, max_openings_per_room, smoke::scenario::ScenarioLimits::kDefaultMaxOpenings,
+          "Most openings in one room");
+ABSL_FLAG(int, max_obstacles_per_room, smoke::scenario::ScenarioLimits::kDefaultMaxObstacles,
+          "Most obstacle boxes in one room (a mesh's included)");
+ABSL_FLAG(double, metrics_read_deadline_s, 2.0,
+          "Seconds a metrics client gets to send its request (and again to take the answer)");
+ABSL_FLAG(int, metrics_max_connections, 8, "Most open connections to the metrics endpoint");
 
 namespace {
 
@@ -75,14 +99,34 @@ int main(int argc, char** argv) {
       "  smoke-server --insecure                       # loopback development server\n"
       "  smoke-server --listen 0.0.0.0:50051 --tls_cert_file cert.pem --tls_key_file key.pem \\\n"
       "               --token_file tokens.txt");
-  absl::ParseCommandLine(argc, argv);
-
-  // Signals are taken by one watcher thread; every other thread blocks them.
+  // Signals are taken by one watcher thread, started before anything else; every other thread
+  // blocks them. Until the server runs, a signal only sets `stop_requested` (Start looks at it
+  // between saved rooms); afterwards it shuts the server down.
   sigset_t signals;
   sigemptyset(&signals);
   sigaddset(&signals, SIGTERM);
   sigaddset(&signals, SIGINT);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  std::atomic<bool> stop_requested{false};
+  absl::Mutex server_mu;
+  smoke::service::SmokeServer* running = nullptr;  // guarded by server_mu
+  std::thread watcher([&] {
+    int signal = 0;
+    sigwait(&signals, &signal);
+    absl::MutexLock lock(&server_mu);
+    stop_requested.store(true);
+    if (running != nullptr) running->Shutdown();
+  });
+  struct JoinWatcher {  // every way out of main: wake the watcher if it still waits, join it
+    std::thread& watcher;
+    std::atomic<bool>& stop_requested;
+    ~JoinWatcher() {
+      if (!stop_requested.load()) kill(getpid(), SIGTERM);
+      watcher.join();
+    }
+  } join_watcher{watcher, stop_requested};
+
+  absl::ParseCommandLine(argc, argv);
 
   absl::StatusOr<smoke::v1::Backend> backend = ParseBackend(absl::GetFlag(FLAGS_backend));
   if (!backend.ok()) {
@@ -115,12 +159,32 @@ int main(int argc, char** argv) {
   options.shutdown_grace = absl::Seconds(absl::GetFlag(FLAGS_shutdown_grace_s));
   options.state_dir = absl::GetFlag(FLAGS_state_dir);
   options.state_save_interval = absl::Seconds(absl::GetFlag(FLAGS_state_save_interval_s));
+  options.reflection = absl::GetFlag(FLAGS_reflection);
+  options.limits.max_request_bytes = absl::GetFlag(FLAGS_max_request_bytes);
+  options.limits.max_fires_per_room = absl::GetFlag(FLAGS_max_fires_per_room);
+  options.limits.max_events_per_room = absl::GetFlag(FLAGS_max_events_per_room);
+  options.limits.max_probes_per_room = absl::GetFlag(FLAGS_max_probes_per_room);
+  options.limits.max_openings_per_room = absl::GetFlag(FLAGS_max_openings_per_room);
+  options.limits.max_obstacles_per_room = absl::GetFlag(FLAGS_max_obstacles_per_room);
+  options.metrics_read_deadline = absl::Seconds(absl::GetFlag(FLAGS_metrics_read_deadline_s));
+  options.metrics_max_connections = absl::GetFlag(FLAGS_metrics_max_connections);
+  options.stop_requested = &stop_requested;
 
   absl::StatusOr<std::unique_ptr<smoke::service::SmokeServer>> server =
       smoke::service::SmokeServer::Start(options);
   if (!server.ok()) {
+    if (absl::IsCancelled(server.status()) && stop_requested.load()) {
+      std::cerr << "smoke-server: " << server.status().message() << "\n";
+      return 0;  // a signal during start-up: a clean stop
+    }
     std::cerr << "smoke-server: " << server.status().message() << "\n";
     return 2;
+  }
+  {
+    absl::MutexLock lock(&server_mu);
+    running = server->get();
+    // A signal after the restore but before this point: shut down now.
+    if (stop_requested.load()) running->Shutdown();
   }
   std::printf("smoke-server listening on %s%s\n", (*server)->address().c_str(),
               (*server)->metrics_port() >= 0
@@ -130,14 +194,10 @@ int main(int argc, char** argv) {
                   : "");
   std::fflush(stdout);
 
-  std::thread watcher([&signals, s = server->get()] {
-    int signal = 0;
-    sigwait(&signals, &signal);
-    s->Shutdown();
-  });
   (*server)->Wait();
-  // Shut down by a signal: the watcher has returned. Otherwise it still waits: wake it.
-  kill(getpid(), SIGTERM);
-  watcher.join();
-  return 0;
+  {
+    absl::MutexLock lock(&server_mu);
+    running = nullptr;
+  }
+  return 0;  // join_watcher wakes the watcher when no signal came, and joins it
 }

@@ -182,8 +182,41 @@ class SmokeServiceImpl::SubscribeReactor final : public grpc::ServerWriteReactor
 };
 
 SmokeServiceImpl::SmokeServiceImpl(RoomRegistry* rooms, const TokenStore* tokens,
-                                   ServerMetrics* metrics)
-    : rooms_(rooms), tokens_(tokens), metrics_(metrics) {}
+                                   ServerMetrics* metrics, Clock* clock)
+    : rooms_(rooms),
+      tokens_(tokens),
+      metrics_(metrics),
+      auth_failure_log_(kAuthFailureLogBurst, absl::Seconds(1), clock),
+      error_log_(kErrorLogBurst, absl::Seconds(1), clock) {}
+
+void SmokeServiceImpl::LogOutcome(grpc::CallbackServerContext* ctx, absl::string_view method,
+                                  absl::string_view room_id, const absl::StatusOr<Caller>& caller,
+                                  const absl::Status& status) {
+  if (!caller.ok()) {
+    // Before authentication nothing of the request is logged, and an anonymous flood costs at
+    // most kAuthFailureLogBurst lines a second.
+    if (absl::IsUnauthenticated(caller.status()) || absl::IsPermissionDenied(caller.status())) {
+      auth_failure_log_.Log(absl::StrCat(method, " by ", ctx->peer(), ": ",
+                                         LogSafe(caller.status().ToString(), 256)));
+    } else {
+      error_log_.Log(absl::StrCat(method, " by ", ctx->peer(), ": ",
+                                  LogSafe(caller.status().ToString(), 256)));
+    }
+    return;
+  }
+  // A room id that passed validation is [A-Za-z0-9_.-]; any other is shown escaped.
+  const std::string room =
+      room_id.empty() ? ""
+      : ValidateRoomId(room_id).ok() ? absl::StrCat(" ", room_id)
+                                     : absl::StrCat(" \"", LogSafe(room_id), "\"");
+  const std::string line = absl::StrCat(method, room, " by ", LogSafe(caller->name), ": ",
+                                        status.ok() ? "OK" : LogSafe(status.ToString(), 256));
+  if (status.ok()) {
+    LogEvent(line);
+  } else {
+    error_log_.Log(line);
+  }
+}
 
 void SmokeServiceImpl::BeginShutdown() {
   shutting_down_.store(true);
@@ -209,16 +242,14 @@ absl::StatusOr<Caller> SmokeServiceImpl::Admit(grpc::CallbackServerContext* ctx,
 
 template <typename Body>
 grpc::ServerUnaryReactor* SmokeServiceImpl::Unary(grpc::CallbackServerContext* ctx,
-                                                  absl::string_view method, Role role, bool log,
+                                                  absl::string_view method,
+                                                  absl::string_view room_id, Role role, bool log,
                                                   Body&& body) {
   metrics_->rpcs.fetch_add(1, std::memory_order_relaxed);
   absl::StatusOr<Caller> caller = Admit(ctx, role);
   absl::Status status = caller.ok() ? body(*caller) : caller.status();
   if (!status.ok()) metrics_->rpc_errors.fetch_add(1, std::memory_order_relaxed);
-  if (log || !status.ok()) {
-    LogEvent(absl::StrCat(method, " by ", caller.ok() ? caller->name : ctx->peer(), ": ",
-                          status.ok() ? "OK" : status.ToString()));
-  }
+  if (log || !status.ok()) LogOutcome(ctx, method, room_id, caller, status);
   grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
   reactor->Finish(ToGrpcStatus(status));
   return reactor;
@@ -230,7 +261,7 @@ grpc::ServerUnaryReactor* SmokeServiceImpl::RoomControl(grpc::CallbackServerCont
                                                         absl::string_view room_id,
                                                         smoke::v1::RoomStatus* response,
                                                         Control&& control) {
-  return Unary(ctx, absl::StrCat(method, " ", room_id.substr(0, 64)), Role::kInstructor, true,
+  return Unary(ctx, method, room_id, Role::kInstructor, true,
                [&](const Caller&) -> absl::Status {
                  if (absl::Status s = ValidateRoomId(room_id); !s.ok()) return s;
                  absl::StatusOr<std::shared_ptr<Room>> room = rooms_->Find(room_id);
@@ -246,8 +277,8 @@ grpc::ServerUnaryReactor* SmokeServiceImpl::RoomControl(grpc::CallbackServerCont
 grpc::ServerUnaryReactor* SmokeServiceImpl::CreateRoom(grpc::CallbackServerContext* ctx,
                                                        const smoke::v1::CreateRoomRequest* request,
                                                        smoke::v1::RoomInfo* response) {
-  return Unary(ctx, absl::StrCat("CreateRoom ", request->room_id().substr(0, 64)),
-               Role::kInstructor, true, [&](const Caller&) -> absl::Status {
+  return Unary(ctx, "CreateRoom", request->room_id(), Role::kInstructor, true,
+               [&](const Caller&) -> absl::Status {
                  absl::StatusOr<smoke::v1::Scenario> scenario =
                      ScenarioFromRequest(*request, rooms_->limits());
                  if (!scenario.ok()) return scenario.status();
@@ -260,8 +291,9 @@ grpc::ServerUnaryReactor* SmokeServiceImpl::CreateRoom(grpc::CallbackServerConte
                  absl::StatusOr<smoke::v1::RoomInfo> info = (*room)->Info();
                  if (!info.ok()) return info.status();
                  LogEvent(absl::StrCat("room ", request->room_id(), " created: scenario \"",
-                                       info->scenario_name(), "\", ", info->nx(), "x", info->ny(),
-                                       "x", info->nz(), " cells, backend ", info->backend()));
+                                       LogSafe(info->scenario_name()), "\", ", info->nx(), "x",
+                                       info->ny(), "x", info->nz(), " cells, backend ",
+                                       info->backend()));
                  *response = *std::move(info);
                  return absl::OkStatus();
                });
@@ -270,7 +302,8 @@ grpc::ServerUnaryReactor* SmokeServiceImpl::CreateRoom(grpc::CallbackServerConte
 grpc::ServerUnaryReactor* SmokeServiceImpl::GetRoom(grpc::CallbackServerContext* ctx,
                                                     const smoke::v1::GetRoomRequest* request,
                                                     smoke::v1::RoomInfo* response) {
-  return Unary(ctx, "GetRoom", Role::kObserver, false, [&](const Caller&) -> absl::Status {
+  return Unary(ctx, "GetRoom", request->room_id(), Role::kObserver, false,
+               [&](const Caller&) -> absl::Status {
     if (absl::Status s = ValidateRoomId(request->room_id()); !s.ok()) return s;
     absl::StatusOr<std::shared_ptr<Room>> room = rooms_->Find(request->room_id());
     if (!room.ok()) return room.status();
@@ -284,7 +317,7 @@ grpc::ServerUnaryReactor* SmokeServiceImpl::GetRoom(grpc::CallbackServerContext*
 grpc::ServerUnaryReactor* SmokeServiceImpl::ListRooms(grpc::CallbackServerContext* ctx,
                                                       const smoke::v1::ListRoomsRequest*,
                                                       smoke::v1::ListRoomsResponse* response) {
-  return Unary(ctx, "ListRooms", Role::kObserver, false, [&](const Caller&) -> absl::Status {
+  return Unary(ctx, "ListRooms", "", Role::kObserver, false, [&](const Caller&) -> absl::Status {
     for (const std::shared_ptr<Room>& room : rooms_->List()) {
       absl::StatusOr<smoke::v1::RoomInfo> info = room->Info();
       if (!info.ok()) return info.status();
@@ -297,8 +330,8 @@ grpc::ServerUnaryReactor* SmokeServiceImpl::ListRooms(grpc::CallbackServerContex
 grpc::ServerUnaryReactor* SmokeServiceImpl::DeleteRoom(grpc::CallbackServerContext* ctx,
                                                        const smoke::v1::DeleteRoomRequest* request,
                                                        smoke::v1::DeleteRoomResponse*) {
-  return Unary(ctx, absl::StrCat("DeleteRoom ", request->room_id().substr(0, 64)),
-               Role::kInstructor, true, [&](const Caller&) -> absl::Status {
+  return Unary(ctx, "DeleteRoom", request->room_id(), Role::kInstructor, true,
+               [&](const Caller&) -> absl::Status {
                  if (absl::Status s = ValidateRoomId(request->room_id()); !s.ok()) return s;
                  return rooms_->Delete(request->room_id());
                });
@@ -402,7 +435,8 @@ grpc::ServerUnaryReactor* SmokeServiceImpl::ResetRoom(grpc::CallbackServerContex
 grpc::ServerUnaryReactor* SmokeServiceImpl::GetRoomStatus(
     grpc::CallbackServerContext* ctx, const smoke::v1::GetRoomStatusRequest* request,
     smoke::v1::RoomStatus* response) {
-  return Unary(ctx, "GetRoomStatus", Role::kObserver, false, [&](const Caller&) -> absl::Status {
+  return Unary(ctx, "GetRoomStatus", request->room_id(), Role::kObserver, false,
+               [&](const Caller&) -> absl::Status {
     if (absl::Status s = ValidateRoomId(request->room_id()); !s.ok()) return s;
     absl::StatusOr<std::shared_ptr<Room>> room = rooms_->Find(request->room_id());
     if (!room.ok()) return room.status();
@@ -421,10 +455,10 @@ grpc::ServerWriteReactor<grpc::ByteBuffer>* SmokeServiceImpl::Subscribe(
       metrics_, static_cast<size_t>(std::max(1, limits.subscriber_queue_frames)), ctx->peer());
   std::shared_ptr<Room> room;
   std::shared_ptr<FrameStream> stream;
+  smoke::v1::SubscribeRequest request;
+  absl::StatusOr<Caller> caller = Admit(ctx, Role::kObserver);
   absl::Status status = [&]() -> absl::Status {
-    absl::StatusOr<Caller> caller = Admit(ctx, Role::kObserver);
     if (!caller.ok()) return caller.status();
-    smoke::v1::SubscribeRequest request;
     grpc::ByteBuffer copy(*request_bytes);
     if (grpc::Status s = grpc::SerializationTraits<smoke::v1::SubscribeRequest>::Deserialize(
             &copy, &request);
@@ -448,13 +482,13 @@ grpc::ServerWriteReactor<grpc::ByteBuffer>* SmokeServiceImpl::Subscribe(
     if (!subscribed.ok()) return subscribed.status();
     room = *std::move(found);
     stream = *std::move(subscribed);
-    LogEvent(absl::StrCat("subscriber ", ctx->peer(), " (", caller->name, ") joined room ",
-                          room->id(), ": ", stream->setting().Key()));
+    LogEvent(absl::StrCat("subscriber ", ctx->peer(), " (", LogSafe(caller->name),
+                          ") joined room ", room->id(), ": ", stream->setting().Key()));
     return absl::OkStatus();
   }();
   if (!status.ok()) {
     metrics_->rpc_errors.fetch_add(1, std::memory_order_relaxed);
-    LogEvent(absl::StrCat("Subscribe by ", ctx->peer(), ": ", status.ToString()));
+    LogOutcome(ctx, "Subscribe", request.room_id(), caller, status);
     reactor->FinishWith(status);
   }
   reactor->Attach(std::move(room), std::move(stream));

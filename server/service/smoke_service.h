@@ -8,6 +8,11 @@
 // (ServiceLimits::subscriber_queue_frames) and one write in flight; the next write starts from
 // OnWriteDone, so a slow client only ever loses its own frames.
 //
+// Logging (service_log.h): a call is logged by its method, its room id (only as validated, or
+// escaped) and its caller's name, after authorisation; a failed authorisation only by method
+// and peer, at most kAuthFailureLogBurst lines a second, and other errors at most
+// kErrorLogBurst a second, on `clock`.
+//
 // Thread-safety: thread-safe; handlers run on gRPC's callback threads.
 #ifndef SMOKE_SERVER_SERVICE_SMOKE_SERVICE_H_
 #define SMOKE_SERVER_SERVICE_SMOKE_SERVICE_H_
@@ -20,7 +25,9 @@
 #include "absl/strings/string_view.h"
 #include "grpcpp/grpcpp.h"
 #include "server/service/room_registry.h"
+#include "server/clock/clock.h"
 #include "server/service/server_metrics.h"
+#include "server/service/service_log.h"
 #include "server/service/token_store.h"
 // The generated bases declare each method in several forms (sync, callback, raw); overriding
 // the callback and raw forms hides the others on purpose. GCC reports it at the generated lines,
@@ -35,8 +42,12 @@ class SmokeServiceImpl final
     : public smoke::v1::SmokeService::WithRawCallbackMethod_Subscribe<
           smoke::v1::SmokeService::CallbackService> {
  public:
+  static constexpr int kAuthFailureLogBurst = 10;
+  static constexpr int kErrorLogBurst = 100;
+
   // Everything borrowed must outlive the service.
-  SmokeServiceImpl(RoomRegistry* rooms, const TokenStore* tokens, ServerMetrics* metrics);
+  SmokeServiceImpl(RoomRegistry* rooms, const TokenStore* tokens, ServerMetrics* metrics,
+                   Clock* clock = RealClock());
 
   // New calls fail with UNAVAILABLE; open streams end with UNAVAILABLE.
   void BeginShutdown();
@@ -88,10 +99,15 @@ class SmokeServiceImpl final
 
   // Authorisation, deadline and shutdown checks every call starts with.
   absl::StatusOr<Caller> Admit(grpc::CallbackServerContext* ctx, Role role) const;
-  // The shared shape of every unary call: Admit, run `body`, count, log, finish.
+  // The shared shape of every unary call: Admit, run `body`, count, log, finish. `room_id` is
+  // the request's (empty for none), logged only as LogOutcome says.
   template <typename Body>
   grpc::ServerUnaryReactor* Unary(grpc::CallbackServerContext* ctx, absl::string_view method,
-                                  Role role, bool log, Body&& body);
+                                  absl::string_view room_id, Role role, bool log, Body&& body);
+  // One line for a call's outcome (see the logging rules above).
+  void LogOutcome(grpc::CallbackServerContext* ctx, absl::string_view method,
+                  absl::string_view room_id, const absl::StatusOr<Caller>& caller,
+                  const absl::Status& status);
   // The shared shape of the room controls: find the room, run `control`, answer its status.
   template <typename Control>
   grpc::ServerUnaryReactor* RoomControl(grpc::CallbackServerContext* ctx,
@@ -102,6 +118,8 @@ class SmokeServiceImpl final
   const TokenStore* const tokens_;
   ServerMetrics* const metrics_;
   std::atomic<bool> shutting_down_{false};
+  LogRateLimiter auth_failure_log_;
+  LogRateLimiter error_log_;
 };
 #pragma GCC diagnostic pop
 

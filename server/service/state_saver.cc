@@ -10,19 +10,21 @@
 
 namespace smoke::service {
 
-StateSaver::RestoreResult StateSaver::RestoreAll() {
+StateSaver::RestoreResult StateSaver::RestoreAll(const std::atomic<bool>* stop) {
   RestoreResult result;
-  StateStore::Loaded loaded = store_->LoadAll();
+  StateStore::Loaded loaded = store_->LoadAll(stop);
   for (const std::string& problem : loaded.problems) {
-    LogEvent(absl::StrCat("state: skipped ", problem));
+    // File names come from the directory: escaped, like anything not the server's own.
+    LogEvent(absl::StrCat("state: skipped ", LogSafe(problem, 1024)));
     ++result.skipped;
   }
   for (const smoke::v1::RoomStateFile& saved : loaded.rooms) {
+    if (stop != nullptr && stop->load()) break;
     absl::StatusOr<std::shared_ptr<Room>> room = rooms_->Restore(saved);
     const std::string path = store_->PathOf(saved.room_id());
     if (room.ok()) {
       ++result.restored;
-      LogEvent(absl::StrCat("state: restored room ", saved.room_id(), " at step ",
+      LogEvent(absl::StrCat("state: restored room ", LogSafe(saved.room_id()), " at step ",
                             saved.simulation().step(), saved.paused() ? " (paused)" : "",
                             " from \"", path, "\""));
       continue;
@@ -40,7 +42,7 @@ StateSaver::RestoreResult StateSaver::RestoreAll() {
     } else {
       absl::StrAppend(&line, "; the file is kept");
     }
-    LogEvent(line);
+    LogEvent(LogSafe(line, 1024));
   }
   return result;
 }

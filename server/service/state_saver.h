@@ -23,6 +23,7 @@
 #ifndef SMOKE_SERVER_SERVICE_STATE_SAVER_H_
 #define SMOKE_SERVER_SERVICE_STATE_SAVER_H_
 
+#include <atomic>
 #include <cstdint>
 #include <string>
 #include <thread>
@@ -50,8 +51,9 @@ class StateSaver {
     int restored = 0;
     int skipped = 0;  // reported on the log
   };
-  // Restores every saved room into the registry.
-  RestoreResult RestoreAll();
+  // Restores every saved room into the registry; stops early once `*stop` (when given) is set
+  // (a signal during start-up).
+  RestoreResult RestoreAll(const std::atomic<bool>* stop = nullptr);
   // Starts the periodic saves (once).
   void Start() ABSL_LOCKS_EXCLUDED(mu_);
   // Stops them; waits for a save in progress. Idempotent.

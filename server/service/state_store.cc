@@ -74,6 +74,17 @@ absl::Status WriteAll(int fd, absl::string_view data, const std::string& path) {
   return absl::OkStatus();
 }
 
+// What a file that is not a regular one is, for the log.
+const char* FileTypeName(mode_t mode) {
+  if (S_ISDIR(mode)) return "a directory";
+  if (S_ISFIFO(mode)) return "a FIFO";
+  if (S_ISSOCK(mode)) return "a socket";
+  if (S_ISCHR(mode)) return "a character device";
+  if (S_ISBLK(mode)) return "a block device";
+  if (S_ISLNK(mode)) return "a symbolic link";
+  return "not a regular file";
+}
+
 // The room id of a state file's name, or empty when it is not one.
 std::string RoomIdOfName(absl::string_view name) {
   if (!absl::StartsWith(name, kPrefix) || !absl::EndsWith(name, kSuffix)) return "";
@@ -191,7 +202,9 @@ absl::Status StateStore::Save(const smoke::v1::RoomStateFile& state) {
   const std::string tmp = absl::StrCat(path, ".tmp");
   absl::MutexLock lock(&mu_);
   {
-    Fd fd(::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0640));
+    // A fresh file, never one planted at the name (a link would redirect the write).
+    if (::unlink(tmp.c_str()) != 0 && errno != ENOENT) return Errno("cannot remove", tmp);
+    Fd fd(::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0640));
     if (fd.get() < 0) return Errno("cannot create", tmp);
     if (absl::Status s = WriteAll(fd.get(), *bytes, tmp); !s.ok()) {
       ::unlink(tmp.c_str());
@@ -224,13 +237,24 @@ absl::Status StateStore::Remove(absl::string_view room_id) {
 }
 
 absl::StatusOr<smoke::v1::RoomStateFile> StateStore::Load(const std::string& path) const {
-  Fd fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
+  // Without following a link, and without blocking: opening a FIFO for reading waits for a
+  // writer (a FIFO named like a state file hung start-up), with O_NONBLOCK it returns at once
+  // and fstat tells what it is.
+  Fd fd(::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC));
   if (fd.get() < 0) {
     if (errno == ENOENT) return absl::NotFoundError(absl::StrCat("no file \"", path, "\""));
+    if (errno == ELOOP) {
+      return absl::FailedPreconditionError("a symbolic link, not a state file (links are not "
+                                           "followed)");
+    }
     return Errno("cannot open", path);
   }
   struct stat st {};
   if (::fstat(fd.get(), &st) != 0) return Errno("cannot stat", path);
+  if (!S_ISREG(st.st_mode)) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("not a regular file (", FileTypeName(st.st_mode), ")"));
+  }
   // Bound the read before allocating: the header is checked again by DecodeStateFile.
   const auto size = static_cast<uint64_t>(st.st_size);
   if (size > uint64_t{kStateHeaderBytes} + kMaxStatePayloadBytes) {
@@ -269,7 +293,7 @@ absl::Status StateStore::MoveAside(const std::string& path) {
   return SyncDir();
 }
 
-StateStore::Loaded StateStore::LoadAll() {
+StateStore::Loaded StateStore::LoadAll(const std::atomic<bool>* stop) {
   Loaded loaded;
   std::vector<std::string> names;
   {
@@ -284,6 +308,7 @@ StateStore::Loaded StateStore::LoadAll() {
   }
   std::sort(names.begin(), names.end());
   for (const std::string& name : names) {
+    if (stop != nullptr && stop->load()) break;
     const std::string path = absl::StrCat(dir_, "/", name);
     if (absl::StartsWith(name, kPrefix) && absl::EndsWith(name, absl::StrCat(kSuffix, ".tmp"))) {
       ::unlink(path.c_str());  // an interrupted save: the file it would replace is intact

@@ -21,14 +21,19 @@
 //   FailedPrecondition  a format version this server does not read;
 //   ResourceExhausted   a stated or actual size over kMaxStatePayloadBytes (nothing is allocated
 //                       for it);
-//   InvalidArgument     a file whose room id does not match its name.
+//   InvalidArgument     a file whose room id does not match its name;
+//   FailedPrecondition  also a name that is not a regular file: a symbolic link (never
+//                       followed) or a FIFO, socket, device or directory (opened without
+//                       blocking, so a FIFO cannot hang the start-up).
 // LoadAll moves every file it cannot use aside to "<file>.corrupt" (replacing an older one) and
-// reports it in `problems`; it never fails and never crashes on bad input.
+// reports it in `problems`; it never fails and never crashes on bad input. Save writes its
+// temporary file fresh (O_EXCL, no link followed).
 //
 // Thread-safety: thread-safe; Save and Remove of one room are serialised.
 #ifndef SMOKE_SERVER_SERVICE_STATE_STORE_H_
 #define SMOKE_SERVER_SERVICE_STATE_STORE_H_
 
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -80,7 +85,8 @@ class StateStore {
     std::vector<std::string> problems;  // one line per file skipped (moved aside)
   };
   // Every room file in the directory; stale "*.tmp" files of an interrupted save are removed.
-  Loaded LoadAll() ABSL_LOCKS_EXCLUDED(mu_);
+  // Stops early, with the rooms read so far, once `*stop` (when given) is set.
+  Loaded LoadAll(const std::atomic<bool>* stop = nullptr) ABSL_LOCKS_EXCLUDED(mu_);
   // Moves a file aside to "<path>.corrupt"; Internal when that fails.
   absl::Status MoveAside(const std::string& path) ABSL_LOCKS_EXCLUDED(mu_);
 

@@ -1,12 +1,18 @@
 #include "server/service/token_store.h"
 
-#include <fstream>
-#include <sstream>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <string>
 #include <vector>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
 
 namespace smoke::service {
@@ -22,11 +28,47 @@ TokenStore TokenStore::AllowAll() {
 }
 
 absl::StatusOr<TokenStore> TokenStore::LoadFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot open the token file"));
-  std::stringstream text;
-  text << in.rdbuf();
-  return Parse(text.str(), path);
+  // Links are followed (a Kubernetes secret is one); the checks are on the file opened.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) {
+    const int error = errno;
+    if (error == EACCES) {
+      return absl::PermissionDeniedError(
+          absl::StrCat(path, ": cannot read the token file: ", std::strerror(error)));
+    }
+    return absl::NotFoundError(
+        absl::StrCat(path, ": cannot open the token file: ", std::strerror(error)));
+  }
+  struct stat st {};
+  std::string text;
+  absl::Status status;
+  if (::fstat(fd, &st) != 0) {
+    status = absl::InternalError(absl::StrCat(path, ": cannot stat: ", std::strerror(errno)));
+  } else if (!S_ISREG(st.st_mode)) {
+    status =
+        absl::InvalidArgumentError(absl::StrCat(path, ": the token file is not a regular file"));
+  } else if ((st.st_mode & kForbiddenTokenFileModeBits) != 0) {
+    status = absl::InvalidArgumentError(absl::StrFormat(
+        "%s: the token file has mode %04o; others must have no access and its group no write "
+        "(chmod 600, or 640/440 for a group such as a Kubernetes fsGroup)",
+        path, st.st_mode & 07777));
+  } else if (st.st_size > kMaxTokenFileBytes) {
+    status = absl::InvalidArgumentError(absl::StrCat(path, ": the token file is over ",
+                                                     kMaxTokenFileBytes, " bytes"));
+  } else {
+    text.resize(static_cast<size_t>(st.st_size));
+    size_t got = 0;
+    while (got < text.size()) {
+      const ssize_t n = ::read(fd, text.data() + got, text.size() - got);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) break;
+      got += static_cast<size_t>(n);
+    }
+    text.resize(got);
+  }
+  ::close(fd);
+  if (!status.ok()) return status;
+  return Parse(text, path);
 }
 
 absl::StatusOr<TokenStore> TokenStore::Parse(absl::string_view text, absl::string_view source) {
@@ -43,7 +85,13 @@ absl::StatusOr<TokenStore> TokenStore::Parse(absl::string_view text, absl::strin
     if (parts.size() < 2 || parts.size() > 3) {
       return error("expected \"<token> <role> [<name>]\"");
     }
-    if (parts[0].size() < 16) return error("token shorter than 16 characters");
+    if (parts[0].size() < kMinTokenChars) {
+      return error(absl::StrCat("token shorter than ", kMinTokenChars, " characters (",
+                                parts[0].size(), ")"));
+    }
+    for (const char c : parts[0]) {
+      if (c < '!' || c > '~') return error("a token is printable ASCII without spaces");
+    }
     Caller caller;
     if (parts[1] == "instructor") {
       caller.role = Role::kInstructor;

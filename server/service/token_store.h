@@ -3,7 +3,9 @@
 //
 // Token file: one token per line, "<token> <role> [<name>]", role "instructor" or "observer";
 // blank lines and lines starting with '#' are ignored. Tokens are printable ASCII without
-// spaces, at least 16 characters.
+// spaces, at least kMinTokenChars characters. The file must be a regular file (a link to one is
+// fine) that others cannot read or write and its group cannot write (mode & 027 == 0: 600, 640
+// and 440 are fine), at most kMaxTokenFileBytes.
 //
 //   absl::StatusOr<TokenStore> tokens = TokenStore::LoadFile("/etc/smoke/tokens");
 //   absl::StatusOr<Caller> caller =
@@ -14,6 +16,7 @@
 #ifndef SMOKE_SERVER_SERVICE_TOKEN_STORE_H_
 #define SMOKE_SERVER_SERVICE_TOKEN_STORE_H_
 
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -26,6 +29,10 @@ namespace smoke::service {
 
 enum class Role { kObserver = 0, kInstructor = 1 };
 
+inline constexpr size_t kMinTokenChars = 16;
+inline constexpr int kForbiddenTokenFileModeBits = 027;  // S_IWGRP | S_IRWXO
+inline constexpr int64_t kMaxTokenFileBytes = 1 << 20;
+
 absl::string_view RoleName(Role role);
 
 struct Caller {
@@ -37,8 +44,10 @@ class TokenStore {
  public:
   // Every caller is an anonymous instructor (only for --insecure local development).
   static TokenStore AllowAll();
-  // Errors: those of reading the file (NotFound, PermissionDenied), InvalidArgument
-  // "<path>:<line>: ..." for a malformed line, an unknown role, a short or repeated token.
+  // Errors: those of reading the file (NotFound, PermissionDenied), InvalidArgument "<path>: ..."
+  // for a file that is not regular, has a mode others can read (or its group write) or is too
+  // large, and "<path>:<line>: ..." for a malformed line, an unknown role, a short, unprintable
+  // or repeated token.
   static absl::StatusOr<TokenStore> LoadFile(const std::string& path);
   static absl::StatusOr<TokenStore> Parse(absl::string_view text, absl::string_view source);
 

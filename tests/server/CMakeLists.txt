@@ -5,6 +5,7 @@ smoke_add_test(smoke_server_test
     auth_test.cc
     bad_request_test.cc
     ecosystem_test.cc
+    hardening_test.cc
     room_lifecycle_test.cc
     stream_test.cc
     test_server.cc

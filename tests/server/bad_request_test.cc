@@ -6,6 +6,7 @@
 #include <ostream>
 #include <string>
 
+#include "absl/strings/str_cat.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "tests/server/test_server.h"
@@ -169,6 +170,72 @@ std::vector<BadRequest> Table() {
          });
        },
        grpc::StatusCode::RESOURCE_EXHAUSTED, "9e+18 grid cells"},
+      // Sizes (issue #22): each was accepted, and then rode in every frame, status or list.
+      {"CreateRoomNameMegabytes",
+       [](Stub& s) {
+         return Create(s, [](CR* r) {
+           r->mutable_scenario()->mutable_room()->set_name(std::string(3 << 20, 'r'));
+         });
+       },
+       kInvalid, "scenario.room.name: must be at most 64 bytes, got 3145728"},
+      {"CreateFireNameMegabytes",
+       [](Stub& s) {
+         return Create(s, [](CR* r) {
+           r->mutable_scenario()->mutable_fires(0)->set_name(std::string(2 << 20, 'f'));
+         });
+       },
+       kInvalid, "scenario.fires[0].name: must be at most 64 bytes, got 2097152"},
+      {"CreateFortyThousandProbes",  // GetRoomStatus grew to 6.6 MB
+       [](Stub& s) {
+         return Create(s, [](CR* r) {
+           for (int i = 0; i < 40'000; ++i) {
+             *r->mutable_scenario()->add_probes() = r->scenario().probes(0);
+           }
+         });
+       },
+       grpc::StatusCode::RESOURCE_EXHAUSTED,
+       "scenario.probes: 40001 is over this server's per-room limit of 1024 "
+       "(--max_probes_per_room)"},
+      {"CreateFortyThousandFiresAndEvents",  // 3.4 s of CPU per request (quadratic lookup)
+       [](Stub& s) {
+         return Create(s, [](CR* r) {
+           smoke::v1::Scenario* scenario = r->mutable_scenario();
+           for (int i = 0; i < 40'000; ++i) {
+             smoke::v1::Fire* fire = scenario->add_fires();
+             *fire = scenario->fires(0);
+             fire->set_name(absl::StrCat("fire", i));
+             smoke::v1::Event* event = scenario->add_events();
+             event->set_time_s(2.0);
+             event->mutable_ignite_fire()->set_fire(fire->name());
+           }
+         });
+       },
+       grpc::StatusCode::RESOURCE_EXHAUSTED, "scenario.fires: 40002 is over this server's "
+                                             "per-room limit of 256 (--max_fires_per_room)"},
+      {"CreateSixtyThousandObstacles",  // 4.2 s of CPU: each filled the whole grid
+       [](Stub& s) {
+         return Create(s, [](CR* r) {
+           smoke::v1::Room* room = r->mutable_scenario()->mutable_room();
+           smoke::v1::Box whole;
+           whole.mutable_max_m()->set_x(2.0);
+           whole.mutable_max_m()->set_y(0.25);
+           whole.mutable_max_m()->set_z(2.0);
+           for (int i = 0; i < 60'000; ++i) *room->add_obstacles() = whole;
+         });
+       },
+       kInvalid, "scenario.room.obstacles[32]: the obstacles up to here cover 2112 cells"},
+      {"CreateNanosecondTimeStep",  // kept a core busy for ever with no frame
+       [](Stub& s) {
+         return Create(s, [](CR* r) { r->mutable_scenario()->mutable_settings()->set_dt_s(1e-9); });
+       },
+       kInvalid, "scenario.settings.dt_s: must be >= 0.001 s on a server"},
+      {"CreateOverTheRequestSize",
+       [](Stub& s) {
+         return Create(s, [](CR* r) {
+           r->mutable_scenario()->set_description(std::string(5 << 20, 'd'));
+         });
+       },
+       grpc::StatusCode::RESOURCE_EXHAUSTED, "larger than max"},
       {"CreateExistingRoom", [](Stub& s) { return Create(s, [](CR* r) { r->set_room_id("r"); }); },
        grpc::StatusCode::ALREADY_EXISTS, "room_id: room \"r\" already exists"},
       {"GetUnknownRoom",
@@ -200,6 +267,13 @@ std::vector<BadRequest> Table() {
          return Control<smoke::v1::IgniteFireRequest>(&Stub::IgniteFire, s, [](auto* r) { r->set_fire(""); });
        },
        kInvalid, "fire: is required"},
+      {"IgniteFireNameTooLong",
+       [](Stub& s) {
+         return Control<smoke::v1::IgniteFireRequest>(&Stub::IgniteFire, s, [](auto* r) {
+           r->set_fire(std::string(65, 'f'));
+         });
+       },
+       kInvalid, "fire: must be at most 64 bytes, got 65"},
       {"IgniteUnknownFire",
        [](Stub& s) {
          return Control<smoke::v1::IgniteFireRequest>(&Stub::IgniteFire, s, [](auto* r) { r->set_fire("f9"); });

@@ -25,6 +25,9 @@ TempDir::~TempDir() {
 std::string TempDir::Write(const std::string& name, const std::string& text) const {
   const std::string path = (std::filesystem::path(path_) / name).string();
   std::ofstream(path) << text;
+  // Owner only, as a token file must be (TokenStore::LoadFile refuses one others can read).
+  std::filesystem::permissions(path, std::filesystem::perms::owner_read |
+                                         std::filesystem::perms::owner_write);
   return path;
 }
 

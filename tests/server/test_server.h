@@ -31,6 +31,7 @@ class TempDir {
   TempDir();
   ~TempDir();
   const std::string& path() const { return path_; }
+  // Writes <dir>/<name>, mode 0600 (a token file must be); its path.
   std::string Write(const std::string& name, const std::string& text) const;
 
  private:
