@@ -241,7 +241,7 @@ absl::StatusOr<Caller> SmokeServiceImpl::Admit(grpc::CallbackServerContext* ctx,
 }
 
 template <typename Body>
-grpc::ServerUnaryReactor* SmokeServiceImpl::Unary(grpc::CallbackServerContext* ctx,
+absl::Status SmokeServiceImpl::Unary(grpc::CallbackServerContext* ctx,
                                                   absl::string_view method,
                                                   absl::string_view room_id, Role role, bool log,
                                                   Body&& body) {
@@ -250,13 +250,44 @@ grpc::ServerUnaryReactor* SmokeServiceImpl::Unary(grpc::CallbackServerContext* c
   absl::Status status = caller.ok() ? body(*caller) : caller.status();
   if (!status.ok()) metrics_->rpc_errors.fetch_add(1, std::memory_order_relaxed);
   if (log || !status.ok()) LogOutcome(ctx, method, room_id, caller, status);
+  return status;
+}
+
+template <typename Request, typename Response>
+grpc::ServerUnaryReactor* SmokeServiceImpl::Raw(
+    grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* request_bytes,
+    grpc::ByteBuffer* response_bytes, absl::string_view method, Role role,
+    absl::Status (SmokeServiceImpl::*handle)(grpc::CallbackServerContext*, const Request*,
+                                             Response*)) {
+  Request request;
+  Response response;
+  grpc::ByteBuffer copy(*request_bytes);
+  absl::Status status;
+  if (grpc::SerializationTraits<Request>::Deserialize(&copy, &request).ok()) {
+    status = (this->*handle)(ctx, &request, &response);
+  } else {
+    // Authorised first like any call: an anonymous caller learns nothing of the schema.
+    status = Unary(ctx, method, "", role, false, [&](const Caller&) {
+      return absl::InvalidArgumentError(absl::StrCat("request: ", request_bytes->Length(),
+                                                     " bytes that are not a ",
+                                                     Request::descriptor()->full_name()));
+    });
+  }
+  if (status.ok()) {
+    bool own_buffer = false;
+    if (grpc::Status s =
+            grpc::SerializationTraits<Response>::Serialize(response, response_bytes, &own_buffer);
+        !s.ok()) {
+      status = absl::InternalError(absl::StrCat("response: ", s.error_message()));
+    }
+  }
   grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
   reactor->Finish(ToGrpcStatus(status));
   return reactor;
 }
 
 template <typename Control>
-grpc::ServerUnaryReactor* SmokeServiceImpl::RoomControl(grpc::CallbackServerContext* ctx,
+absl::Status SmokeServiceImpl::RoomControl(grpc::CallbackServerContext* ctx,
                                                         absl::string_view method,
                                                         absl::string_view room_id,
                                                         smoke::v1::RoomStatus* response,
@@ -274,9 +305,8 @@ grpc::ServerUnaryReactor* SmokeServiceImpl::RoomControl(grpc::CallbackServerCont
                });
 }
 
-grpc::ServerUnaryReactor* SmokeServiceImpl::CreateRoom(grpc::CallbackServerContext* ctx,
-                                                       const smoke::v1::CreateRoomRequest* request,
-                                                       smoke::v1::RoomInfo* response) {
+absl::Status SmokeServiceImpl::HandleCreateRoom(grpc::CallbackServerContext* ctx,
+    const smoke::v1::CreateRoomRequest* request, smoke::v1::RoomInfo* response) {
   return Unary(ctx, "CreateRoom", request->room_id(), Role::kInstructor, true,
                [&](const Caller&) -> absl::Status {
                  absl::StatusOr<smoke::v1::Scenario> scenario =
@@ -299,9 +329,8 @@ grpc::ServerUnaryReactor* SmokeServiceImpl::CreateRoom(grpc::CallbackServerConte
                });
 }
 
-grpc::ServerUnaryReactor* SmokeServiceImpl::GetRoom(grpc::CallbackServerContext* ctx,
-                                                    const smoke::v1::GetRoomRequest* request,
-                                                    smoke::v1::RoomInfo* response) {
+absl::Status SmokeServiceImpl::HandleGetRoom(grpc::CallbackServerContext* ctx,
+    const smoke::v1::GetRoomRequest* request, smoke::v1::RoomInfo* response) {
   return Unary(ctx, "GetRoom", request->room_id(), Role::kObserver, false,
                [&](const Caller&) -> absl::Status {
     if (absl::Status s = ValidateRoomId(request->room_id()); !s.ok()) return s;
@@ -314,9 +343,8 @@ grpc::ServerUnaryReactor* SmokeServiceImpl::GetRoom(grpc::CallbackServerContext*
   });
 }
 
-grpc::ServerUnaryReactor* SmokeServiceImpl::ListRooms(grpc::CallbackServerContext* ctx,
-                                                      const smoke::v1::ListRoomsRequest*,
-                                                      smoke::v1::ListRoomsResponse* response) {
+absl::Status SmokeServiceImpl::HandleListRooms(grpc::CallbackServerContext* ctx,
+    const smoke::v1::ListRoomsRequest*, smoke::v1::ListRoomsResponse* response) {
   return Unary(ctx, "ListRooms", "", Role::kObserver, false, [&](const Caller&) -> absl::Status {
     for (const std::shared_ptr<Room>& room : rooms_->List()) {
       absl::StatusOr<smoke::v1::RoomInfo> info = room->Info();
@@ -327,9 +355,8 @@ grpc::ServerUnaryReactor* SmokeServiceImpl::ListRooms(grpc::CallbackServerContex
   });
 }
 
-grpc::ServerUnaryReactor* SmokeServiceImpl::DeleteRoom(grpc::CallbackServerContext* ctx,
-                                                       const smoke::v1::DeleteRoomRequest* request,
-                                                       smoke::v1::DeleteRoomResponse*) {
+absl::Status SmokeServiceImpl::HandleDeleteRoom(grpc::CallbackServerContext* ctx,
+    const smoke::v1::DeleteRoomRequest* request, smoke::v1::DeleteRoomResponse*) {
   return Unary(ctx, "DeleteRoom", request->room_id(), Role::kInstructor, true,
                [&](const Caller&) -> absl::Status {
                  if (absl::Status s = ValidateRoomId(request->room_id()); !s.ok()) return s;
@@ -337,18 +364,16 @@ grpc::ServerUnaryReactor* SmokeServiceImpl::DeleteRoom(grpc::CallbackServerConte
                });
 }
 
-grpc::ServerUnaryReactor* SmokeServiceImpl::IgniteFire(grpc::CallbackServerContext* ctx,
-                                                       const smoke::v1::IgniteFireRequest* request,
-                                                       smoke::v1::RoomStatus* response) {
+absl::Status SmokeServiceImpl::HandleIgniteFire(grpc::CallbackServerContext* ctx,
+    const smoke::v1::IgniteFireRequest* request, smoke::v1::RoomStatus* response) {
   return RoomControl(ctx, "IgniteFire", request->room_id(), response, [&](Room& room) {
     if (absl::Status s = ValidateName("fire", request->fire()); !s.ok()) return s;
     return room.Control([&](RoomSimulation& sim) { return sim.IgniteFire(request->fire()); });
   });
 }
 
-grpc::ServerUnaryReactor* SmokeServiceImpl::ChangeFire(grpc::CallbackServerContext* ctx,
-                                                       const smoke::v1::ChangeFireRequest* request,
-                                                       smoke::v1::RoomStatus* response) {
+absl::Status SmokeServiceImpl::HandleChangeFire(grpc::CallbackServerContext* ctx,
+    const smoke::v1::ChangeFireRequest* request, smoke::v1::RoomStatus* response) {
   return RoomControl(ctx, "ChangeFire", request->room_id(), response, [&](Room& room) {
     if (absl::Status s = ValidateName("fire", request->fire()); !s.ok()) return s;
     if (request->has_hrr_kw()) {
@@ -368,18 +393,16 @@ grpc::ServerUnaryReactor* SmokeServiceImpl::ChangeFire(grpc::CallbackServerConte
   });
 }
 
-grpc::ServerUnaryReactor* SmokeServiceImpl::ExtinguishFire(
-    grpc::CallbackServerContext* ctx, const smoke::v1::ExtinguishFireRequest* request,
-    smoke::v1::RoomStatus* response) {
+absl::Status SmokeServiceImpl::HandleExtinguishFire(grpc::CallbackServerContext* ctx,
+    const smoke::v1::ExtinguishFireRequest* request, smoke::v1::RoomStatus* response) {
   return RoomControl(ctx, "ExtinguishFire", request->room_id(), response, [&](Room& room) {
     if (absl::Status s = ValidateName("fire", request->fire()); !s.ok()) return s;
     return room.Control([&](RoomSimulation& sim) { return sim.ExtinguishFire(request->fire()); });
   });
 }
 
-grpc::ServerUnaryReactor* SmokeServiceImpl::SetOpening(grpc::CallbackServerContext* ctx,
-                                                       const smoke::v1::SetOpeningRequest* request,
-                                                       smoke::v1::RoomStatus* response) {
+absl::Status SmokeServiceImpl::HandleSetOpening(grpc::CallbackServerContext* ctx,
+    const smoke::v1::SetOpeningRequest* request, smoke::v1::RoomStatus* response) {
   return RoomControl(ctx, "SetOpening", request->room_id(), response, [&](Room& room) {
     if (absl::Status s = ValidateName("opening", request->opening()); !s.ok()) return s;
     return room.Control([&](RoomSimulation& sim) -> absl::Status {
@@ -393,27 +416,24 @@ grpc::ServerUnaryReactor* SmokeServiceImpl::SetOpening(grpc::CallbackServerConte
   });
 }
 
-grpc::ServerUnaryReactor* SmokeServiceImpl::PauseRoom(grpc::CallbackServerContext* ctx,
-                                                      const smoke::v1::PauseRoomRequest* request,
-                                                      smoke::v1::RoomStatus* response) {
+absl::Status SmokeServiceImpl::HandlePauseRoom(grpc::CallbackServerContext* ctx,
+    const smoke::v1::PauseRoomRequest* request, smoke::v1::RoomStatus* response) {
   return RoomControl(ctx, "PauseRoom", request->room_id(), response, [&](Room& room) {
     room.Pause();
     return absl::OkStatus();
   });
 }
 
-grpc::ServerUnaryReactor* SmokeServiceImpl::ResumeRoom(grpc::CallbackServerContext* ctx,
-                                                       const smoke::v1::ResumeRoomRequest* request,
-                                                       smoke::v1::RoomStatus* response) {
+absl::Status SmokeServiceImpl::HandleResumeRoom(grpc::CallbackServerContext* ctx,
+    const smoke::v1::ResumeRoomRequest* request, smoke::v1::RoomStatus* response) {
   return RoomControl(ctx, "ResumeRoom", request->room_id(), response, [&](Room& room) {
     room.Resume();
     return absl::OkStatus();
   });
 }
 
-grpc::ServerUnaryReactor* SmokeServiceImpl::SetTimeScale(
-    grpc::CallbackServerContext* ctx, const smoke::v1::SetTimeScaleRequest* request,
-    smoke::v1::RoomStatus* response) {
+absl::Status SmokeServiceImpl::HandleSetTimeScale(grpc::CallbackServerContext* ctx,
+    const smoke::v1::SetTimeScaleRequest* request, smoke::v1::RoomStatus* response) {
   return RoomControl(ctx, "SetTimeScale", request->room_id(), response, [&](Room& room) {
     if (absl::Status s = ValidateTimeScale("time_scale", request->time_scale(),
                                            rooms_->limits().max_time_scale);
@@ -425,16 +445,14 @@ grpc::ServerUnaryReactor* SmokeServiceImpl::SetTimeScale(
   });
 }
 
-grpc::ServerUnaryReactor* SmokeServiceImpl::ResetRoom(grpc::CallbackServerContext* ctx,
-                                                      const smoke::v1::ResetRoomRequest* request,
-                                                      smoke::v1::RoomStatus* response) {
+absl::Status SmokeServiceImpl::HandleResetRoom(grpc::CallbackServerContext* ctx,
+    const smoke::v1::ResetRoomRequest* request, smoke::v1::RoomStatus* response) {
   return RoomControl(ctx, "ResetRoom", request->room_id(), response,
                      [&](Room& room) { return room.Reset(); });
 }
 
-grpc::ServerUnaryReactor* SmokeServiceImpl::GetRoomStatus(
-    grpc::CallbackServerContext* ctx, const smoke::v1::GetRoomStatusRequest* request,
-    smoke::v1::RoomStatus* response) {
+absl::Status SmokeServiceImpl::HandleGetRoomStatus(grpc::CallbackServerContext* ctx,
+    const smoke::v1::GetRoomStatusRequest* request, smoke::v1::RoomStatus* response) {
   return Unary(ctx, "GetRoomStatus", request->room_id(), Role::kObserver, false,
                [&](const Caller&) -> absl::Status {
     if (absl::Status s = ValidateRoomId(request->room_id()); !s.ok()) return s;
@@ -445,6 +463,97 @@ grpc::ServerUnaryReactor* SmokeServiceImpl::GetRoomStatus(
     *response = *std::move(status);
     return absl::OkStatus();
   });
+}
+
+grpc::ServerUnaryReactor* SmokeServiceImpl::CreateRoom(grpc::CallbackServerContext* ctx,
+                                                   const grpc::ByteBuffer* request,
+                                                   grpc::ByteBuffer* response) {
+  return Raw(ctx, request, response, "CreateRoom", Role::kInstructor,
+             &SmokeServiceImpl::HandleCreateRoom);
+}
+
+grpc::ServerUnaryReactor* SmokeServiceImpl::GetRoom(grpc::CallbackServerContext* ctx,
+                                                   const grpc::ByteBuffer* request,
+                                                   grpc::ByteBuffer* response) {
+  return Raw(ctx, request, response, "GetRoom", Role::kObserver,
+             &SmokeServiceImpl::HandleGetRoom);
+}
+
+grpc::ServerUnaryReactor* SmokeServiceImpl::ListRooms(grpc::CallbackServerContext* ctx,
+                                                   const grpc::ByteBuffer* request,
+                                                   grpc::ByteBuffer* response) {
+  return Raw(ctx, request, response, "ListRooms", Role::kObserver,
+             &SmokeServiceImpl::HandleListRooms);
+}
+
+grpc::ServerUnaryReactor* SmokeServiceImpl::DeleteRoom(grpc::CallbackServerContext* ctx,
+                                                   const grpc::ByteBuffer* request,
+                                                   grpc::ByteBuffer* response) {
+  return Raw(ctx, request, response, "DeleteRoom", Role::kInstructor,
+             &SmokeServiceImpl::HandleDeleteRoom);
+}
+
+grpc::ServerUnaryReactor* SmokeServiceImpl::IgniteFire(grpc::CallbackServerContext* ctx,
+                                                   const grpc::ByteBuffer* request,
+                                                   grpc::ByteBuffer* response) {
+  return Raw(ctx, request, response, "IgniteFire", Role::kInstructor,
+             &SmokeServiceImpl::HandleIgniteFire);
+}
+
+grpc::ServerUnaryReactor* SmokeServiceImpl::ChangeFire(grpc::CallbackServerContext* ctx,
+                                                   const grpc::ByteBuffer* request,
+                                                   grpc::ByteBuffer* response) {
+  return Raw(ctx, request, response, "ChangeFire", Role::kInstructor,
+             &SmokeServiceImpl::HandleChangeFire);
+}
+
+grpc::ServerUnaryReactor* SmokeServiceImpl::ExtinguishFire(grpc::CallbackServerContext* ctx,
+                                                   const grpc::ByteBuffer* request,
+                                                   grpc::ByteBuffer* response) {
+  return Raw(ctx, request, response, "ExtinguishFire", Role::kInstructor,
+             &SmokeServiceImpl::HandleExtinguishFire);
+}
+
+grpc::ServerUnaryReactor* SmokeServiceImpl::SetOpening(grpc::CallbackServerContext* ctx,
+                                                   const grpc::ByteBuffer* request,
+                                                   grpc::ByteBuffer* response) {
+  return Raw(ctx, request, response, "SetOpening", Role::kInstructor,
+             &SmokeServiceImpl::HandleSetOpening);
+}
+
+grpc::ServerUnaryReactor* SmokeServiceImpl::PauseRoom(grpc::CallbackServerContext* ctx,
+                                                   const grpc::ByteBuffer* request,
+                                                   grpc::ByteBuffer* response) {
+  return Raw(ctx, request, response, "PauseRoom", Role::kInstructor,
+             &SmokeServiceImpl::HandlePauseRoom);
+}
+
+grpc::ServerUnaryReactor* SmokeServiceImpl::ResumeRoom(grpc::CallbackServerContext* ctx,
+                                                   const grpc::ByteBuffer* request,
+                                                   grpc::ByteBuffer* response) {
+  return Raw(ctx, request, response, "ResumeRoom", Role::kInstructor,
+             &SmokeServiceImpl::HandleResumeRoom);
+}
+
+grpc::ServerUnaryReactor* SmokeServiceImpl::SetTimeScale(grpc::CallbackServerContext* ctx,
+                                                   const grpc::ByteBuffer* request,
+                                                   grpc::ByteBuffer* response) {
+  return Raw(ctx, request, response, "SetTimeScale", Role::kInstructor,
+             &SmokeServiceImpl::HandleSetTimeScale);
+}
+
+grpc::ServerUnaryReactor* SmokeServiceImpl::ResetRoom(grpc::CallbackServerContext* ctx,
+                                                   const grpc::ByteBuffer* request,
+                                                   grpc::ByteBuffer* response) {
+  return Raw(ctx, request, response, "ResetRoom", Role::kInstructor,
+             &SmokeServiceImpl::HandleResetRoom);
+}
+
+grpc::ServerUnaryReactor* SmokeServiceImpl::GetRoomStatus(grpc::CallbackServerContext* ctx,
+                                                   const grpc::ByteBuffer* request,
+                                                   grpc::ByteBuffer* response) {
+  return Raw(ctx, request, response, "GetRoomStatus", Role::kObserver,
+             &SmokeServiceImpl::HandleGetRoomStatus);
 }
 
 grpc::ServerWriteReactor<grpc::ByteBuffer>* SmokeServiceImpl::Subscribe(

@@ -3,8 +3,9 @@
 // against its deadline, validated (request_validation.h), then applied to the RoomRegistry; the
 // absl::Status of the outcome becomes the call's grpc::Status at one place (ToGrpcStatus).
 //
-// Subscribe is a raw method: the frame bytes a FrameHub encodes once are written, unchanged and
-// shared, inside each subscriber's SubscribeResponse. Each stream has a bounded latest-wins queue
+// Every method is raw (see SmokeServiceRawBase); for Subscribe that also means the frame bytes a
+// FrameHub encodes once are written, unchanged and shared, inside each subscriber's
+// SubscribeResponse. Each stream has a bounded latest-wins queue
 // (ServiceLimits::subscriber_queue_frames) and one write in flight; the next write starts from
 // OnWriteDone, so a slow client only ever loses its own frames.
 //
@@ -38,9 +39,29 @@
 
 namespace smoke::service {
 
-class SmokeServiceImpl final
-    : public smoke::v1::SmokeService::WithRawCallbackMethod_Subscribe<
-          smoke::v1::SmokeService::CallbackService> {
+// Every method is raw (request and response as bytes): the typed callback handlers that gRPC
+// generates answer request bytes that do not parse UNIMPLEMENTED with an empty message, before
+// any code of ours runs (grpc 1.51 CallbackUnaryHandler); raw, the service parses them itself
+// and answers INVALID_ARGUMENT naming the request type.
+using SmokeService = smoke::v1::SmokeService;
+using SmokeServiceRawBase =
+    SmokeService::WithRawCallbackMethod_CreateRoom<
+    SmokeService::WithRawCallbackMethod_GetRoom<
+    SmokeService::WithRawCallbackMethod_ListRooms<
+    SmokeService::WithRawCallbackMethod_DeleteRoom<
+    SmokeService::WithRawCallbackMethod_IgniteFire<
+    SmokeService::WithRawCallbackMethod_ChangeFire<
+    SmokeService::WithRawCallbackMethod_ExtinguishFire<
+    SmokeService::WithRawCallbackMethod_SetOpening<
+    SmokeService::WithRawCallbackMethod_PauseRoom<
+    SmokeService::WithRawCallbackMethod_ResumeRoom<
+    SmokeService::WithRawCallbackMethod_SetTimeScale<
+    SmokeService::WithRawCallbackMethod_ResetRoom<
+    SmokeService::WithRawCallbackMethod_GetRoomStatus<
+    SmokeService::WithRawCallbackMethod_Subscribe<
+    SmokeService::CallbackService>>>>>>>>>>>>>>;
+
+class SmokeServiceImpl final : public SmokeServiceRawBase {
  public:
   static constexpr int kAuthFailureLogBurst = 10;
   static constexpr int kErrorLogBurst = 100;
@@ -53,56 +74,92 @@ class SmokeServiceImpl final
   void BeginShutdown();
 
   grpc::ServerUnaryReactor* CreateRoom(grpc::CallbackServerContext* ctx,
-                                       const smoke::v1::CreateRoomRequest* request,
-                                       smoke::v1::RoomInfo* response) override;
+                                     const grpc::ByteBuffer* request,
+                                     grpc::ByteBuffer* response) override;
   grpc::ServerUnaryReactor* GetRoom(grpc::CallbackServerContext* ctx,
-                                    const smoke::v1::GetRoomRequest* request,
-                                    smoke::v1::RoomInfo* response) override;
+                                     const grpc::ByteBuffer* request,
+                                     grpc::ByteBuffer* response) override;
   grpc::ServerUnaryReactor* ListRooms(grpc::CallbackServerContext* ctx,
-                                      const smoke::v1::ListRoomsRequest* request,
-                                      smoke::v1::ListRoomsResponse* response) override;
+                                     const grpc::ByteBuffer* request,
+                                     grpc::ByteBuffer* response) override;
   grpc::ServerUnaryReactor* DeleteRoom(grpc::CallbackServerContext* ctx,
-                                       const smoke::v1::DeleteRoomRequest* request,
-                                       smoke::v1::DeleteRoomResponse* response) override;
+                                     const grpc::ByteBuffer* request,
+                                     grpc::ByteBuffer* response) override;
   grpc::ServerUnaryReactor* IgniteFire(grpc::CallbackServerContext* ctx,
-                                       const smoke::v1::IgniteFireRequest* request,
-                                       smoke::v1::RoomStatus* response) override;
+                                     const grpc::ByteBuffer* request,
+                                     grpc::ByteBuffer* response) override;
   grpc::ServerUnaryReactor* ChangeFire(grpc::CallbackServerContext* ctx,
-                                       const smoke::v1::ChangeFireRequest* request,
-                                       smoke::v1::RoomStatus* response) override;
+                                     const grpc::ByteBuffer* request,
+                                     grpc::ByteBuffer* response) override;
   grpc::ServerUnaryReactor* ExtinguishFire(grpc::CallbackServerContext* ctx,
-                                           const smoke::v1::ExtinguishFireRequest* request,
-                                           smoke::v1::RoomStatus* response) override;
+                                     const grpc::ByteBuffer* request,
+                                     grpc::ByteBuffer* response) override;
   grpc::ServerUnaryReactor* SetOpening(grpc::CallbackServerContext* ctx,
-                                       const smoke::v1::SetOpeningRequest* request,
-                                       smoke::v1::RoomStatus* response) override;
+                                     const grpc::ByteBuffer* request,
+                                     grpc::ByteBuffer* response) override;
   grpc::ServerUnaryReactor* PauseRoom(grpc::CallbackServerContext* ctx,
-                                      const smoke::v1::PauseRoomRequest* request,
-                                      smoke::v1::RoomStatus* response) override;
+                                     const grpc::ByteBuffer* request,
+                                     grpc::ByteBuffer* response) override;
   grpc::ServerUnaryReactor* ResumeRoom(grpc::CallbackServerContext* ctx,
-                                       const smoke::v1::ResumeRoomRequest* request,
-                                       smoke::v1::RoomStatus* response) override;
+                                     const grpc::ByteBuffer* request,
+                                     grpc::ByteBuffer* response) override;
   grpc::ServerUnaryReactor* SetTimeScale(grpc::CallbackServerContext* ctx,
-                                         const smoke::v1::SetTimeScaleRequest* request,
-                                         smoke::v1::RoomStatus* response) override;
+                                     const grpc::ByteBuffer* request,
+                                     grpc::ByteBuffer* response) override;
   grpc::ServerUnaryReactor* ResetRoom(grpc::CallbackServerContext* ctx,
-                                      const smoke::v1::ResetRoomRequest* request,
-                                      smoke::v1::RoomStatus* response) override;
+                                     const grpc::ByteBuffer* request,
+                                     grpc::ByteBuffer* response) override;
   grpc::ServerUnaryReactor* GetRoomStatus(grpc::CallbackServerContext* ctx,
-                                          const smoke::v1::GetRoomStatusRequest* request,
-                                          smoke::v1::RoomStatus* response) override;
+                                     const grpc::ByteBuffer* request,
+                                     grpc::ByteBuffer* response) override;
   grpc::ServerWriteReactor<grpc::ByteBuffer>* Subscribe(grpc::CallbackServerContext* ctx,
                                                         const grpc::ByteBuffer* request) override;
 
  private:
   class SubscribeReactor;
 
+  // The typed handlers behind the raw methods.
+  absl::Status HandleCreateRoom(grpc::CallbackServerContext* ctx, const smoke::v1::CreateRoomRequest* request,
+      smoke::v1::RoomInfo* response);
+  absl::Status HandleGetRoom(grpc::CallbackServerContext* ctx, const smoke::v1::GetRoomRequest* request,
+      smoke::v1::RoomInfo* response);
+  absl::Status HandleListRooms(grpc::CallbackServerContext* ctx, const smoke::v1::ListRoomsRequest* request,
+      smoke::v1::ListRoomsResponse* response);
+  absl::Status HandleDeleteRoom(grpc::CallbackServerContext* ctx, const smoke::v1::DeleteRoomRequest* request,
+      smoke::v1::DeleteRoomResponse* response);
+  absl::Status HandleIgniteFire(grpc::CallbackServerContext* ctx, const smoke::v1::IgniteFireRequest* request,
+      smoke::v1::RoomStatus* response);
+  absl::Status HandleChangeFire(grpc::CallbackServerContext* ctx, const smoke::v1::ChangeFireRequest* request,
+      smoke::v1::RoomStatus* response);
+  absl::Status HandleExtinguishFire(grpc::CallbackServerContext* ctx, const smoke::v1::ExtinguishFireRequest* request,
+      smoke::v1::RoomStatus* response);
+  absl::Status HandleSetOpening(grpc::CallbackServerContext* ctx, const smoke::v1::SetOpeningRequest* request,
+      smoke::v1::RoomStatus* response);
+  absl::Status HandlePauseRoom(grpc::CallbackServerContext* ctx, const smoke::v1::PauseRoomRequest* request,
+      smoke::v1::RoomStatus* response);
+  absl::Status HandleResumeRoom(grpc::CallbackServerContext* ctx, const smoke::v1::ResumeRoomRequest* request,
+      smoke::v1::RoomStatus* response);
+  absl::Status HandleSetTimeScale(grpc::CallbackServerContext* ctx, const smoke::v1::SetTimeScaleRequest* request,
+      smoke::v1::RoomStatus* response);
+  absl::Status HandleResetRoom(grpc::CallbackServerContext* ctx, const smoke::v1::ResetRoomRequest* request,
+      smoke::v1::RoomStatus* response);
+  absl::Status HandleGetRoomStatus(grpc::CallbackServerContext* ctx, const smoke::v1::GetRoomStatusRequest* request,
+      smoke::v1::RoomStatus* response);
+
+  // A raw unary method: parses the request (INVALID_ARGUMENT naming its type when it does not
+  // parse, after authorisation), runs `handle`, serialises its response and finishes.
+  template <typename Request, typename Response>
+  grpc::ServerUnaryReactor* Raw(grpc::CallbackServerContext* ctx,
+                                const grpc::ByteBuffer* request_bytes,
+                                grpc::ByteBuffer* response_bytes, absl::string_view method, Role role,
+                                absl::Status (SmokeServiceImpl::*handle)(grpc::CallbackServerContext*,
+                                                                         const Request*, Response*));
   // Authorisation, deadline and shutdown checks every call starts with.
   absl::StatusOr<Caller> Admit(grpc::CallbackServerContext* ctx, Role role) const;
-  // The shared shape of every unary call: Admit, run `body`, count, log, finish. `room_id` is
-  // the request's (empty for none), logged only as LogOutcome says.
+  // The shared shape of every unary call: Admit, run `body`, count, log; the outcome. `room_id`
+  // is the request's (empty for none), logged only as LogOutcome says.
   template <typename Body>
-  grpc::ServerUnaryReactor* Unary(grpc::CallbackServerContext* ctx, absl::string_view method,
+  absl::Status Unary(grpc::CallbackServerContext* ctx, absl::string_view method,
                                   absl::string_view room_id, Role role, bool log, Body&& body);
   // One line for a call's outcome (see the logging rules above).
   void LogOutcome(grpc::CallbackServerContext* ctx, absl::string_view method,
@@ -110,7 +167,7 @@ class SmokeServiceImpl final
                   const absl::Status& status);
   // The shared shape of the room controls: find the room, run `control`, answer its status.
   template <typename Control>
-  grpc::ServerUnaryReactor* RoomControl(grpc::CallbackServerContext* ctx,
+  absl::Status RoomControl(grpc::CallbackServerContext* ctx,
                                         absl::string_view method, absl::string_view room_id,
                                         smoke::v1::RoomStatus* response, Control&& control);
 

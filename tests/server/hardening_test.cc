@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -21,6 +22,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
+#include "absl/synchronization/notification.h"
 #include "absl/time/clock.h"
 #include "gmock/gmock.h"
 #include "grpcpp/generic/generic_stub.h"
@@ -479,6 +481,86 @@ TEST(TlsKeyPairTest, AKeyThatIsNotTheCertificatesIsNamed) {
   options.tls_cert_file = dir.path() + "/a.key";
   EXPECT_THAT(service::SmokeServer::Start(options),
               StatusIs(absl::StatusCode::kInvalidArgument, "holds no PEM certificate"));
+}
+
+}  // namespace
+}  // namespace smoke::testing
+
+namespace smoke::testing {
+namespace {
+
+// --- Request bytes ---------------------------------------------------------------------------
+
+// A unary call of `method` with `bytes` as its request; the status.
+grpc::Status RawCall(const std::shared_ptr<grpc::Channel>& channel, const std::string& method,
+                     const std::string& bytes, const std::string& token) {
+  grpc::GenericStub stub(channel);
+  grpc::ClientContext context;
+  if (!token.empty()) context.AddMetadata("authorization", absl::StrCat("Bearer ", token));
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+  grpc::Slice slice(bytes);
+  grpc::ByteBuffer request(&slice, 1);
+  grpc::ByteBuffer response;
+  grpc::Status status;
+  absl::Notification done;
+  stub.UnaryCall(&context, method, grpc::StubOptions(), &request, &response,
+                 [&](grpc::Status s) {
+                   status = std::move(s);
+                   done.Notify();
+                 });
+  done.WaitForNotification();
+  return status;
+}
+
+// Before: UNIMPLEMENTED with an empty message, from gRPC's generated handler.
+TEST(RequestBytesTest, UnparsableBytesGetInvalidArgumentNamingTheType) {
+  TestServer server;
+  const std::string garbage("\xff\xff\xff\xff", 4);
+  grpc::Status status =
+      RawCall(server.channel(), "/smoke.v1.SmokeService/CreateRoom", garbage, kInstructorToken);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(status.error_message(), "request: 4 bytes that are not a smoke.v1.CreateRoomRequest");
+  status = RawCall(server.channel(), "/smoke.v1.SmokeService/GetRoomStatus", garbage,
+                   kObserverToken);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(status.error_message(), HasSubstr("smoke.v1.GetRoomStatusRequest"));
+  // Authorised first, as every call.
+  status = RawCall(server.channel(), "/smoke.v1.SmokeService/CreateRoom", garbage, "");
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAUTHENTICATED);
+  // Bytes that parse are served as before.
+  smoke::v1::ListRoomsRequest list;
+  EXPECT_TRUE(RawCall(server.channel(), "/smoke.v1.SmokeService/ListRooms",
+                      list.SerializeAsString(), kObserverToken)
+                  .ok());
+}
+
+// --- Shutdown ------------------------------------------------------------------------------
+
+// Clients retry UNAVAILABLE, not CANCELLED: the streams open at shutdown end UNAVAILABLE, and
+// so does a call that reaches the service once it is shutting down. (A call racing gRPC's own
+// shutdown of the server, arriving as it stops, can still get CANCELLED from gRPC core: about
+// one in 10^4 calls of clients calling in a tight loop through a shutdown; docs/limits.md.)
+TEST(ShutdownTest, OpenStreamsEndUnavailable) {
+  TestServer server;
+  CreateRoom(*server.Stub(), "r", SmallScenario(), 1.0, /*paused=*/true);
+  std::vector<std::unique_ptr<Subscriber>> subscribers;
+  std::vector<std::unique_ptr<smoke::v1::SmokeService::Stub>> stubs;
+  for (int i = 0; i < 3; ++i) {
+    stubs.push_back(server.SeparateStub());
+    subscribers.push_back(std::make_unique<Subscriber>(
+        *stubs.back(), SubscribeRequest("r", {smoke::v1::CHANNEL_METRICS})));
+  }
+  // Each stream is open once the room counts it.
+  const absl::Time give_up = absl::Now() + absl::Seconds(20);
+  while (RoomStatusOf(*server.Stub(), "r").subscribers() < 3 && absl::Now() < give_up) {
+    absl::SleepFor(absl::Milliseconds(1));
+  }
+  server.Shutdown();
+  for (auto& subscriber : subscribers) {
+    const grpc::Status status = subscriber->Finish();
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAVAILABLE) << status.error_message();
+    EXPECT_THAT(status.error_message(), HasSubstr("shutting down"));
+  }
 }
 
 }  // namespace
