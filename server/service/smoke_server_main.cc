@@ -55,8 +55,8 @@ ABSL_FLAG(std::string, state_dir, "",
 ABSL_FLAG(double, state_save_interval_s, 1.0,
           "Wall seconds between two saves of every room (with --state_dir; also on shutdown)");
 ABSL_FLAG(std::optional<bool>, reflection, std::nullopt,
-          "Serve grpc.reflection (the whole schema, to any caller); default on with --insecure, "
-          "off with TLS");
+          "--reflection=true or =false: serve grpc.reflection (the whole schema, to any caller); "
+          "unset: on with --insecure, off with TLS");
 ABSL_FLAG(int, max_request_bytes, 4 << 20,
           "Largest request message in bytes (raise it for meshes sent in CreateRoom)");
 ABSL_FLAG(int, max_fires_per_room, smoke::scenario::ScenarioLimits::kDefaultMaxFires,
