@@ -4,6 +4,7 @@
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET GLOBAL libzstd)
 
 add_library(smoke_codec STATIC
+  field_codec.cc
   frame_codec.cc
   grid_codec.cc
   particle_codec.cc

@@ -39,12 +39,34 @@ absl::StatusOr<FrameEncoder> FrameEncoder::Create(const FrameEncoderOptions& opt
   if (!grid.ok()) return grid.status();
   absl::StatusOr<ParticleEncoder> particles = ParticleEncoder::Create(options.particles);
   if (!particles.ok()) return particles.status();
-  return FrameEncoder(options, std::move(*grid), std::move(*particles));
+  absl::StatusOr<FieldEncoder> soot = FieldEncoder::Create(SootFieldOptions(options.grid.lod));
+  if (!soot.ok()) return soot.status();
+  absl::StatusOr<FieldEncoder> temperature =
+      FieldEncoder::Create(TemperatureFieldOptions(options.grid.lod));
+  if (!temperature.ok()) return temperature.status();
+  return FrameEncoder(options, std::move(*grid), std::move(*particles), std::move(*soot),
+                      std::move(*temperature));
 }
 
 FrameEncoder::FrameEncoder(const FrameEncoderOptions& options, GridEncoder grid,
-                           ParticleEncoder particles)
-    : options_(options), grid_(std::move(grid)), particles_(std::move(particles)) {}
+                           ParticleEncoder particles, FieldEncoder soot, FieldEncoder temperature)
+    : options_(options),
+      grid_(std::move(grid)),
+      particles_(std::move(particles)),
+      soot_(std::move(soot)),
+      temperature_(std::move(temperature)) {}
+
+absl::Status FrameEncoder::EncodeFields(const FrameInput& input, smoke::v1::Frame* out) {
+  if (input.soot_kg_m3 != nullptr) {
+    if (absl::Status s = soot_.Encode(*input.soot_kg_m3, out->mutable_soot_kg_m3()); !s.ok()) {
+      return s;
+    }
+  }
+  if (input.temperature_c != nullptr) {
+    return temperature_.Encode(*input.temperature_c, out->mutable_temperature_c());
+  }
+  return absl::OkStatus();
+}
 
 absl::Status FrameEncoder::Encode(const FrameInput& input, smoke::v1::Frame* out) {
   const bool keyframe = force_keyframe_ ||
@@ -65,6 +87,7 @@ absl::Status FrameEncoder::Encode(const FrameInput& input, smoke::v1::Frame* out
   if (s.ok() && with_particles) {
     s = particles_.Encode(*input.particles, input.tick, keyframe, out->mutable_particles());
   }
+  if (s.ok()) s = EncodeFields(input, out);
   if (!s.ok()) {
     force_keyframe_ = true;
     return s;
@@ -125,6 +148,16 @@ absl::Status FrameDecoder::Decode(const smoke::v1::Frame& frame, DecodedFrame* o
   out->has_particles = frame.has_particles();
   if (out->has_particles) {
     absl::Status s = particles_.Decode(frame.particles(), &out->particles);
+    if (!s.ok()) return s;
+  }
+  out->has_soot = frame.has_soot_kg_m3();
+  if (out->has_soot) {
+    absl::Status s = fields_.Decode(frame.soot_kg_m3(), "soot_kg_m3", &out->soot_kg_m3);
+    if (!s.ok()) return s;
+  }
+  out->has_temperature = frame.has_temperature_c();
+  if (out->has_temperature) {
+    absl::Status s = fields_.Decode(frame.temperature_c(), "temperature_c", &out->temperature_c);
     if (!s.ok()) return s;
   }
   out->room_id = frame.room_id();

@@ -36,7 +36,7 @@
 // Errors: Encode as the part encoders (grid_codec.h, particle_codec.h). Decode of bytes:
 // ResourceExhausted when they exceed the decoder's max_frame_bytes, DataLoss when they do not
 // parse as a Frame or the frame's keyframe flag contradicts its parts, then whatever the part
-// decoders report (messages start "grid" or "particles"). Any byte string gives a frame or a
+// decoders report (messages start "grid", "particles", "soot_kg_m3" or "temperature_c"). Any byte string gives a frame or a
 // Status: never a crash, never a read out of bounds, never an allocation past the limits.
 //
 // Thread-safety: thread-compatible. Encoders and decoders are not copyable but movable.
@@ -49,6 +49,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
+#include "codec/field_codec.h"
 #include "codec/grid_codec.h"
 #include "codec/particle_codec.h"
 #include "smoke/v1/frame.pb.h"
@@ -73,6 +74,10 @@ struct FrameInput {
   const GridInput* grid = nullptr;
   const ParticleInput* particles = nullptr;
   const smoke::v1::FrameMetrics* metrics = nullptr;
+  // Per-cell fields over the room's grid (codec/field_codec.h); null: not sent. Each goes in
+  // every frame, at the grid's lod.
+  const FieldInput* soot_kg_m3 = nullptr;
+  const FieldInput* temperature_c = nullptr;
 };
 
 class FrameEncoder {
@@ -89,11 +94,16 @@ class FrameEncoder {
   void ForceKeyframe() { force_keyframe_ = true; }
 
  private:
-  FrameEncoder(const FrameEncoderOptions& options, GridEncoder grid, ParticleEncoder particles);
+  FrameEncoder(const FrameEncoderOptions& options, GridEncoder grid, ParticleEncoder particles,
+               FieldEncoder soot, FieldEncoder temperature);
+
+  absl::Status EncodeFields(const FrameInput& input, smoke::v1::Frame* out);
 
   FrameEncoderOptions options_;
   GridEncoder grid_;
   ParticleEncoder particles_;
+  FieldEncoder soot_;
+  FieldEncoder temperature_;
   int frames_since_keyframe_ = 0;
   bool force_keyframe_ = true;
 };
@@ -102,6 +112,7 @@ struct FrameDecoderLimits {
   size_t max_frame_bytes = size_t{64} << 20;  // serialized Frame
   GridDecoderLimits grid;
   ParticleDecoderLimits particles;
+  FieldDecoderLimits fields;
 };
 
 struct DecodedFrame {
@@ -113,6 +124,10 @@ struct DecodedFrame {
   DecodedGrid grid;  // meaningful when has_grid
   bool has_particles = false;
   DecodedParticles particles;  // meaningful when has_particles
+  bool has_soot = false;
+  DecodedField soot_kg_m3;  // meaningful when has_soot
+  bool has_temperature = false;
+  DecodedField temperature_c;  // meaningful when has_temperature
   smoke::v1::FrameMetrics metrics;
   // What the server chose to fit the stream's bandwidth budget (absent: a default message).
   smoke::v1::StreamChoice stream;
@@ -136,7 +151,7 @@ SubscribeEnvelope EncodeSubscribeEnvelope(size_t frame_bytes, int64_t tick_time_
 class FrameDecoder {
  public:
   explicit FrameDecoder(const FrameDecoderLimits& limits = {})
-      : limits_(limits), grid_(limits.grid), particles_(limits.particles) {}
+      : limits_(limits), grid_(limits.grid), particles_(limits.particles), fields_(limits.fields) {}
 
   // Parses `bytes` as a serialized smoke.v1.Frame and decodes it into `*out` (buffers reused).
   absl::Status Decode(absl::string_view bytes, DecodedFrame* out);
@@ -150,6 +165,7 @@ class FrameDecoder {
   FrameDecoderLimits limits_;
   GridDecoder grid_;
   ParticleDecoder particles_;
+  FieldDecoder fields_;
   smoke::v1::Frame frame_;  // parse buffer
 };
 

@@ -114,7 +114,9 @@ enum {
 enum {
   SMOKE_CHANNEL_GRID = 1,      /* the density grid */
   SMOKE_CHANNEL_PARTICLES = 2, /* a particle batch */
-  SMOKE_CHANNEL_METRICS = 4    /* layer heights, spaces, probes, fires, counts */
+  SMOKE_CHANNEL_METRICS = 4,   /* layer heights, spaces, probes, fires, counts */
+  SMOKE_CHANNEL_SOOT = 8,      /* soot density per cell, kg/m^3 (smoke_frame_get_soot) */
+  SMOKE_CHANNEL_TEMPERATURE = 16 /* gas temperature per cell, degrees C (..._get_temperature) */
 };
 
 /* Opening kinds (scenario.proto OpeningKind). */
@@ -331,6 +333,23 @@ typedef struct smoke_grid {
   const float* density;   /* particles per room grid cell, dims[0]*dims[1]*dims[2] */
 } smoke_grid;
 
+/* A scalar field over the whole room (proto/smoke/v1/frame.proto EncodedField): cell (i, j, k)
+ * is values[i + dims[0] * (j + dims[1] * k)], the MEAN over the room grid cells it covers, its
+ * minimum corner at cell_size_m * (i, j, k) from the room's origin. Values are quantised between
+ * the stated bounds: within max_abs_error of the truth when it lies inside [min_value,
+ * max_value], clamped to the bounds otherwise. The server's bounds: soot 0..0.05 kg/m^3,
+ * temperature -20..1180 C. Soot and temperature come in every frame (no keyframes). */
+typedef struct smoke_field {
+  uint32_t dims[3];       /* cells in `values` per axis */
+  double cell_size_m;     /* edge of one of those cells: the room's cell x 2^lod */
+  uint32_t lod;           /* level of detail */
+  uint32_t room_cells[3]; /* the room's full-resolution interior grid */
+  double min_value;       /* stated bounds, the field's unit */
+  double max_value;
+  double max_abs_error;   /* for true values inside the bounds, the field's unit */
+  const float* values;    /* dims[0]*dims[1]*dims[2] values, x fastest */
+} smoke_field;
+
 typedef struct smoke_particles {
   size_t count;                /* particles in this batch */
   const float* positions_xyz;  /* 3 * count floats, x y z per particle, metres */
@@ -382,6 +401,10 @@ SMOKE_CLIENT_API int smoke_frame_get_info(const smoke_frame* frame, smoke_frame_
 /* SMOKE_NOT_IN_FRAME when the frame has no grid / particles (channel not subscribed). */
 SMOKE_CLIENT_API int smoke_frame_get_grid(const smoke_frame* frame, smoke_grid* out);
 SMOKE_CLIENT_API int smoke_frame_get_particles(const smoke_frame* frame, smoke_particles* out);
+/* The soot density (kg/m^3) and gas temperature (degrees C) fields; SMOKE_NOT_IN_FRAME without
+ * SMOKE_CHANNEL_SOOT / SMOKE_CHANNEL_TEMPERATURE. `values` belongs to the frame. */
+SMOKE_CLIENT_API int smoke_frame_get_soot(const smoke_frame* frame, smoke_field* out);
+SMOKE_CLIENT_API int smoke_frame_get_temperature(const smoke_frame* frame, smoke_field* out);
 /* Metrics are zero with empty lists when the metrics channel was not subscribed. */
 SMOKE_CLIENT_API int smoke_frame_get_metrics(const smoke_frame* frame, smoke_metrics* out);
 /* The index-th item, 0 <= index < its count in smoke_metrics; OUT_OF_RANGE past it. */

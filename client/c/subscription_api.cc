@@ -31,8 +31,10 @@ using smoke::client::c_api::ReturnIndexPast;
 using smoke::client::c_api::ReturnNull;
 using smoke::client::c_api::ReturnOk;
 
-constexpr uint32_t kAllChannels =
+// The default: what every client draws; the fields are asked for by name.
+constexpr uint32_t kDefaultChannels =
     SMOKE_CHANNEL_GRID | SMOKE_CHANNEL_PARTICLES | SMOKE_CHANNEL_METRICS;
+constexpr uint32_t kAllChannels = kDefaultChannels | SMOKE_CHANNEL_SOOT | SMOKE_CHANNEL_TEMPERATURE;
 constexpr int32_t kDefaultConnectTimeoutMs = 5000;
 // How often smoke_subscription_wait_frame looks whether the subscription has failed.
 constexpr absl::Duration kWaitSlice = absl::Milliseconds(20);
@@ -60,6 +62,10 @@ smoke::v1::SubscribeRequest ToRequest(const char* room_id,
   }
   if ((settings.channels & SMOKE_CHANNEL_METRICS) != 0) {
     request.add_channels(smoke::v1::CHANNEL_METRICS);
+  }
+  if ((settings.channels & SMOKE_CHANNEL_SOOT) != 0) request.add_channels(smoke::v1::CHANNEL_SOOT);
+  if ((settings.channels & SMOKE_CHANNEL_TEMPERATURE) != 0) {
+    request.add_channels(smoke::v1::CHANNEL_TEMPERATURE);
   }
   if (settings.rate_hz != 0.0) request.set_rate_hz(settings.rate_hz);
   request.set_lod(settings.lod);
@@ -180,7 +186,7 @@ void smoke_subscribe_settings_init(smoke_subscribe_settings* settings) {
   if (settings == nullptr) return;
   *settings = smoke_subscribe_settings{};
   settings->struct_size = sizeof(smoke_subscribe_settings);
-  settings->channels = kAllChannels;
+  settings->channels = kDefaultChannels;
   settings->connect_timeout_ms = kDefaultConnectTimeoutMs;
 }
 
@@ -310,6 +316,47 @@ int smoke_frame_get_particles(const smoke_frame* frame, smoke_particles* out) {
   out->weight = particles.weight;
   out->alive = particles.alive;
   out->max_position_error_m = particles.max_position_error_m;
+  return ReturnOk();
+}
+
+namespace {
+
+void FillField(const smoke::codec::DecodedField& field, smoke_field* out) {
+  *out = smoke_field{};
+  for (int axis = 0; axis < 3; ++axis) out->dims[axis] = static_cast<uint32_t>(field.size[axis]);
+  out->room_cells[0] = static_cast<uint32_t>(field.nx);
+  out->room_cells[1] = static_cast<uint32_t>(field.ny);
+  out->room_cells[2] = static_cast<uint32_t>(field.nz);
+  out->cell_size_m = field.cell_size_m * (1 << field.lod);
+  out->lod = static_cast<uint32_t>(field.lod);
+  out->min_value = field.min;
+  out->max_value = field.max;
+  out->max_abs_error = field.max_abs_error;
+  out->values = field.values.data();
+}
+
+}  // namespace
+
+int smoke_frame_get_soot(const smoke_frame* frame, smoke_field* out) {
+  if (frame == nullptr) return ReturnNull("smoke_frame_get_soot", "frame");
+  if (out == nullptr) return ReturnNull("smoke_frame_get_soot", "out");
+  const smoke::codec::DecodedFrame& decoded = frame->snapshot->frame;
+  if (!decoded.has_soot) {
+    return ReturnCode(SMOKE_NOT_IN_FRAME, "smoke_frame_get_soot: the frame has no soot field");
+  }
+  FillField(decoded.soot_kg_m3, out);
+  return ReturnOk();
+}
+
+int smoke_frame_get_temperature(const smoke_frame* frame, smoke_field* out) {
+  if (frame == nullptr) return ReturnNull("smoke_frame_get_temperature", "frame");
+  if (out == nullptr) return ReturnNull("smoke_frame_get_temperature", "out");
+  const smoke::codec::DecodedFrame& decoded = frame->snapshot->frame;
+  if (!decoded.has_temperature) {
+    return ReturnCode(SMOKE_NOT_IN_FRAME,
+                      "smoke_frame_get_temperature: the frame has no temperature field");
+  }
+  FillField(decoded.temperature_c, out);
   return ReturnOk();
 }
 

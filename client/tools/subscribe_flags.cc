@@ -10,7 +10,7 @@
 #include "absl/strings/strip.h"
 
 ABSL_FLAG(std::string, channels, "",
-          "Comma list of grid, particles, metrics (default: the subcommand's)");
+          "Comma list of grid, particles, metrics, soot, temperature (default: the subcommand's)");
 ABSL_FLAG(double, rate_hz, 10.0, "Frames per simulated second, [0.01, 100]");
 ABSL_FLAG(int32_t, lod, 0, "Grid level of detail: 0 full, 1 2x, 2 4x downsampled");
 ABSL_FLAG(std::string, roi, "",
@@ -21,6 +21,8 @@ ABSL_FLAG(int32_t, position_bits, 0, "Particle position bits per axis, [4, 20]; 
 ABSL_FLAG(double, max_position_error_m, 0.0,
           "Largest particle position error per axis, metres, [0.0005, 1]; 0: --position_bits");
 ABSL_FLAG(int32_t, heat_bits, 0, "Particle heat bits, [1, 8]; 0: the server's 8");
+ABSL_FLAG(int32_t, max_kbit_per_s, 0,
+          "Bandwidth budget, kbit/s; the server fits the stream to it; 0: the server's 1000");
 ABSL_FLAG(int32_t, reconnect_initial_ms, 250, "First wait before reconnecting, ms");
 ABSL_FLAG(int32_t, reconnect_max_ms, 10000, "Longest wait between reconnection attempts, ms");
 ABSL_FLAG(int32_t, reconnect_max_attempts, 0,
@@ -30,9 +32,10 @@ namespace smoke::client {
 
 const std::vector<std::string>& SubscribeFlagNames() {
   static const std::vector<std::string>* const names = new std::vector<std::string>{
-      "channels", "rate_hz", "lod", "roi", "particle_budget", "position_bits",
-      "max_position_error_m", "heat_bits", "reconnect_initial_ms", "reconnect_max_ms",
-      "reconnect_max_attempts"};
+      "channels",        "rate_hz",           "lod",           "roi",
+      "particle_budget", "position_bits",     "max_position_error_m",
+      "heat_bits",       "max_kbit_per_s",    "reconnect_initial_ms",
+      "reconnect_max_ms", "reconnect_max_attempts"};
   return *names;
 }
 
@@ -47,9 +50,14 @@ absl::StatusOr<std::vector<smoke::v1::Channel>> ParseChannels(const std::string&
       channel = smoke::v1::CHANNEL_PARTICLES;
     } else if (name == "metrics") {
       channel = smoke::v1::CHANNEL_METRICS;
+    } else if (name == "soot") {
+      channel = smoke::v1::CHANNEL_SOOT;
+    } else if (name == "temperature") {
+      channel = smoke::v1::CHANNEL_TEMPERATURE;
     } else {
       return absl::InvalidArgumentError(absl::StrCat(
-          "--channels: unknown channel \"", name, "\" (want grid, particles, metrics)"));
+          "--channels: unknown channel \"", name,
+          "\" (want grid, particles, metrics, soot, temperature)"));
     }
     for (smoke::v1::Channel seen : channels) {
       if (seen == channel) {
@@ -148,6 +156,12 @@ absl::StatusOr<smoke::v1::SubscribeRequest> SubscribeRequestFromFlags(
         absl::StrCat("--heat_bits: must be in [1, 8] (0: the server's default), got ", heat_bits));
   }
   if (heat_bits > 0) request.set_heat_bits(static_cast<uint32_t>(heat_bits));
+  const int max_kbit_per_s = absl::GetFlag(FLAGS_max_kbit_per_s);
+  if (max_kbit_per_s < 0) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--max_kbit_per_s: must be >= 0 (0: the server's default), got ", max_kbit_per_s));
+  }
+  request.set_max_kbit_per_s(static_cast<uint32_t>(max_kbit_per_s));
   return request;
 }
 

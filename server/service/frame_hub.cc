@@ -115,7 +115,7 @@ size_t FrameHub::subscribers() const {
 
 absl::Status FrameHub::FitLevel(FrameStream& stream, const RoomSimulation& sim) {
   const FrameSetting& s = stream.setting_;
-  if (!s.grid && !s.particles) return absl::OkStatus();  // metrics only: nothing to fit
+  if (!s.HasParts()) return absl::OkStatus();  // metrics only: nothing to fit
   if (!stream.started_) {
     codec::EstimateInputs inputs;
     inputs.nx = sim.nx();
@@ -124,7 +124,7 @@ absl::Status FrameHub::FitLevel(FrameStream& stream, const RoomSimulation& sim) 
     inputs.bounds = sim.bounds();
     inputs.alive = particles_.size();
     inputs.rate_hz = 1.0 / (static_cast<double>(s.period_ticks) * sim.dt_s());
-    inputs.grid = s.grid;
+    inputs.grid = s.grid || s.soot || s.temperature;  // the fields cost about a grid each
     inputs.particles = s.particles;
     stream.controller_.Start(stream.requested_, inputs);
   }
@@ -158,22 +158,17 @@ void FrameHub::FillChoice(const FrameStream& stream, smoke::v1::StreamChoice* ou
   out->set_measured_kbit_per_s(stream.controller_.measured_kbit_s());
 }
 
-absl::Status FrameHub::Publish(RoomSimulation& sim, int64_t tick_time_unix_us) {
+absl::StatusOr<FrameHub::Inputs> FrameHub::ReadBack(RoomSimulation& sim) {
   const uint64_t tick = sim.tick();
-  bool want_density = false;
-  bool want_particles = false;
-  bool want_metrics = false;
-  bool any_due = false;
+  bool want_density = false, want_particles = false, want_metrics = false, want_fields = false;
   for (const auto& [key, stream] : streams_) {
     if (!Due(*stream, tick)) continue;
     const FrameSetting& s = stream->setting_;
-    any_due = true;
     want_density |= s.grid;
     want_particles |= s.particles;
     want_metrics |= s.metrics;
+    want_fields |= s.soot || s.temperature;
   }
-  if (!any_due) return absl::OkStatus();
-
   if (want_density) {
     if (absl::Status st = sim.ReadDensity(&counts_); !st.ok()) return st;
   }
@@ -183,26 +178,33 @@ absl::Status FrameHub::Publish(RoomSimulation& sim, int64_t tick_time_unix_us) {
   if (want_metrics) {
     if (absl::Status st = sim.FillMetrics(&frame_metrics_); !st.ok()) return st;
   }
+  if (want_fields) {
+    if (absl::Status st = sim.ReadCellFields(&soot_kg_m3_, &temperature_c_); !st.ok()) return st;
+  }
+  Inputs in;
+  in.grid = {sim.nx(), sim.ny(), sim.nz(), sim.cell_size_m(), counts_};
+  in.particles.bounds = sim.bounds();
+  in.particles.x = particles_.x;
+  in.particles.y = particles_.y;
+  in.particles.z = particles_.z;
+  in.particles.heat = particles_.heat;
+  in.particles.id = particles_.id;
+  in.particles.kick = kick_;
+  in.soot_kg_m3 = {sim.nx(), sim.ny(), sim.nz(), sim.cell_size_m(), soot_kg_m3_};
+  in.temperature_c = {sim.nx(), sim.ny(), sim.nz(), sim.cell_size_m(), temperature_c_};
+  return in;
+}
 
-  codec::GridInput grid;
-  grid.nx = sim.nx();
-  grid.ny = sim.ny();
-  grid.nz = sim.nz();
-  grid.cell_size_m = sim.cell_size_m();
-  grid.counts = counts_;
-  codec::ParticleInput particles;
-  particles.bounds = sim.bounds();
-  particles.x = particles_.x;
-  particles.y = particles_.y;
-  particles.z = particles_.z;
-  particles.heat = particles_.heat;
-  particles.id = particles_.id;
-  particles.kick = kick_;
-
+absl::Status FrameHub::Publish(RoomSimulation& sim, int64_t tick_time_unix_us) {
+  const uint64_t tick = sim.tick();
+  const bool any_due = std::any_of(streams_.begin(), streams_.end(),
+                                   [&](const auto& entry) { return Due(*entry.second, tick); });
+  if (!any_due) return absl::OkStatus();
+  absl::StatusOr<Inputs> inputs = ReadBack(sim);
+  if (!inputs.ok()) return inputs.status();
   for (auto& [key, stream] : streams_) {
     if (!Due(*stream, tick)) continue;
-    if (absl::Status st = EncodeStream(*stream, sim, grid, particles, tick_time_unix_us);
-        !st.ok()) {
+    if (absl::Status st = EncodeStream(*stream, sim, *inputs, tick_time_unix_us); !st.ok()) {
       return st;
     }
   }
@@ -210,9 +212,7 @@ absl::Status FrameHub::Publish(RoomSimulation& sim, int64_t tick_time_unix_us) {
 }
 
 absl::Status FrameHub::EncodeStream(FrameStream& stream, const RoomSimulation& sim,
-                                    const codec::GridInput& grid,
-                                    const codec::ParticleInput& particles,
-                                    int64_t tick_time_unix_us) {
+                                    const Inputs& inputs, int64_t tick_time_unix_us) {
   const FrameSetting& s = stream.setting_;
   const uint64_t tick = sim.tick();
   const auto start = std::chrono::steady_clock::now();
@@ -224,9 +224,11 @@ absl::Status FrameHub::EncodeStream(FrameStream& stream, const RoomSimulation& s
   input.room_id = room_id_;
   input.tick = tick;
   input.time_s = sim.time_s();
-  input.grid = s.grid ? &grid : nullptr;
-  input.particles = s.particles ? &particles : nullptr;
+  input.grid = s.grid ? &inputs.grid : nullptr;
+  input.particles = s.particles ? &inputs.particles : nullptr;
   input.metrics = s.metrics ? &frame_metrics_ : nullptr;
+  input.soot_kg_m3 = s.soot ? &inputs.soot_kg_m3 : nullptr;
+  input.temperature_c = s.temperature ? &inputs.temperature_c : nullptr;
   if (st.ok()) st = stream.encoder_.Encode(input, &frame_);
   if (!st.ok()) {
     return absl::InternalError(absl::StrCat("encoding the frame of tick ", tick, ": ",
@@ -235,13 +237,13 @@ absl::Status FrameHub::EncodeStream(FrameStream& stream, const RoomSimulation& s
   if (s.metrics && frame_.has_particles()) {
     frame_.mutable_metrics()->mutable_particles()->set_sent(frame_.particles().count());
   }
-  if (s.grid || s.particles) FillChoice(stream, frame_.mutable_stream());
+  if (s.HasParts()) FillChoice(stream, frame_.mutable_stream());
   auto shared = std::make_shared<SharedFrame>();
   const size_t size = frame_.ByteSizeLong();
   shared->bytes = grpc::Slice(size);
   frame_.SerializeWithCachedSizesToArray(const_cast<uint8_t*>(shared->bytes.begin()));
   shared->tick = tick;
-  const bool has_parts = frame_.has_grid() || frame_.has_particles();
+  const bool has_parts = frame_.has_grid() || frame_.has_particles();  // the fields need no keyframe
   shared->self_contained = frame_.keyframe() || !has_parts;
   shared->keyframe_tick = frame_.has_grid()        ? frame_.grid().keyframe_tick()
                           : frame_.has_particles() ? frame_.particles().keyframe_tick()

@@ -7,7 +7,8 @@
 // is the only place that decides what is read back and encoded: on a step where no stream is
 // due nothing is; otherwise the density grid is read only when a due stream wants the grid, the
 // particles only when one wants particles, the metrics (RoomSimulation::FillMetrics) only when
-// one wants metrics, and each due stream encodes once.
+// one wants metrics, the soot and temperature fields (RoomSimulation::ReadCellFields) only when
+// one wants either, and each due stream encodes once.
 //
 //   FrameHub hub("r1", &metrics);
 //   absl::StatusOr<std::shared_ptr<FrameStream>> stream = hub.Add(setting, &sink);
@@ -130,8 +131,16 @@ class FrameHub {
   absl::StatusOr<std::shared_ptr<FrameStream>> NewStream(const FrameSetting& setting) const;
   // Starts the stream's controller, or moves it to the level its controller chose.
   absl::Status FitLevel(FrameStream& stream, const RoomSimulation& sim);
-  absl::Status EncodeStream(FrameStream& stream, const RoomSimulation& sim,
-                            const codec::GridInput& grid, const codec::ParticleInput& particles,
+  // The read-back of one Publish, as codec inputs.
+  struct Inputs {
+    codec::GridInput grid;
+    codec::ParticleInput particles;
+    codec::FieldInput soot_kg_m3;
+    codec::FieldInput temperature_c;
+  };
+  // Reads back what the streams due at this tick want.
+  absl::StatusOr<Inputs> ReadBack(RoomSimulation& sim);
+  absl::Status EncodeStream(FrameStream& stream, const RoomSimulation& sim, const Inputs& inputs,
                             int64_t tick_time_unix_us);
   void FillChoice(const FrameStream& stream, smoke::v1::StreamChoice* out) const;
 
@@ -141,6 +150,8 @@ class FrameHub {
   absl::flat_hash_map<std::string, std::shared_ptr<FrameStream>> streams_;
   // Read-back buffers, reused.
   std::vector<uint32_t> counts_;
+  std::vector<float> soot_kg_m3_;
+  std::vector<float> temperature_c_;
   sim::ParticleSet particles_;
   codec::ParticleInput::Kick kick_;  // with particles_: the kick and move counter at the read
   smoke::v1::Frame frame_;

@@ -62,10 +62,11 @@ FrameSetting Snapped(const FrameSetting& setting) {
 
 std::string FrameSetting::Key() const {
   std::string key = absl::StrCat("p", period_ticks, grid ? ",g" : "", particles ? ",pt" : "",
-                                 metrics ? ",m" : "");
-  if (grid || particles) absl::StrAppend(&key, ",kbit", max_kbit_per_s);
+                                 metrics ? ",m" : "", soot ? ",soot" : "",
+                                 temperature ? ",temp" : "");
+  if (HasParts()) absl::StrAppend(&key, ",kbit", max_kbit_per_s);
+  if (grid || soot || temperature) absl::StrAppend(&key, ",lod", lod);
   if (grid) {
-    absl::StrAppend(&key, ",lod", lod);
     if (roi_m.has_value()) {
       absl::StrAppend(&key, ",roi", roi_m->min_m[0], ":", roi_m->min_m[1], ":", roi_m->min_m[2],
                       ":", roi_m->max_m[0], ":", roi_m->max_m[1], ":", roi_m->max_m[2]);

@@ -27,6 +27,8 @@ struct FrameSetting {
   bool grid = false;
   bool particles = false;
   bool metrics = false;
+  bool soot = false;  // the soot density field (Frame.soot_kg_m3)
+  bool temperature = false;  // the temperature field (Frame.temperature_c)
   uint64_t period_ticks = 1;  // a frame on every step whose index is a multiple of this
   int lod = 0;
   std::optional<codec::AxisBox> roi_m;  // grid region of interest
@@ -42,6 +44,8 @@ struct FrameSetting {
   // Equal for settings that produce the same frames; fields a channel does not use are left
   // out (a metrics-only subscriber shares with every other metrics-only one, whatever its lod).
   std::string Key() const;
+  // The setting streams something besides metrics, so it has a bandwidth to fit.
+  bool HasParts() const { return grid || particles || soot || temperature; }
 };
 
 // Edge of the lattice a region of interest snaps out to, metres.

@@ -202,7 +202,8 @@ absl::StatusOr<FrameSetting> SettingFromRequest(const smoke::v1::SubscribeReques
                                                 const ServiceLimits& limits) {
   FrameSetting setting;
   if (request.channels_size() == 0) {
-    return Invalid("channels", "at least one of CHANNEL_GRID, CHANNEL_PARTICLES, CHANNEL_METRICS");
+    return Invalid("channels", "at least one of CHANNEL_GRID, CHANNEL_PARTICLES, CHANNEL_METRICS, "
+                               "CHANNEL_SOOT, CHANNEL_TEMPERATURE");
   }
   for (int i = 0; i < request.channels_size(); ++i) {
     const std::string field = absl::StrCat("channels[", i, "]");
@@ -216,6 +217,12 @@ absl::StatusOr<FrameSetting> SettingFromRequest(const smoke::v1::SubscribeReques
         break;
       case smoke::v1::CHANNEL_METRICS:
         flag = &setting.metrics;
+        break;
+      case smoke::v1::CHANNEL_SOOT:
+        flag = &setting.soot;
+        break;
+      case smoke::v1::CHANNEL_TEMPERATURE:
+        flag = &setting.temperature;
         break;
       default:
         return Invalid(field, absl::StrCat("unknown channel ", request.channels(i)));

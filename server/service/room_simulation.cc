@@ -264,6 +264,15 @@ void RoomSimulation::FillCounts(smoke::v1::ParticleCounts* out) const {
   out->set_refused(counters.refused);
 }
 
+absl::Status RoomSimulation::ReadCellFields(std::vector<float>* soot_kg_m3,
+                                            std::vector<float>* temperature_c) {
+  return OnSolverThread([&] {
+    absl::StatusOr<sim::RoomObservation> seen = observer_->Observe(*sim_);
+    if (!seen.ok()) return seen.status();
+    return observer_->CellFields(soot_kg_m3, temperature_c);
+  });
+}
+
 absl::Status RoomSimulation::FillMetrics(smoke::v1::FrameMetrics* out) {
   out->Clear();
   absl::StatusOr<sim::RoomObservation> seen = absl::UnknownError("not observed");

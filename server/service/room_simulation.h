@@ -124,6 +124,10 @@ class RoomSimulation {
   // is the soot-based interface (RoomObserver, as FDS's z_soot50) while the room holds soot,
   // else the model's particle-density interface (bare sources carry no soot).
   absl::Status FillMetrics(smoke::v1::FrameMetrics* out);
+  // Per interior cell (x fastest): soot density, kg/m^3, and gas temperature, degrees C, as the
+  // room observer derives them from the particles at the current instant (reads the solver
+  // back; observing an instant again changes no reading).
+  absl::Status ReadCellFields(std::vector<float>* soot_kg_m3, std::vector<float>* temperature_c);
   // Only the particle counts (no read-back needed).
   void FillCounts(smoke::v1::ParticleCounts* out) const;
 

@@ -94,6 +94,20 @@ void ReadZones(const LayerSums& sums, double h, double soot_per_count, SpaceObse
 
 }  // namespace
 
+absl::Status RoomObserver::CellFields(std::vector<float>* soot_kg_m3,
+                                      std::vector<float>* temperature_c) const {
+  if (!observed_) return absl::FailedPreconditionError("RoomObserver: nothing observed yet");
+  soot_kg_m3->resize(counts_.size());
+  temperature_c->resize(counts_.size());
+  for (size_t n = 0; n < counts_.size(); ++n) {
+    const double count = static_cast<double>(counts_[n]);
+    (*soot_kg_m3)[n] = static_cast<float>(count * last_soot_per_count_);
+    (*temperature_c)[n] = static_cast<float>(
+        kAmbientTemperatureC + MixedRiseK(heat_sum_[n], mass_sum_[n], count, last_rho0_));
+  }
+  return absl::OkStatus();
+}
+
 absl::StatusOr<RoomObservation> RoomObserver::Observe(const Simulation& sim) {
   const Solver& solver = sim.solver();
   if (absl::Status st = solver.ReadDensity(&counts_); !st.ok()) return st;
@@ -130,6 +144,9 @@ absl::StatusOr<RoomObservation> RoomObserver::Observe(const Simulation& sim) {
     mass_sum_[n] += mass;
   }
   const double soot_per_count = sim.soot_per_particle_kg() / (h * h * h);
+  observed_ = true;
+  last_rho0_ = rho0;
+  last_soot_per_count_ = soot_per_count;
   auto cell_rise_k = [&](size_t n) {
     return MixedRiseK(heat_sum_[n], mass_sum_[n], static_cast<double>(counts_[n]), rho0);
   };

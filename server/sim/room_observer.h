@@ -130,6 +130,12 @@ class RoomObserver {
   // Errors: those of the solver's reads.
   absl::StatusOr<RoomObservation> Observe(const Simulation& sim);
 
+  // Read-only, from the last Observe: per interior cell (x fastest, then y, then z) the soot
+  // density (kg/m^3) and the gas temperature (degrees C) that its profiles average, i.e. the
+  // fields of the header comment above. Overwrites both vectors. FailedPrecondition before the
+  // first Observe.
+  absl::Status CellFields(std::vector<float>* soot_kg_m3, std::vector<float>* temperature_c) const;
+
   // The latched detector activation times, per probe in scenario order (nullopt: not yet), for
   // saving a room; Restore puts a saved list back (InvalidArgument for another probe count or
   // a non-finite or negative time).
@@ -158,6 +164,10 @@ class RoomObserver {
   std::vector<float> heat_sum_;   // scratch: per interior cell, sum of mass * birth rise * warmth
   std::vector<float> mass_sum_;   // scratch: per interior cell, sum of the particles' masses
   std::vector<float> warmth_exponents_;  // per space: heat_decay_s / tau_wall (first Observe)
+  // Of the last Observe, for CellFields: rho0 and the soot density one particle gives a cell.
+  bool observed_ = false;
+  double last_rho0_ = 0.0;
+  double last_soot_per_count_ = 0.0;
 };
 
 }  // namespace smoke::sim

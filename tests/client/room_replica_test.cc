@@ -42,6 +42,10 @@ RoomReplicaOptions AllChannels(const std::string& room, double rate_hz = 10.0) {
   options.subscription.request = testing::SubscribeRequest(
       room, {smoke::v1::CHANNEL_GRID, smoke::v1::CHANNEL_PARTICLES, smoke::v1::CHANNEL_METRICS},
       rate_hz);
+  // A budget the stream fits whole: at the default 1000 kbit/s the server may send particles
+  // in every other frame only (docs/codec.md, "Bandwidth budget"), and these tests check that
+  // every snapshot holds all three parts of one tick.
+  options.subscription.request.set_max_kbit_per_s(16000);
   options.subscription.reconnect.initial_backoff = absl::Milliseconds(50);
   options.subscription.reconnect.max_backoff = absl::Milliseconds(500);
   options.subscription.jitter_seed = 11;

@@ -14,6 +14,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -381,6 +382,7 @@ static void test_stream_settings(const test_context* context) {
   smoke_subscription* subscription = NULL;
   smoke_frame* frame;
   smoke_grid grid;
+  smoke_field field;
   smoke_particles particles;
   smoke_metrics metrics;
   size_t i;
@@ -432,6 +434,31 @@ static void test_stream_settings(const test_context* context) {
     EXPECT_CODE(smoke_frame_get_particles(frame, &particles), SMOKE_NOT_IN_FRAME);
     EXPECT_CODE(smoke_frame_get_metrics(frame, &metrics), SMOKE_OK);
     CHECK(metrics.space_count == 3);
+    EXPECT_CODE(smoke_frame_get_soot(frame, &field), SMOKE_NOT_IN_FRAME);
+    smoke_frame_release(frame);
+  }
+  smoke_subscription_close(subscription);
+
+  /* The soot and temperature fields, as float arrays over the whole room. */
+  smoke_subscribe_settings_init(&settings);
+  settings.channels = SMOKE_CHANNEL_SOOT | SMOKE_CHANNEL_TEMPERATURE;
+  EXPECT_CODE(smoke_subscribe(connection, "set", &settings, &subscription), SMOKE_OK);
+  frame = frame_at(subscription, 0.0);
+  if (frame != NULL) {
+    EXPECT_CODE(smoke_frame_get_grid(frame, &grid), SMOKE_NOT_IN_FRAME);
+    if (EXPECT_CODE(smoke_frame_get_soot(frame, &field), SMOKE_OK)) {
+      CHECK(field.min_value == 0.0 && field.max_value > 0.0 && field.max_abs_error > 0.0);
+      CHECK(field.dims[0] * field.dims[1] * field.dims[2] > 0);
+      CHECK(field.cell_size_m > 0.0);
+      for (i = 0; i < (size_t)field.dims[0] * field.dims[1] * field.dims[2]; ++i) {
+        CHECK(field.values[i] >= 0.0f && field.values[i] <= (float)field.max_value);
+      }
+    }
+    if (EXPECT_CODE(smoke_frame_get_temperature(frame, &field), SMOKE_OK)) {
+      CHECK(field.min_value < 20.0 && field.max_value > 20.0);
+      /* Ambient air at 20 C everywhere the fire has not warmed. */
+      CHECK(fabs(field.values[0] - 20.0f) < 20.0f);
+    }
     smoke_frame_release(frame);
   }
   smoke_subscription_close(subscription);
@@ -488,7 +515,7 @@ static void test_bad_settings(const test_context* context) {
   expect_refused(connection, "bad", &settings, SMOKE_INVALID_ARGUMENT, "channels");
   /* Refused by the library before any stream. */
   smoke_subscribe_settings_init(&settings);
-  settings.channels = 8;
+  settings.channels = 32;
   if (EXPECT_CODE(smoke_subscribe(connection, "bad", &settings, &subscription),
                   SMOKE_INVALID_ARGUMENT)) {
     CHECK(message_contains("channels"));
@@ -718,6 +745,11 @@ static int write_token_file(const char* path) {
   fprintf(file, "# test tokens\n%s instructor alice\n%s observer bob\n", kInstructorToken,
           kObserverToken);
   fclose(file);
+  /* The server refuses a token file that others may read. */
+  if (chmod(path, S_IRUSR | S_IWUSR) != 0) {
+    perror(path);
+    return -1;
+  }
   return 0;
 }
 

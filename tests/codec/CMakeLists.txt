@@ -1,6 +1,7 @@
 smoke_add_test(codec_test
   SOURCES
     byte_io_test.cc
+    field_codec_test.cc
     frame_codec_test.cc
     grid_codec_test.cc
     particle_codec_test.cc

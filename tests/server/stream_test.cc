@@ -478,5 +478,37 @@ TEST(StreamTest, DistinctStreamCapsAnswerResourceExhausted) {
   EXPECT_EQ(Status(*stub, "r").subscribers(), 10u);
 }
 
+TEST(StreamTest, SootAndTemperatureFieldsDecodeWithTheirBounds) {
+  TestServer server;
+  auto stub = server.Stub();
+  CreateRoom(*stub, "r", SmallScenario(), 10.0);
+  smoke::v1::SubscribeRequest request =
+      SubscribeRequest("r", {smoke::v1::CHANNEL_SOOT, smoke::v1::CHANNEL_TEMPERATURE}, 10.0);
+  request.set_lod(1);
+  Subscriber sub(*stub, request);
+  ASSERT_TRUE(sub.WaitForFrames(3));
+  codec::FrameDecoder decoder;
+  codec::DecodedFrame decoded;
+  for (const auto& r : sub.frames()) {
+    const smoke::v1::Frame& frame = r.frame();
+    EXPECT_FALSE(frame.has_grid());
+    EXPECT_FALSE(frame.has_particles());
+    ASSERT_TRUE(frame.has_soot_kg_m3());
+    ASSERT_TRUE(frame.has_temperature_c());
+    EXPECT_EQ(frame.soot_kg_m3().lod(), frame.stream().lod());
+    ASSERT_TRUE(decoder.Decode(frame, &decoded).ok());
+    // The 2 m room at 0.25 m: 8 cells per axis, 4 at lod 1.
+    EXPECT_EQ(decoded.soot_kg_m3.size, (std::array<int, 3>{4, 4, 4}));
+    EXPECT_EQ(decoded.temperature_c.values.size(), 64u);
+    EXPECT_EQ(decoded.soot_kg_m3.min, 0.0);
+    EXPECT_EQ(decoded.soot_kg_m3.max, codec::kSootMaxKgM3);
+    EXPECT_EQ(decoded.temperature_c.min, codec::kTemperatureMinC);
+    for (float t : decoded.temperature_c.values) {
+      EXPECT_GE(t, 20.0f - 0.02f) << "nothing is colder than the ambient air";
+    }
+    for (float soot : decoded.soot_kg_m3.values) EXPECT_GE(soot, 0.0f);
+  }
+}
+
 }  // namespace
 }  // namespace smoke::testing
