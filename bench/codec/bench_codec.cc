@@ -38,7 +38,9 @@
 // and the largest position error. --budget_csv FILE writes them:
 //   scenario,budget_kbit_s,kbit_s,max_window_kbit_s,first_level,last_level,last_lod,
 //   density_error_mean_rel,particles_sent,position_error_cm
-// (budget_kbit_s 0: the full setting as asked). --budget_only skips the settings table.
+// (budget_kbit_s 0: the full setting as asked). Then the soot and temperature fields (RoomObserver::
+// CellFields, 16 bits, whole in every frame): bytes per frame of a frame carrying only them, at
+// lod 0 and 1, and their largest errors. --budget_only skips the settings table.
 // --png FILE draws the rate-distortion plot: rate (kbit/s, log scale) across, error up; left
 // panel density error / max (grid settings), right panel position error in cm (particle
 // settings); closed-room in blue, door-room in orange, filled squares for whole frames; dashed
@@ -71,6 +73,7 @@
 #include "server/report/pixel_font.h"
 #include "server/scenario/scenario_loader.h"
 #include "server/sim/particle_set.h"
+#include "server/sim/room_observer.h"
 #include "server/sim/simulation.h"
 #include "smoke/v1/frame.pb.h"
 
@@ -108,6 +111,8 @@ struct RecordedFrame {
   std::vector<uint32_t> counts;
   smoke::sim::ParticleSet particles;
   smoke::codec::ParticleInput::Kick kick;  // as the server sends it (frame_hub.cc)
+  std::vector<float> soot_kg_m3;  // per cell, as RoomObserver::CellFields gives them
+  std::vector<float> temperature_c;
 };
 
 struct Recording {
@@ -137,6 +142,7 @@ absl::StatusOr<Recording> Record(const std::string& name, const Flags& flags) {
   const smoke::v1::Vec3& size = scenario->room().size_m();
   rec.bounds = AxisBox{{0.0, 0.0, 0.0}, {size.x(), size.y(), size.z()}};
   const int steps = std::max(1, static_cast<int>(std::lround(1.0 / (kFrameRateHz * sim.params().dt_s))));
+  smoke::sim::RoomObserver observer(scenario->probes(), sim.cells());
   for (int f = 0; f < flags.frames; ++f) {
     for (int i = 0; i < steps; ++i) {
       s = sim.Step();
@@ -150,6 +156,8 @@ absl::StatusOr<Recording> Record(const std::string& name, const Flags& flags) {
     frame.kick.seed = sim.params().seed;
     frame.kick.amplitude_m = static_cast<double>(sim.params().TurbulentKickFloatM());
     frame.kick.moves = sim.solver().counters().moves;
+    if (s.ok()) s = observer.Observe(sim).status();
+    if (s.ok()) s = observer.CellFields(&frame.soot_kg_m3, &frame.temperature_c);
     if (!s.ok()) return s;
     rec.frames.push_back(std::move(frame));
   }
@@ -626,6 +634,46 @@ absl::Status WriteBudgetCsv(const std::vector<BudgetResult>& results, const std:
   return csv->Close();
 }
 
+// The soot and temperature fields as the server sends them (16 bits, whole in every frame):
+// bytes per frame of a frame carrying only them, at lod 0 and 1, and the largest error.
+absl::Status FieldCost(const Recording& rec) {
+  for (int lod : {0, 1}) {
+    FrameEncoderOptions options;
+    options.grid.lod = lod;
+    absl::StatusOr<FrameEncoder> encoder = FrameEncoder::Create(options);
+    if (!encoder.ok()) return encoder.status();
+    FrameDecoder decoder;
+    DecodedFrame d;
+    smoke::v1::Frame frame;
+    std::string bytes;
+    double total = 0.0, soot_err = 0.0, temperature_err = 0.0;
+    for (const RecordedFrame& in : rec.frames) {
+      const smoke::codec::FieldInput soot{rec.nx, rec.ny, rec.nz, rec.cell_size_m, in.soot_kg_m3};
+      const smoke::codec::FieldInput t{rec.nx, rec.ny, rec.nz, rec.cell_size_m, in.temperature_c};
+      smoke::codec::FrameInput input;
+      input.tick = in.tick;
+      input.soot_kg_m3 = &soot;
+      input.temperature_c = &t;
+      if (absl::Status s = encoder->Encode(input, &frame); !s.ok()) return s;
+      frame.SerializeToString(&bytes);
+      total += static_cast<double>(bytes.size());
+      if (absl::Status s = decoder.Decode(bytes, &d); !s.ok()) return s;
+      if (lod != 0) continue;
+      for (size_t c = 0; c < in.soot_kg_m3.size(); ++c) {
+        soot_err = std::max(soot_err, std::abs(static_cast<double>(d.soot_kg_m3.values[c] - in.soot_kg_m3[c])));
+        temperature_err = std::max(
+            temperature_err, std::abs(static_cast<double>(d.temperature_c.values[c] - in.temperature_c[c])));
+      }
+    }
+    const double per_frame = total / static_cast<double>(rec.frames.size());
+    std::printf("  soot + temperature fields, lod %d: %.0f B/frame, %.1f kbit/s", lod, per_frame,
+                per_frame * 8.0 * kFrameRateHz / 1000.0);
+    if (lod == 0) std::printf(" (max error %.2g kg/m^3, %.3f C)", soot_err, temperature_err);
+    std::printf("\n");
+  }
+  return absl::OkStatus();
+}
+
 // The budget curve of `rec`, printed, appended to `out`.
 absl::Status BudgetCurve(const Recording& rec, std::vector<BudgetResult>* out) {
   std::printf("  %-12s %9s %11s %7s %5s %11s %9s %7s\n", "budget", "kbit/s", "max 10 fr",
@@ -783,6 +831,7 @@ int main(int argc, char** argv) {
                 static_cast<double>(alive) / static_cast<double>(rec->frames.size()));
     std::printf("bandwidth budget, full setting (grid 1/255, 10k 1cm h5 K10) fitted as the frame hub does:\n");
     if (absl::Status s = BudgetCurve(*rec, &budget_results); !s.ok()) return Fail(s);
+    if (absl::Status s = FieldCost(*rec); !s.ok()) return Fail(s);
     if (!table) continue;
     std::printf("  %-30s %9s %9s %9s %8s %8s %8s %7s %9s %7s %8s\n", "setting", "bytes/fr", "key B",
                 "delta B", "kbit/s", "enc MB/s", "dec MB/s", "dec ms", "dens err", "pos cm",
