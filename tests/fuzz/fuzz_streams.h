@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "codec/field_codec.h"
 #include "codec/frame_codec.h"
 #include "codec/grid_codec.h"
 #include "codec/particle_codec.h"
@@ -131,6 +132,14 @@ inline std::vector<std::string> FrameStream() {
     const GridInput gi = g.input();
     ParticleInput pi = p.input();
     pi.kick = {7, 0.05, 40 + static_cast<uint64_t>(t)};  // deltas carry the kick's prediction
+    // The soot and temperature fields (field_codec.h) from the grid's counts.
+    std::vector<float> soot(g.counts.size()), temperature(g.counts.size());
+    for (size_t c = 0; c < g.counts.size(); ++c) {
+      soot[c] = 1e-5f * static_cast<float>(g.counts[c]);
+      temperature[c] = 20.0f + 0.5f * static_cast<float>(g.counts[c]);
+    }
+    const FieldInput soot_in{g.nx, g.ny, g.nz, g.cell_size_m, soot};
+    const FieldInput temperature_in{g.nx, g.ny, g.nz, g.cell_size_m, temperature};
     FrameInput in;
     in.room_id = "fuzz";
     in.tick = 100 + 2 * static_cast<uint64_t>(t);
@@ -138,6 +147,8 @@ inline std::vector<std::string> FrameStream() {
     in.grid = &gi;
     in.particles = &pi;
     in.metrics = &metrics;
+    in.soot_kg_m3 = &soot_in;
+    in.temperature_c = t % 2 == 0 ? &temperature_in : nullptr;
     smoke::v1::Frame frame;
     Check(e->Encode(in, &frame));
     out.push_back(frame.SerializeAsString());
