@@ -105,6 +105,7 @@ class SmokeHealthTest(unittest.TestCase):
             check=True, capture_output=True)
         with open(f"{tmp}/tokens.txt", "w", encoding="utf-8") as f:
             f.write(TOKEN)
+        os.chmod(f"{tmp}/tokens.txt", 0o600)  # the server refuses a token file others may read
         cls.server = Server(tmp)
         cls.tls = ["--server", cls.server.address, "--tls_ca_file", f"{tmp}/cert.pem",
                    "--tls_server_name", "smoke-server"]

@@ -115,6 +115,7 @@ class SmokeScenarioTokenTest(unittest.TestCase):
         with open(tokens, "w") as f:
             f.write(f"# test tokens\n{cls.INSTRUCTOR} instructor alice\n"
                     f"{cls.OBSERVER} observer bob\n")
+        os.chmod(tokens, 0o600)  # the server refuses a token file others may read
         cls.server, cls.address = start_server("--token_file", tokens)
 
     @classmethod
