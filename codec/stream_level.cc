@@ -19,6 +19,9 @@ constexpr double kBitsPerHeatBit = 0.4;
 // bit per axis more per doubling.
 constexpr double kBitsPerRateHalving = 1.5;
 constexpr double kFrameOverheadBits = 800.0;  // header, metrics
+// A 16-bit field (soot, temperature), per coded cell and frame (bench_codec: both fields 43.9 kB
+// per frame over 24,576 cells at lod 0, 6.3 kB over 3,072 at lod 1).
+constexpr std::array<double, 3> kFieldBitsPerCodedCell = {7.0, 8.0, 9.0};
 
 // The position error per axis `options` give over `bounds` (the widest axis).
 double PositionErrorM(const ParticleEncoderOptions& options, const AxisBox& bounds) {
@@ -63,13 +66,11 @@ FrameEncoderOptions ApplyLevel(const FrameEncoderOptions& requested, int level,
 
 double EstimateKbitS(const FrameEncoderOptions& options, const EstimateInputs& inputs) {
   double bits = kFrameOverheadBits;
-  if (inputs.grid) {
-    const int lod = std::clamp(options.grid.lod, 0, 2);
-    const double cells = static_cast<double>(CodedCells(inputs.nx, lod) *
-                                             CodedCells(inputs.ny, lod) *
-                                             CodedCells(inputs.nz, lod));
-    bits += cells * kGridBitsPerCodedCell[static_cast<size_t>(lod)];
-  }
+  const int lod = std::clamp(options.grid.lod, 0, 2);
+  const double cells = static_cast<double>(CodedCells(inputs.nx, lod) * CodedCells(inputs.ny, lod) *
+                                           CodedCells(inputs.nz, lod));
+  if (inputs.grid) bits += cells * kGridBitsPerCodedCell[static_cast<size_t>(lod)];
+  bits += inputs.fields * cells * kFieldBitsPerCodedCell[static_cast<size_t>(lod)];
   if (inputs.particles) {
     const size_t budget = options.particles.budget == 0 ? inputs.alive : options.particles.budget;
     const double sent = static_cast<double>(std::min(budget, inputs.alive));

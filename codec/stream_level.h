@@ -77,6 +77,7 @@ struct EstimateInputs {
   size_t alive = 0;  // particles in the room now
   double rate_hz = 10.0;  // frames per simulated second
   bool grid = true;  // the stream carries a grid
+  int fields = 0;  // scalar fields it carries (soot, temperature: field_codec.h), 16 bits each
   bool particles = true;  // the stream carries particles
 };
 

@@ -124,7 +124,8 @@ absl::Status FrameHub::FitLevel(FrameStream& stream, const RoomSimulation& sim) 
     inputs.bounds = sim.bounds();
     inputs.alive = particles_.size();
     inputs.rate_hz = 1.0 / (static_cast<double>(s.period_ticks) * sim.dt_s());
-    inputs.grid = s.grid || s.soot || s.temperature;  // the fields cost about a grid each
+    inputs.grid = s.grid;
+    inputs.fields = (s.soot ? 1 : 0) + (s.temperature ? 1 : 0);
     inputs.particles = s.particles;
     stream.controller_.Start(stream.requested_, inputs);
   }

@@ -86,6 +86,20 @@ TEST(StreamLevelTest, EstimatesGrowUpTheLadder) {
   }
 }
 
+TEST(StreamLevelTest, FieldsCountInTheEstimate) {
+  EstimateInputs fields = ClosedRoom();
+  fields.particles = false;
+  fields.grid = false;
+  const double none = EstimateKbitS(Full(), fields);
+  fields.fields = 2;
+  const double both = EstimateKbitS(Full(), fields);
+  // Both fields at lod 0 over 24,576 cells, 14 bits a cell at 10 Hz: about 3.4 Mbit/s.
+  EXPECT_NEAR(both - none, 2 * 7.0 * 24576 * 10.0 / 1000.0, 1e-6);
+  FrameEncoderOptions coarse = Full();
+  coarse.grid.lod = 1;
+  EXPECT_LT(EstimateKbitS(coarse, fields), both / 4.0);
+}
+
 TEST(StreamLevelTest, FirstGuessFollowsTheBudget) {
   StreamLevelController low(250);
   StreamLevelController high(4000);
