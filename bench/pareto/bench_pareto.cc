@@ -364,10 +364,12 @@ smoke::report::LineChart Chart(const std::string& case_name, const std::vector<R
 }
 
 absl::Status WritePng(const std::vector<std::pair<std::string, std::vector<Row>>>& by_case,
-                      bool wall, const std::string& path) {
+                      bool wall, bool with_converged, const std::string& path) {
   std::vector<smoke::image::RgbImage> panels;
+  const int columns = with_converged ? 2 : 1;
   for (const auto& [name, rows] : by_case) {
     for (const bool vs_fds : {true, false}) {
+      if (!vs_fds && !with_converged) continue;
       absl::StatusOr<smoke::image::RgbImage> img =
           smoke::report::RenderLineChart(Chart(name, rows, wall, vs_fds));
       if (!img.ok()) return img.status();
@@ -375,9 +377,10 @@ absl::Status WritePng(const std::vector<std::pair<std::string, std::vector<Row>>
     }
   }
   const int w = panels.front().width(), h = panels.front().height();
-  smoke::image::RgbImage sheet(2 * w, h * static_cast<int>(by_case.size()), {255, 255, 255});
+  smoke::image::RgbImage sheet(columns * w, h * static_cast<int>(by_case.size()), {255, 255, 255});
   for (size_t p = 0; p < panels.size(); ++p) {
-    const int x0 = static_cast<int>(p % 2) * w, y0 = static_cast<int>(p / 2) * h;
+    const int x0 = static_cast<int>(p % static_cast<size_t>(columns)) * w;
+    const int y0 = static_cast<int>(p / static_cast<size_t>(columns)) * h;
     for (int y = 0; y < panels[p].height(); ++y) {
       for (int x = 0; x < panels[p].width(); ++x) sheet.Set(x0 + x, y0 + y, panels[p].At(x, y));
     }
@@ -675,7 +678,9 @@ int main(int argc, char** argv) {
     std::cout << "wrote " << path << "\n";
   }
   if (const std::string path = absl::GetFlag(FLAGS_png); !path.empty()) {
-    if (absl::Status s = WritePng(by_case, plan.wall, path); !s.ok()) return Fail(s);
+    if (absl::Status s = WritePng(by_case, plan.wall, plan.converged.has_value(), path); !s.ok()) {
+      return Fail(s);
+    }
     std::cout << "wrote " << path << "\n";
   }
   return 0;

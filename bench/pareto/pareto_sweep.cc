@@ -88,14 +88,18 @@ absl::StatusOr<smoke::v1::Scenario> ApplySweepConfig(const smoke::v1::Scenario& 
                                                      const SweepConfig& config) {
   smoke::v1::Scenario s = base;
   const double h = config.cell_size_m;
+  const double base_h = base.room().cell_size_m();
   const smoke::v1::Vec3& size = s.room().size_m();
   for (const double extent : {size.x(), size.y(), size.z()}) {
     const double cells = sim::CellMap::CellsAlong(extent, h);
-    // Within half a cell of every extent, as a scenario's own grid may be (CellMap's rule).
-    if (std::abs(cells * h - extent) > 0.5 * h + 1e-6 * extent) {
+    // The scenario's own grid may fall short of an extent (CellMap's rule: whole cells); the
+    // sweep's may fall short by as much, or by half a cell.
+    const double own_shortfall = extent - sim::CellMap::CellsAlong(extent, base_h) * base_h;
+    if (std::abs(cells * h - extent) > std::max(0.5 * h, own_shortfall) + 1e-6 * extent) {
       return absl::InvalidArgumentError(absl::StrCat(
           "cell size ", h, " m does not fit the room extent ", extent, " m (the grid of ",
-          cells, " cells would cover ", cells * h, " m, more than half a cell off)"));
+          cells, " cells would cover ", cells * h, " m: further off than half a cell or the ",
+          "scenario's own grid)"));
     }
   }
   s.mutable_room()->set_cell_size_m(h);

@@ -59,8 +59,8 @@ const char* BackendName(smoke::v1::Backend backend);
 
 // `base` with `config`'s settings (and particle_budget raised to 20 M, so that no run pauses its
 // emission at the default 1 M cap). InvalidArgument when the grid of that cell size misses a room
-// extent by more than half a cell (it would silently cut the room short) or the settings fail
-// validation.
+// extent by more than half a cell or the scenario's own grid's shortfall (it would silently cut
+// the room short) or the settings fail validation.
 absl::StatusOr<smoke::v1::Scenario> ApplySweepConfig(const smoke::v1::Scenario& base,
                                                      const SweepConfig& config);
 
