@@ -63,12 +63,10 @@ def table(rows):
         lines.append("%s: %d cases, %d of %d accuracy scores pass." % (split, n_cases, passed, len(chosen)))
     seeds = {r["seeds"] for r in rows}
     lines.append("")
-    lines.append("Errors against FDS (nfpa92-*: the NFPA 92 correlation) as each target states "
-                 "it (layer RMSE in %% of the room height, target 10; visibility times 15 %%; soot "
-                 "25 %%; rise 20 %%); the deepest temperature inversion in the layer from 30 s on, "
-                 "in cell layers (target 1); speed on one thread at 0.25 m cells (target 100x up to "
-                 "100 m3, 20x up to 1000 m3; a larger space at its own cells, 20x) and the "
-                 "particle-steps per wall second of that run; medians over %s seeds; ✗ fails." % "/".join(sorted(seeds)))
+    lines.append("Errors against FDS (nfpa92-*: the NFPA 92 correlation); targets: layer 10 %% of H, "
+                 "visibility 15 %%, soot 25 %%, rise 20 %%, inversion 1 cell, speed on one thread "
+                 "at 0.25 m cells 100x up to 100 m3 and 20x beyond (docs/physics.md); medians "
+                 "over %s seeds; ✗ fails." % "/".join(sorted(seeds)))
     return "\n".join(lines)
 
 
