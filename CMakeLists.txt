@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(smoke VERSION 0.1.0 LANGUAGES CXX)
+project(smoke VERSION 0.2.0 LANGUAGES CXX)
 
 # C++20 without GNU extensions: ISO mode also keeps GCC from contracting a*b+c into FMAs, which
 # the backends rely on to agree with each other bit for bit where their arithmetic is the same.

@@ -84,7 +84,7 @@ extern "C" {
 /* The version of this header; smoke_client_version() gives the library's. The major version
  * changes when the ABI breaks. */
 #define SMOKE_CLIENT_VERSION_MAJOR 0
-#define SMOKE_CLIENT_VERSION_MINOR 1
+#define SMOKE_CLIENT_VERSION_MINOR 2
 #define SMOKE_CLIENT_VERSION_PATCH 0
 
 /* Status codes. 1..16 are gRPC's codes; >= 100 are the client's own. */
@@ -264,6 +264,10 @@ typedef struct smoke_subscribe_settings {
   uint32_t heat_bits;             /* heat quantisation, [1, 8]; 0: 8 */
   int32_t max_reconnect_attempts; /* consecutive failed attempts before giving up; 0: never */
   int32_t connect_timeout_ms;     /* per attempt, > 0 */
+  uint32_t max_kbit_per_s;        /* the stream's bandwidth budget; 0: the server's (1000). The
+                                   * server fits the stream to it (level of detail, particles,
+                                   * their rate, heat bits: docs/codec.md). Since 0.2: it fills
+                                   * what was padding, so the struct's size is unchanged. */
 } smoke_subscribe_settings;
 
 /* Defaults: every channel, the server's defaults for the rest, reconnect forever, 5000 ms. */

@@ -78,6 +78,7 @@ smoke::v1::SubscribeRequest ToRequest(const char* room_id,
     request.set_max_position_error_m(settings.max_position_error_m);
   }
   if (settings.heat_bits != 0) request.set_heat_bits(settings.heat_bits);
+  if (settings.max_kbit_per_s != 0) request.set_max_kbit_per_s(settings.max_kbit_per_s);
   return request;
 }
 

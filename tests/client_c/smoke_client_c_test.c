@@ -424,6 +424,26 @@ static void test_stream_settings(const test_context* context) {
   }
   smoke_subscription_close(subscription);
 
+  /* The bandwidth budget: the soot field of a 250 kbit/s stream comes on coarser cells than
+   * that of a 16 Mbit/s one (the fields cost most: the server coarsens them first). */
+  {
+    const uint32_t budgets[2] = {250, 16000};
+    double cell_m[2] = {0.0, 0.0};
+    for (i = 0; i < 2; ++i) {
+      smoke_subscribe_settings_init(&settings);
+      settings.channels = SMOKE_CHANNEL_SOOT;
+      settings.max_kbit_per_s = budgets[i];
+      EXPECT_CODE(smoke_subscribe(connection, "set", &settings, &subscription), SMOKE_OK);
+      frame = frame_at(subscription, 0.0);
+      if (frame != NULL) {
+        if (EXPECT_CODE(smoke_frame_get_soot(frame, &field), SMOKE_OK)) cell_m[i] = field.cell_size_m;
+        smoke_frame_release(frame);
+      }
+      smoke_subscription_close(subscription);
+    }
+    CHECK(cell_m[1] > 0.0 && cell_m[0] > cell_m[1]);
+  }
+
   /* Metrics alone: the frame has neither grid nor particles. */
   smoke_subscribe_settings_init(&settings);
   settings.channels = SMOKE_CHANNEL_METRICS;

@@ -49,7 +49,7 @@ class SubscribeSettings(ctypes.Structure):
                 ("particle_budget", ctypes.c_uint32), ("position_bits", ctypes.c_uint32),
                 ("max_position_error_m", ctypes.c_double), ("heat_bits", ctypes.c_uint32),
                 ("max_reconnect_attempts", ctypes.c_int32),
-                ("connect_timeout_ms", ctypes.c_int32)]
+                ("connect_timeout_ms", ctypes.c_int32), ("max_kbit_per_s", ctypes.c_uint32)]
 
 
 class RoomInfo(ctypes.Structure):
