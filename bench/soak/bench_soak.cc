@@ -10,7 +10,16 @@
 // load and a settle time), the requests that failed that should have succeeded (must be 0),
 // and the time each load took; --csv FILE writes the same rows.
 //
+// --scenario amplification instead times one normal subscriber (20 Hz) for --window_s, then
+// opens --observers stalled observers on their own connections, each asking other stream
+// settings (rate, particle budget, bandwidth budget) and never reading, and times the normal
+// subscriber again beside them. It reports both frame rates, how many observers the server
+// took and how many it refused (RESOURCE_EXHAUSTED: the distinct-stream caps), the server's
+// CPU (cores) and memory before and during; it fails when the normal subscriber falls below
+// 90 % of its rate or an observer ends with another error.
+//
 //   bench_soak --cycles 3000 --duration_s 90 --csv soak.csv
+//   bench_soak --scenario amplification --observers 100 --csv amplification.csv
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -54,6 +63,12 @@ ABSL_FLAG(double, duration_s, 90.0, "Upper bound on the load phase, seconds");
 ABSL_FLAG(double, settle_s, 5.0, "Seconds after the load before the end memory reading");
 ABSL_FLAG(bool, persist, true, "Run the server with a fresh --state_dir (saves every second)");
 ABSL_FLAG(std::string, csv, "", "Write the results as CSV (metric,value) to this file");
+ABSL_FLAG(std::string, scenario, "mixed",
+          "mixed: the loads above side by side; amplification: stalled observers with distinct "
+          "stream settings beside one normal subscriber");
+ABSL_FLAG(int, observers, 100, "amplification: stalled observers, each with its own settings");
+ABSL_FLAG(double, window_s, 10.0,
+          "amplification: seconds the normal subscriber is timed, before and beside them");
 // Internal: the mid-stream disconnecting client (bench_soak runs itself with these).
 ABSL_FLAG(std::string, child_address, "", "(internal) subscribe to host:port and drop it");
 ABSL_FLAG(std::string, child_room, "", "(internal) room of --child_address");
@@ -280,6 +295,157 @@ void Disconnects(const std::string& self, const std::string& address, int client
 }
 
 // The child: subscribe, read a few frames, and vanish mid-stream.
+// The server's CPU time so far (user + system), seconds.
+double CpuSeconds(pid_t pid) {
+  std::ifstream stat(absl::StrCat("/proc/", pid, "/stat"));
+  std::string text;
+  std::getline(stat, text);  // one line
+  const size_t close_paren = text.rfind(')');
+  if (close_paren == std::string::npos) return 0.0;
+  std::istringstream fields(text.substr(close_paren + 2));
+  std::string field;
+  double ticks = 0.0;
+  for (int i = 3; fields >> field && i <= 15; ++i) {
+    if (i == 14 || i == 15) ticks += std::stod(field);  // utime, stime
+  }
+  return ticks / static_cast<double>(sysconf(_SC_CLK_TCK));
+}
+
+// One subscription read on a thread of its own, counting its frames until Stop.
+class CountingReader {
+ public:
+  CountingReader(const std::string& address, const smoke::v1::SubscribeRequest& request)
+      : channel_(OwnChannel(address, false)), stub_(SmokeService::NewStub(channel_)) {
+    context_.set_deadline(std::chrono::system_clock::now() + std::chrono::hours(1));
+    reader_ = stub_->Subscribe(&context_, request);
+    thread_ = std::thread([this] {
+      smoke::v1::SubscribeResponse response;
+      while (reader_->Read(&response)) frames_.fetch_add(1);
+    });
+  }
+  int64_t frames() const { return frames_.load(); }
+  grpc::Status Stop() {
+    context_.TryCancel();
+    thread_.join();
+    return reader_->Finish();
+  }
+
+ private:
+  std::shared_ptr<grpc::Channel> channel_;
+  std::unique_ptr<SmokeService::Stub> stub_;
+  grpc::ClientContext context_;
+  std::unique_ptr<grpc::ClientReader<smoke::v1::SubscribeResponse>> reader_;
+  std::thread thread_;
+  std::atomic<int64_t> frames_{0};
+};
+
+// What one --window_s of the normal subscriber measured.
+struct Window {
+  double frames_per_s = 0.0;
+  double server_cores = 0.0;
+  double rss_mb = 0.0;
+};
+
+Window TimeWindow(const CountingReader& normal, pid_t server, double window_s) {
+  const int64_t frames0 = normal.frames();
+  const double cpu0 = CpuSeconds(server);
+  const Clock::time_point t0 = Clock::now();
+  absl::SleepFor(absl::Seconds(window_s));
+  const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+  return {static_cast<double>(normal.frames() - frames0) / wall,
+          (CpuSeconds(server) - cpu0) / wall, RssMb(server)};
+}
+
+// Observer i's settings: a rate, particle budget and bandwidth budget no other observer asks.
+smoke::v1::SubscribeRequest ObserverRequest(int i) {
+  smoke::v1::SubscribeRequest request = Request(kMainRoom, 2.0 + 0.25 * i);
+  request.add_channels(smoke::v1::CHANNEL_PARTICLES);
+  request.set_particle_budget(static_cast<uint32_t>(500 + 97 * i));
+  request.set_max_kbit_per_s(static_cast<uint32_t>(200 + 61 * i));
+  return request;
+}
+
+// The amplification scenario (the header comment). Returns the process exit code.
+int RunAmplification(const ServerProcess& server, const std::string& csv) {
+  const double window_s = absl::GetFlag(FLAGS_window_s);
+  smoke::v1::SubscribeRequest normal_request = Request(kMainRoom, 20.0);
+  normal_request.add_channels(smoke::v1::CHANNEL_PARTICLES);
+  CountingReader normal(server.address, normal_request);
+  absl::SleepFor(absl::Seconds(2));  // the stream is up
+  const Window before = TimeWindow(normal, server.pid, window_s);
+
+  struct Observer {
+    std::shared_ptr<grpc::Channel> channel;
+    std::unique_ptr<SmokeService::Stub> stub;
+    std::unique_ptr<grpc::ClientContext> context;
+    std::unique_ptr<grpc::ClientReader<smoke::v1::SubscribeResponse>> reader;
+  };
+  std::vector<Observer> observers(static_cast<size_t>(absl::GetFlag(FLAGS_observers)));
+  for (size_t i = 0; i < observers.size(); ++i) {
+    Observer& o = observers[i];
+    o.channel = OwnChannel(server.address, true);
+    o.stub = SmokeService::NewStub(o.channel);
+    o.context = Context(absl::Seconds(3 * window_s + 60));
+    o.reader = o.stub->Subscribe(o.context.get(), ObserverRequest(static_cast<int>(i)));
+  }
+  absl::SleepFor(absl::Seconds(1));  // every observer's stream is set up or refused
+  double peak_mb = before.rss_mb;
+  const Window during = TimeWindow(normal, server.pid, window_s);
+  peak_mb = std::max(peak_mb, during.rss_mb);
+
+  int taken = 0, refused = 0, other = 0;
+  std::string first_other;
+  for (Observer& o : observers) {
+    o.context->TryCancel();
+    smoke::v1::SubscribeResponse response;
+    while (o.reader->Read(&response)) {
+    }
+    const grpc::Status status = o.reader->Finish();
+    if (status.error_code() == grpc::StatusCode::CANCELLED) {
+      ++taken;
+    } else if (status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED) {
+      ++refused;
+    } else {
+      if (other++ == 0) first_other = absl::StrCat(status.error_code(), ": ", status.error_message());
+    }
+  }
+  const grpc::Status normal_end = normal.Stop();
+  absl::SleepFor(absl::Seconds(absl::GetFlag(FLAGS_settle_s)));
+  const double end_mb = RssMb(server.pid);
+  const double ratio = before.frames_per_s > 0.0 ? during.frames_per_s / before.frames_per_s : 0.0;
+
+  std::printf("\n%-40s %10s %10s\n", "amplification", "before", "beside");
+  std::printf("%-40s %10.1f %10.1f  (%.0f %%)\n", "normal subscriber frames/s", before.frames_per_s,
+              during.frames_per_s, 100.0 * ratio);
+  std::printf("%-40s %10.2f %10.2f\n", "server CPU (cores)", before.server_cores,
+              during.server_cores);
+  std::printf("%-40s %10.1f %10.1f  (end %.1f after %.0f s settle)\n", "server RSS (MB)",
+              before.rss_mb, during.rss_mb, end_mb, absl::GetFlag(FLAGS_settle_s));
+  std::printf("observers: %d distinct settings, %d streamed (stalled), %d refused "
+              "RESOURCE_EXHAUSTED, %d other%s%s\n",
+              static_cast<int>(observers.size()), taken, refused, other,
+              other > 0 ? "; first: " : "", first_other.c_str());
+  const bool kept_rate = ratio >= 0.9;
+  const bool normal_ok = normal_end.error_code() == grpc::StatusCode::CANCELLED;
+  std::printf("verdict: the normal subscriber %s its frame rate (>= 90 %%)%s\n",
+              kept_rate ? "keeps" : "LOSES", normal_ok ? "" : "; its stream ended with an error");
+  if (!csv.empty()) {
+    std::ofstream out(csv);
+    out << "metric,value\nnormal_frames_per_s_before," << before.frames_per_s
+        << "\nnormal_frames_per_s_beside," << during.frames_per_s << "\nframe_rate_ratio," << ratio
+        << "\nserver_cores_before," << before.server_cores << "\nserver_cores_beside,"
+        << during.server_cores << "\nrss_before_mb," << before.rss_mb << "\nrss_peak_mb,"
+        << peak_mb << "\nrss_end_mb," << end_mb << "\nobservers," << observers.size()
+        << "\nobservers_streamed," << taken << "\nobservers_refused," << refused
+        << "\nobservers_other," << other << "\n";
+    if (!out) {
+      std::cerr << "bench_soak: cannot write " << csv << "\n";
+      return 1;
+    }
+  }
+  return kept_rate && normal_ok && other == 0 ? 0 : 1;
+}
+
 int ChildMain(const std::string& address, const std::string& room) {
   auto stub = SmokeService::NewStub(
       grpc::CreateChannel(address, grpc::InsecureChannelCredentials()));
@@ -298,8 +464,14 @@ int main(int argc, char** argv) {
   absl::SetProgramUsageMessage(
       "Soak test for smoke-server: subscribe/cancel cycles, stalled readers, mid-stream "
       "disconnects and room churn against a started server; reports its memory and failures.\n"
-      "  bench_soak --cycles 3000 --rooms 300 --duration_s 90 --csv soak.csv");
+      "  bench_soak --cycles 3000 --rooms 300 --duration_s 90 --csv soak.csv\n"
+      "  bench_soak --scenario amplification --observers 100 --window_s 10");
   absl::ParseCommandLine(argc, argv);
+  if (const std::string scenario = absl::GetFlag(FLAGS_scenario);
+      scenario != "mixed" && scenario != "amplification") {
+    std::cerr << "bench_soak: --scenario " << scenario << ": want mixed or amplification\n";
+    return 2;
+  }
   if (!absl::GetFlag(FLAGS_child_address).empty()) {
     return ChildMain(absl::GetFlag(FLAGS_child_address), absl::GetFlag(FLAGS_child_room));
   }
@@ -354,6 +526,12 @@ int main(int argc, char** argv) {
     }
   }
   absl::SleepFor(absl::Seconds(3));  // the room fills its budget; the first save is written
+  if (absl::GetFlag(FLAGS_scenario) == "amplification") {
+    const int code = RunAmplification(server, absl::GetFlag(FLAGS_csv));
+    server_process.reset();
+    if (code == 0) std::filesystem::remove_all(work_dir);
+    return code;
+  }
   const double baseline_mb = RssMb(server.pid);
 
   std::atomic<bool> sampling{true};
