@@ -8,12 +8,14 @@ target_link_libraries(smoke_client_connection
 
 # The game client's library: Subscribe stream with reconnects, room replica and snapshots,
 # recordings (docs/client.md).
+# Recordings check their records with zlib's CRC-32.
+find_package(ZLIB REQUIRED)
 add_library(smoke_client STATIC
   frame_recording.cc frame_subscription.cc reconnect_backoff.cc room_replica.cc)
 target_link_libraries(smoke_client
   PUBLIC smoke_client_connection smoke_codec smoke_proto gRPC::grpc++ absl::status
     absl::statusor absl::synchronization absl::time absl::strings
-  PRIVATE absl::str_format smoke_warnings)
+  PRIVATE absl::str_format ZLIB::ZLIB smoke_warnings)
 add_subdirectory(examples)
 add_subdirectory(c)
 
