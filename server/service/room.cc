@@ -284,6 +284,7 @@ absl::StatusOr<smoke::v1::RoomInfo> Room::Info() const {
   }
   for (const smoke::v1::Probe& probe : scenario.probes()) info.add_probes(probe.name());
   *info.mutable_geometry() = sim_->geometry();
+  for (const std::string& warning : sim_->warnings()) info.add_warnings(warning);
   if (absl::Status s = FillStatusLocked(info.mutable_status()); !s.ok()) return s;
   return info;
 }

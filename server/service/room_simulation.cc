@@ -14,6 +14,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "server/backends/backend_factory.h"
+#include "server/scenario/scenario_validator.h"
 #include "server/sim/room_observer.h"
 #include "server/sim/simulation.h"
 #include "server/sim/simulation_state.h"
@@ -178,6 +179,7 @@ absl::Status RoomSimulation::Build(const smoke::v1::SavedSimulation* saved) {
     sim_ = *std::move(sim);
     observer_ = std::move(observer);
     geometry_ = DescribeGeometry(scenario_, sim_->cells());
+    warnings_ = scenario::ScenarioWarnings(scenario_);
     return absl::OkStatus();
   });
   if (sim_ != nullptr) gpu_ = sim_->solver().name() == "gpu";

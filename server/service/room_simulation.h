@@ -99,6 +99,8 @@ class RoomSimulation {
   const smoke::v1::Scenario& scenario() const { return scenario_; }
   // What a client draws (room_geometry.h); fixed for the room's lifetime.
   const smoke::v1::RoomGeometry& geometry() const { return geometry_; }
+  // scenario::ScenarioWarnings of the scenario ("field.path: ..."); fixed for its lifetime.
+  const std::vector<std::string>& warnings() const { return warnings_; }
   // The room interior, the particle codec's quantisation bounds.
   codec::AxisBox bounds() const;
 
@@ -145,6 +147,7 @@ class RoomSimulation {
   std::unique_ptr<sim::Simulation> sim_;
   std::unique_ptr<sim::RoomObserver> observer_;  // over sim_'s cells
   smoke::v1::RoomGeometry geometry_;  // set with sim_
+  std::vector<std::string> warnings_;  // set with sim_
   bool gpu_ = false;  // the solver may be a GPU one: solver calls go to the GPU thread
 };
 

@@ -67,6 +67,7 @@ TEST(RoomLifecycleTest, ABuildingReturnsItsGeometryAndReadingsPerSpace) {
   for (smoke::v1::Fire& fire : *scenario.mutable_fires()) fire.mutable_position_m()->set_x(0.5);
   for (smoke::v1::Probe& probe : *scenario.mutable_probes()) probe.mutable_position_m()->set_x(1.6);
   const smoke::v1::RoomInfo info = CreateRoom(*stub, "b", scenario);
+  EXPECT_EQ(info.warnings_size(), 0);  // the door joins the fire's space to the other
   const smoke::v1::RoomGeometry& g = info.geometry();
   ASSERT_EQ(g.spaces_size(), 2);
   EXPECT_EQ(g.spaces(1).name(), "east");
@@ -93,6 +94,29 @@ TEST(RoomLifecycleTest, ABuildingReturnsItsGeometryAndReadingsPerSpace) {
   EXPECT_EQ(info.status().openings(1).name(), "inner");
   EXPECT_EQ(info.status().openings(1).smoke_out_kg_per_s(), 0.0);
   EXPECT_EQ(info.status().openings(1).smoke_in_kg_per_s(), 0.0);
+}
+
+TEST(RoomLifecycleTest, CreateAndGetRoomCarryTheValidatorsWarnings) {
+  // Two spaces with a wall column between them and no door: the fire's smoke cannot reach the
+  // east one. The room is created, and CreateRoom and GetRoom say so with the field path.
+  TestServer server;
+  auto stub = server.Stub();
+  smoke::v1::Scenario scenario = SmallScenario();
+  smoke::v1::Room* room = scenario.mutable_room();
+  AddSpanSpace(room, "west", 0.0, 1.0);
+  AddSpanSpace(room, "east", 1.25, 2.0);
+  room->clear_openings();
+  for (smoke::v1::Fire& fire : *scenario.mutable_fires()) fire.mutable_position_m()->set_x(0.5);
+  for (smoke::v1::Probe& probe : *scenario.mutable_probes()) probe.mutable_position_m()->set_x(0.5);
+  const smoke::v1::RoomInfo info = CreateRoom(*stub, "walled", scenario);
+  ASSERT_EQ(info.warnings_size(), 1);
+  EXPECT_EQ(info.warnings(0).rfind("room.spaces[1]", 0), 0u) << info.warnings(0);
+  smoke::v1::GetRoomRequest get;
+  get.set_room_id("walled");
+  smoke::v1::RoomInfo got;
+  ASSERT_TRUE(stub->GetRoom(Context().get(), get, &got).ok());
+  ASSERT_EQ(got.warnings_size(), 1);
+  EXPECT_EQ(got.warnings(0), info.warnings(0));
 }
 
 TEST(RoomLifecycleTest, AOneSpaceRoomIsOneSpaceNamedAfterIt) {
