@@ -180,18 +180,23 @@ int main(int argc, char** argv) {
     std::cerr << "smoke-server: " << server.status().message() << "\n";
     return 2;
   }
+  // What the start line prints is read under server_mu, before the watcher may shut the server
+  // down (Shutdown stops the metrics endpoint).
+  std::string address;
+  int metrics_port = -1;
   {
     absl::MutexLock lock(&server_mu);
     running = server->get();
+    address = running->address();
+    metrics_port = running->metrics_port();
     // A signal after the restore but before this point: shut down now.
     if (stop_requested.load()) running->Shutdown();
   }
-  std::printf("smoke-server listening on %s%s\n", (*server)->address().c_str(),
-              (*server)->metrics_port() >= 0
-                  ? absl::StrCat(", metrics on http://", options.metrics_address, ":",
-                                 (*server)->metrics_port(), "/metrics")
-                        .c_str()
-                  : "");
+  std::printf("smoke-server listening on %s%s\n", address.c_str(),
+              metrics_port >= 0 ? absl::StrCat(", metrics on http://", options.metrics_address,
+                                               ":", metrics_port, "/metrics")
+                                      .c_str()
+                                : "");
   std::fflush(stdout);
 
   (*server)->Wait();
