@@ -295,6 +295,33 @@ void Disconnects(const std::string& self, const std::string& address, int client
 }
 
 // The child: subscribe, read a few frames, and vanish mid-stream.
+// A subscription on a connection of its own that is never read (the server's queue for it
+// fills), until CancelAndFinish.
+class StalledStream {
+ public:
+  StalledStream(const std::string& address, const smoke::v1::SubscribeRequest& request,
+                absl::Duration deadline)
+      : channel_(OwnChannel(address, true)),
+        stub_(SmokeService::NewStub(channel_)),
+        context_(Context(deadline)),
+        reader_(stub_->Subscribe(context_.get(), request)) {}
+  // Cancels the stream, drains what it had buffered and returns how it ended (CANCELLED for a
+  // stream the server took, its refusal otherwise).
+  grpc::Status CancelAndFinish() {
+    context_->TryCancel();
+    smoke::v1::SubscribeResponse response;
+    while (reader_->Read(&response)) {
+    }
+    return reader_->Finish();
+  }
+
+ private:
+  std::shared_ptr<grpc::Channel> channel_;
+  std::unique_ptr<SmokeService::Stub> stub_;
+  std::unique_ptr<grpc::ClientContext> context_;
+  std::unique_ptr<grpc::ClientReader<smoke::v1::SubscribeResponse>> reader_;
+};
+
 // The server's CPU time so far (user + system), seconds.
 double CpuSeconds(pid_t pid) {
   std::ifstream stat(absl::StrCat("/proc/", pid, "/stat"));
@@ -374,33 +401,19 @@ int RunAmplification(const ServerProcess& server, const std::string& csv) {
   absl::SleepFor(absl::Seconds(2));  // the stream is up
   const Window before = TimeWindow(normal, server.pid, window_s);
 
-  struct Observer {
-    std::shared_ptr<grpc::Channel> channel;
-    std::unique_ptr<SmokeService::Stub> stub;
-    std::unique_ptr<grpc::ClientContext> context;
-    std::unique_ptr<grpc::ClientReader<smoke::v1::SubscribeResponse>> reader;
-  };
-  std::vector<Observer> observers(static_cast<size_t>(absl::GetFlag(FLAGS_observers)));
-  for (size_t i = 0; i < observers.size(); ++i) {
-    Observer& o = observers[i];
-    o.channel = OwnChannel(server.address, true);
-    o.stub = SmokeService::NewStub(o.channel);
-    o.context = Context(absl::Seconds(3 * window_s + 60));
-    o.reader = o.stub->Subscribe(o.context.get(), ObserverRequest(static_cast<int>(i)));
+  std::vector<std::unique_ptr<StalledStream>> observers;
+  for (int i = 0; i < absl::GetFlag(FLAGS_observers); ++i) {
+    observers.push_back(std::make_unique<StalledStream>(server.address, ObserverRequest(i),
+                                                        absl::Seconds(3 * window_s + 60)));
   }
   absl::SleepFor(absl::Seconds(1));  // every observer's stream is set up or refused
-  double peak_mb = before.rss_mb;
   const Window during = TimeWindow(normal, server.pid, window_s);
-  peak_mb = std::max(peak_mb, during.rss_mb);
+  const double peak_mb = std::max(before.rss_mb, during.rss_mb);
 
   int taken = 0, refused = 0, other = 0;
   std::string first_other;
-  for (Observer& o : observers) {
-    o.context->TryCancel();
-    smoke::v1::SubscribeResponse response;
-    while (o.reader->Read(&response)) {
-    }
-    const grpc::Status status = o.reader->Finish();
+  for (const std::unique_ptr<StalledStream>& o : observers) {
+    const grpc::Status status = o->CancelAndFinish();
     if (status.error_code() == grpc::StatusCode::CANCELLED) {
       ++taken;
     } else if (status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED) {
@@ -551,18 +564,10 @@ int main(int argc, char** argv) {
   // Stalled readers: each on its own connection, never reading; held through the run.
   Load stalled_load;
   stalled_load.name = "stalled readers";
-  struct Stalled {
-    std::shared_ptr<grpc::Channel> channel;
-    std::unique_ptr<SmokeService::Stub> stub;
-    std::unique_ptr<grpc::ClientContext> context;
-    std::unique_ptr<grpc::ClientReader<smoke::v1::SubscribeResponse>> reader;
-  };
-  std::vector<Stalled> stalled(static_cast<size_t>(absl::GetFlag(FLAGS_stalled)));
-  for (Stalled& s : stalled) {
-    s.channel = OwnChannel(server.address, true);
-    s.stub = SmokeService::NewStub(s.channel);
-    s.context = Context(absl::Seconds(absl::GetFlag(FLAGS_duration_s) + 60));
-    s.reader = s.stub->Subscribe(s.context.get(), Request(kMainRoom, 20.0));
+  std::vector<std::unique_ptr<StalledStream>> stalled;
+  for (int i = 0; i < absl::GetFlag(FLAGS_stalled); ++i) {
+    stalled.push_back(std::make_unique<StalledStream>(
+        server.address, Request(kMainRoom, 20.0), absl::Seconds(absl::GetFlag(FLAGS_duration_s) + 60)));
   }
 
   Load cycles;
@@ -590,12 +595,8 @@ int main(int argc, char** argv) {
   }));
   for (std::thread& t : loads) t.join();
   // The stalled readers give up: each stream must end CANCELLED, not with an error.
-  for (Stalled& s : stalled) {
-    s.context->TryCancel();
-    smoke::v1::SubscribeResponse response;
-    while (s.reader->Read(&response)) {
-    }
-    const grpc::Status status = s.reader->Finish();
+  for (const std::unique_ptr<StalledStream>& s : stalled) {
+    const grpc::Status status = s->CancelAndFinish();
     if (status.error_code() == grpc::StatusCode::CANCELLED) {
       stalled_load.done.fetch_add(1);
     } else {
