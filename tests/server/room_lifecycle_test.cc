@@ -46,15 +46,26 @@ TEST(RoomLifecycleTest, CreateGetListDelete) {
   EXPECT_EQ(list.rooms_size(), 1);
 }
 
+// SmallScenario as two spaces on its 8 x 8 x 8 grid of 0.25 m cells: "west" x 0-1 and "east"
+// x 1.25-2, the cell column between them wall; the fires in the west, the probes at x
+// `probe_x_m`.
+smoke::v1::Scenario TwoSpaceScenario(double probe_x_m) {
+  smoke::v1::Scenario scenario = SmallScenario();
+  AddSpanSpace(scenario.mutable_room(), "west", 0.0, 1.0);
+  AddSpanSpace(scenario.mutable_room(), "east", 1.25, 2.0);
+  for (smoke::v1::Fire& fire : *scenario.mutable_fires()) fire.mutable_position_m()->set_x(0.5);
+  for (smoke::v1::Probe& probe : *scenario.mutable_probes()) {
+    probe.mutable_position_m()->set_x(probe_x_m);
+  }
+  return scenario;
+}
+
 TEST(RoomLifecycleTest, ABuildingReturnsItsGeometryAndReadingsPerSpace) {
   TestServer server;
   auto stub = server.Stub();
-  smoke::v1::Scenario scenario = SmallScenario();
-  // Two spaces on the 8 x 8 x 8 grid of 0.25 m cells: x 0-1 and 1.25-2, the cell column
-  // between them wall, an internal door through it.
+  // The two spaces with an internal door through the wall between them.
+  smoke::v1::Scenario scenario = TwoSpaceScenario(1.6);
   smoke::v1::Room* room = scenario.mutable_room();
-  AddSpanSpace(room, "west", 0.0, 1.0);
-  AddSpanSpace(room, "east", 1.25, 2.0);
   smoke::v1::Opening* door = room->add_openings();
   door->set_name("inner");
   door->set_kind(smoke::v1::OPENING_KIND_DOOR);
@@ -64,8 +75,6 @@ TEST(RoomLifecycleTest, ABuildingReturnsItsGeometryAndReadingsPerSpace) {
   door->mutable_box_m()->mutable_max_m()->set_x(1.25);
   door->mutable_box_m()->mutable_max_m()->set_y(1.5);
   door->mutable_box_m()->mutable_max_m()->set_z(1.0);
-  for (smoke::v1::Fire& fire : *scenario.mutable_fires()) fire.mutable_position_m()->set_x(0.5);
-  for (smoke::v1::Probe& probe : *scenario.mutable_probes()) probe.mutable_position_m()->set_x(1.6);
   const smoke::v1::RoomInfo info = CreateRoom(*stub, "b", scenario);
   EXPECT_EQ(info.warnings_size(), 0);  // the door joins the fire's space to the other
   const smoke::v1::RoomGeometry& g = info.geometry();
@@ -101,13 +110,8 @@ TEST(RoomLifecycleTest, CreateAndGetRoomCarryTheValidatorsWarnings) {
   // east one. The room is created, and CreateRoom and GetRoom say so with the field path.
   TestServer server;
   auto stub = server.Stub();
-  smoke::v1::Scenario scenario = SmallScenario();
-  smoke::v1::Room* room = scenario.mutable_room();
-  AddSpanSpace(room, "west", 0.0, 1.0);
-  AddSpanSpace(room, "east", 1.25, 2.0);
-  room->clear_openings();
-  for (smoke::v1::Fire& fire : *scenario.mutable_fires()) fire.mutable_position_m()->set_x(0.5);
-  for (smoke::v1::Probe& probe : *scenario.mutable_probes()) probe.mutable_position_m()->set_x(0.5);
+  smoke::v1::Scenario scenario = TwoSpaceScenario(0.5);
+  scenario.mutable_room()->clear_openings();
   const smoke::v1::RoomInfo info = CreateRoom(*stub, "walled", scenario);
   ASSERT_EQ(info.warnings_size(), 1);
   EXPECT_EQ(info.warnings(0).rfind("room.spaces[1]", 0), 0u) << info.warnings(0);
